@@ -1,0 +1,55 @@
+"""Benchmark: natural frequencies from the tridiagonal form vs a dense generalized eigensolve.
+
+Prints, from one run, the speed-up of ``Chain.modes()`` over ``scipy.linalg.eigh(K, M)``
+for all frequencies at n = 1000 and 4000 (targets >= 10x and >= 50x), and the time for the
+20 lowest modes of an n = 10^6 chain (target < 5 s).
+
+Run: ``python benchmarks/bench_modes.py``
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import scipy.linalg as sla
+
+from pendula import Chain
+
+
+def best_of(fn, repeat: int = 3) -> float:  # type: ignore[no-untyped-def]
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def main() -> None:
+    rng = np.random.default_rng(1)
+    for n, target in ((1000, 10), (4000, 50)):
+        chain = Chain(rng.uniform(0.5, 2, n), rng.uniform(0.5, 1.5, n), payload=5.0)
+        lin = chain.linear()
+        K, M = np.diag(lin.stiffness), lin.mass_matrix()
+        t_dense = best_of(lambda K=K, M=M: sla.eigh(K, M, eigvals_only=True), 1 if n > 2000 else 3)
+        t_ours = best_of(lambda chain=chain: chain.modes())
+        w_dense = np.sqrt(sla.eigh(K, M, eigvals_only=True)) if n <= 1000 else None
+        err = (
+            f", max rel. diff {np.max(np.abs(chain.modes().omega / w_dense - 1)):.1e}"
+            if w_dense is not None
+            else ""
+        )
+        print(
+            f"all modes, n={n}: pendula {t_ours * 1e3:.1f} ms, dense eigh(K, M) "
+            f"{t_dense * 1e3:.0f} ms, ratio {t_dense / t_ours:.0f}x (target >= {target}x){err}"
+        )
+    chain = Chain.uniform(10**6, payload=1e3)
+    t = best_of(lambda: chain.modes(k=20), 1)
+    print(f"20 lowest modes, n=1e6: {t:.2f} s (target < 5 s)")
+    t = best_of(lambda: chain.sturm_count(np.linspace(0.1, 2.0, 2) * chain.omega0), 3)
+    print(f"Sturm count, n=1e6, 2 frequencies: {t * 1e3:.1f} ms")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,160 @@
+"""The exact linear model of a chain and its tridiagonal structure.
+
+The linearised equations of motion (the paper's Eq. 10) are
+
+    M phi'' + K phi = f x'',   M_ij = l_i l_j S_max(i,j),  K = diag(g l_i S_i),  f_i = l_i S_i.
+
+``M`` is dense but its inverse is tridiagonal for any masses and lengths:
+
+    (M^-1)_ii = (1/m_{i-1} + 1/m_i) / l_i^2   (1/m_0 = 0),
+    (M^-1)_i,i+1 = -1 / (m_i l_i l_{i+1}),
+
+with the payload included in ``m_n``; and ``M^-1 f = e_1 / l_1``. In the horizontal offsets
+``u_i = sum_{j<=i} l_j phi_j`` the chain is a beaded string, ``m (u'' - x'') + K_u u = 0``,
+with bead masses ``m_i`` and springs ``k_j = g S_j / l_j`` fixed at the cart. pendula never
+inverts ``M`` numerically: for a heavy payload it is nearly of rank one.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .units import check_memory
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .chain import Chain
+
+__all__ = ["LinearModel", "angles_to_offsets", "offsets_to_angles"]
+
+
+def angles_to_offsets(phi: ArrayLike, lengths: ArrayLike) -> NDArray[np.float64]:
+    """Horizontal offsets ``u_i = sum_{j<=i} l_j phi_j`` along the last axis."""
+    return np.cumsum(np.asarray(phi) * np.asarray(lengths), axis=-1)
+
+
+def offsets_to_angles(u: ArrayLike, lengths: ArrayLike) -> NDArray[np.float64]:
+    """Angles ``phi_i = (u_i - u_{i-1}) / l_i`` (``u_0 = 0``) along the last axis."""
+    u = np.asarray(u)
+    d = np.diff(u, axis=-1, prepend=np.zeros_like(u[..., :1]))
+    return d / np.asarray(lengths)
+
+
+class LinearModel:
+    """The exact linearised model of a :class:`~pendula.Chain`.
+
+    Examples
+    --------
+    >>> from pendula import Chain
+    >>> lin = Chain.uniform(3, payload=0.0).linear()
+    >>> lin.minv_diagonal.tolist(), lin.minv_offdiagonal.tolist()
+    ([1.0, 2.0, 2.0], [-1.0, -1.0])
+    >>> lin.mass_matrix().tolist()
+    [[3.0, 2.0, 1.0], [2.0, 2.0, 1.0], [1.0, 1.0, 1.0]]
+    """
+
+    def __init__(self, chain: Chain) -> None:
+        self.chain = chain
+
+    # --------------------------------------------------------------- phi form
+    @cached_property
+    def stiffness(self) -> NDArray[np.float64]:
+        """Diagonal of ``K``: ``g l_i S_i``, N m."""
+        c = self.chain
+        return c.g * c.lengths * c.hanging_masses
+
+    @cached_property
+    def forcing(self) -> NDArray[np.float64]:
+        """``f``: ``l_i S_i``, kg m."""
+        c = self.chain
+        return c.lengths * c.hanging_masses
+
+    @cached_property
+    def minv_diagonal(self) -> NDArray[np.float64]:
+        """Diagonal of ``M^-1``, 1/(kg m^2)."""
+        m = self.chain.point_masses
+        inv = 1.0 / m
+        prev = np.concatenate(([0.0], inv[:-1]))
+        return (prev + inv) / self.chain.lengths**2
+
+    @cached_property
+    def minv_offdiagonal(self) -> NDArray[np.float64]:
+        """Off-diagonal of ``M^-1`` (length n-1), 1/(kg m^2)."""
+        m = self.chain.point_masses
+        ell = self.chain.lengths
+        return -1.0 / (m[:-1] * ell[:-1] * ell[1:])
+
+    def minv_banded(self) -> NDArray[np.float64]:
+        """``M^-1`` in LAPACK upper banded storage (shape (2, n)), as for
+        :func:`scipy.linalg.solveh_banded` / ``solve_banded((1, 1), ...)`` with the
+        symmetric lower row obtained by ``ab[0, 1:]``."""
+        ab = np.zeros((2, self.chain.n))
+        ab[0, 1:] = self.minv_offdiagonal
+        ab[1] = self.minv_diagonal
+        return ab
+
+    def minv_sparse(self) -> Any:
+        """``M^-1`` as a :mod:`scipy.sparse` matrix (CSR)."""
+        from scipy.sparse import diags
+
+        o = self.minv_offdiagonal
+        return diags([o, self.minv_diagonal, o], [-1, 0, 1], format="csr")
+
+    def mass_matrix(self) -> NDArray[np.float64]:
+        """The dense mass matrix ``M`` (only on request: O(n^2) memory).
+
+        Raises
+        ------
+        TooLargeError
+            If ``M`` would need more than :data:`pendula.units.MEMORY_LIMIT_BYTES`.
+        """
+        n = self.chain.n
+        check_memory(8.0 * n * n, f"the dense {n}x{n} mass matrix")
+        s = self.chain.hanging_masses
+        ell = self.chain.lengths
+        idx = np.arange(n)
+        smax = s[np.maximum.outer(idx, idx)]
+        return np.asarray(ell[:, None] * ell[None, :] * smax)
+
+    # --------------------------------------------------------------- beaded string
+    @cached_property
+    def bead_masses(self) -> NDArray[np.float64]:
+        """Masses of the beaded string, kg (payload in the last)."""
+        return self.chain.point_masses
+
+    @cached_property
+    def springs(self) -> NDArray[np.float64]:
+        """Spring ``k_j = g S_j / l_j`` between bead ``j-1`` (the cart for ``j = 1``) and
+        bead ``j``, N/m."""
+        c = self.chain
+        return c.g * c.hanging_masses / c.lengths
+
+    @cached_property
+    def string_stiffness_diagonal(self) -> NDArray[np.float64]:
+        """Diagonal of ``K_u``: ``k_i + k_{i+1}`` (``k_{n+1} = 0``), N/m."""
+        k = self.springs
+        return k + np.concatenate((k[1:], [0.0]))
+
+    @cached_property
+    def string_stiffness_offdiagonal(self) -> NDArray[np.float64]:
+        """Off-diagonal of ``K_u``: ``-k_{i+1}``, N/m."""
+        return -self.springs[1:]
+
+    @cached_property
+    def symmetric_tridiagonal(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(d, e)`` of ``m^-1/2 K_u m^-1/2`` whose eigenvalues are ``omega^2`` (rad^2/s^2)."""
+        m = self.bead_masses
+        sq = np.sqrt(m)
+        d = self.string_stiffness_diagonal / m
+        e = self.string_stiffness_offdiagonal / (sq[:-1] * sq[1:])
+        return d, e
+
+    def string_stiffness_dense(self) -> NDArray[np.float64]:
+        """Dense ``K_u`` (for tests and small chains)."""
+        n = self.chain.n
+        check_memory(8.0 * n * n, f"the dense {n}x{n} string stiffness")
+        o = self.string_stiffness_offdiagonal
+        return np.diag(self.string_stiffness_diagonal) + np.diag(o, 1) + np.diag(o, -1)
