@@ -119,6 +119,35 @@ class LinearModel:
         smax = s[np.maximum.outer(idx, idx)]
         return np.asarray(ell[:, None] * ell[None, :] * smax)
 
+    def system_tridiagonal(
+        self, equivalent: bool = False
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """``(lower, diag, upper)`` of ``A = M^-1 K`` (1/s^2), so that
+        ``phi'' + A phi = (x'' / l_1) e_1`` for the undamped chain.
+
+        With ``equivalent=True`` this is the paper's large-payload equivalent system:
+        ``K ~ g m_t diag(l_i)`` and ``M^-1`` with the payload taken as infinite
+        (``1 / (m_n + m_t) -> 0``); its forcing stays ``e_1 / l_1``.
+        """
+        c = self.chain
+        if not equivalent:
+            md, mo, k = self.minv_diagonal, self.minv_offdiagonal, self.stiffness
+        else:
+            if c.payload <= 0:
+                from .errors import ParameterError
+
+                raise ParameterError(
+                    "payload", "> 0 for the large-payload equivalent system", c.payload
+                )
+            m = c.masses
+            inv = 1.0 / m
+            inv[-1] = 0.0
+            prev = np.concatenate(([0.0], inv[:-1]))
+            md = (prev + inv) / c.lengths**2
+            mo = -1.0 / (m[:-1] * c.lengths[:-1] * c.lengths[1:])
+            k = c.g * c.payload * c.lengths
+        return mo * k[:-1], md * k, mo * k[1:]
+
     # --------------------------------------------------------------- beaded string
     @cached_property
     def bead_masses(self) -> NDArray[np.float64]:
