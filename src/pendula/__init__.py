@@ -49,8 +49,8 @@ _LAZY = {
     "Damping": ("damping", "Damping"),
     "FrequencyResponse": ("frf", "FrequencyResponse"),
     "EquivalentLattice": ("lattice", "EquivalentLattice"),
-    "Dispersion": ("dispersion", "Dispersion"),
-    "dispersion": ("dispersion", "dispersion"),
+    "Dispersion": ("bands", "Dispersion"),
+    "dispersion": ("bands", "dispersion"),
     "excitations": ("excitations", None),
 }
 

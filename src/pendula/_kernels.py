@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["sturm_counts", "tridiag_solve_many", "frf_tridiagonal"]
+__all__ = ["sturm_counts", "tridiag_solve_many", "frf_tridiagonal", "eigenvalues_by_index"]
 
 
 @cache
@@ -34,6 +34,41 @@ def _compiled() -> dict[str, Any]:
                 if q < 0:
                     count += 1
             out[k] = count
+        return out
+
+    @nb.njit(cache=True)
+    def count1(d, e2, lam, pivmin):
+        count = 0
+        q = d[0] - lam
+        if abs(q) < pivmin:
+            q = -pivmin
+        if q < 0:
+            count += 1
+        for i in range(1, d.size):
+            q = d[i] - lam - e2[i - 1] / q
+            if abs(q) < pivmin:
+                q = -pivmin
+            if q < 0:
+                count += 1
+        return count
+
+    @nb.njit(cache=True, parallel=True)
+    def kth(d, e2, indices, lo, hi, rtol, pivmin):
+        # eigenvalue number indices[j] (0-based, ascending) by bisection on Sturm counts in
+        # the bracket [lo[j], hi[j]] (count(lo) <= k < count(hi))
+        out = np.empty(indices.size)
+        for j in nb.prange(indices.size):
+            k = indices[j]
+            a, b = lo[j], hi[j]
+            for _ in range(200):
+                mid = 0.5 * (a + b)
+                if mid <= a or mid >= b or (b - a) <= rtol * max(abs(a), abs(b)):
+                    break
+                if count1(d, e2, mid, pivmin) > k:
+                    b = mid
+                else:
+                    a = mid
+            out[j] = 0.5 * (a + b)
         return out
 
     @nb.njit(cache=True)
@@ -148,7 +183,7 @@ def _compiled() -> dict[str, Any]:
                         j += 1
         return phi_out, u_out
 
-    return {"sturm": sturm, "gtsv_many": gtsv_many, "frf": frf}
+    return {"sturm": sturm, "gtsv_many": gtsv_many, "frf": frf, "kth": kth}
 
 
 def sturm_counts(
@@ -161,6 +196,37 @@ def sturm_counts(
     pivmin = np.finfo(float).tiny * max(1.0, scale * scale)
     shifts = np.ascontiguousarray(np.atleast_1d(np.asarray(shifts, dtype=float)))
     return np.asarray(_compiled()["sturm"](d, e2, shifts, pivmin))
+
+
+def eigenvalues_by_index(
+    d: NDArray[np.float64],
+    e: NDArray[np.float64],
+    indices: NDArray[np.int64],
+    brackets: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
+    rtol: float = 4e-16,
+) -> NDArray[np.float64]:
+    """Eigenvalues number ``indices`` (0-based, ascending) of the symmetric tridiagonal
+    ``(d, e)`` by bisection on Sturm counts: O(n) per step, no factorisation stored.
+
+    ``brackets`` (lower, upper arrays) must satisfy count(lower) <= k < count(upper); by
+    default the Gershgorin interval is used."""
+    d = np.ascontiguousarray(d, dtype=float)
+    e = np.asarray(e, dtype=float)
+    e2 = np.ascontiguousarray(e**2)
+    scale = max(float(np.abs(d).max()), 1e-300)
+    pivmin = np.finfo(float).tiny * max(1.0, scale * scale)
+    idx = np.ascontiguousarray(np.atleast_1d(indices), dtype=np.int64)
+    if brackets is None:
+        ae = np.abs(e)
+        rad = np.concatenate(([0.0], ae)) + np.concatenate((ae, [0.0]))
+        lo, hi = float((d - rad).min()), float((d + rad).max())
+        span = max(hi - lo, 1e-300)
+        lo_arr = np.full(idx.size, lo - 1e-3 * span)
+        hi_arr = np.full(idx.size, hi + 1e-3 * span)
+    else:
+        lo_arr = np.ascontiguousarray(brackets[0], dtype=float)
+        hi_arr = np.ascontiguousarray(brackets[1], dtype=float)
+    return np.asarray(_compiled()["kth"](d, e2, idx, lo_arr, hi_arr, rtol, pivmin))
 
 
 def tridiag_solve_many(

@@ -345,8 +345,8 @@ class Chain:
         return equivalent_lattice(self, exact=exact)
 
     def band_gaps(self, **kwargs: Any) -> Any:
-        """Band gaps of the large-payload lattice; see :func:`pendula.dispersion.band_gaps`."""
-        from .dispersion import band_gaps
+        """Band gaps of the large-payload lattice; see :func:`pendula.bands.band_gaps`."""
+        from .bands import band_gaps
 
         return band_gaps(self, **kwargs)
 
