@@ -1,0 +1,5 @@
+"""``python -m pendula``: the command line."""
+
+from pendula.cli import main
+
+main()

@@ -1,0 +1,229 @@
+"""Recipes for the paper's Figure 5 (the experiment) and Table 1, on the public API."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..chain import Chain
+from ..closed_forms import case3_lattice_springs
+from ..maps import finite_gaps, pole_evolution
+from .cases import CASE_I, CASE_II, CASE_III, EXPERIMENT_MU, EXPERIMENT_RHO
+from .experiment import PAPER_MEASURED_HZ, PAPER_SIMULATED_HZ, ExperimentModel, MeasuredFRF
+from .figures import _plt
+from .report import Panel, Row
+
+__all__ = ["pole_evolution_panel", "experiment_panel", "table1_panel"]
+
+
+def pole_evolution_panel(name: str = "fig5b", quick: bool = False) -> Panel:
+    """Poles of the experiment's chain against rho, and a close-up at rho = 16.6."""
+    plt = _plt()
+    base = Chain.from_ratios(19, mu=EXPERIMENT_MU, rho=1.0)
+    rhos = np.geomspace(0.5, 1e4, 60 if quick else 200)
+    pe = pole_evolution(base, rhos)
+    fig, (ax, axz) = plt.subplots(1, 2, figsize=(8.5, 3.8), gridspec_kw={"width_ratios": [2.2, 1]})
+    pe.plot(ax=ax)
+    ax.axvline(EXPERIMENT_RHO, color="C3", lw=0.8, ls=":")
+    ax.set_title(r"poles of the experiment's chain (n = 19, $\mu$ = 1/3.46)")
+    ax.set_ylim(0, 4)
+    exp = base.with_(payload=EXPERIMENT_RHO)
+    Om = exp.modes().Omega
+    fg = finite_gaps(exp)
+    lo, hi = (x / exp.omega0 for x in fg.edges[0])
+    axz.plot(np.zeros_like(Om), Om, "x", color="C0")
+    axz.axhspan(lo, hi, color="0.88", lw=0, label="gap (finite chain)")
+    for y in fg.predicted[0]:
+        axz.axhline(y / exp.omega0, color="k", ls="--", lw=0.8)
+    axz.set_xticks([])
+    axz.set_ylim(1.0, 3.4)
+    axz.set_ylabel(r"$\Omega$")
+    axz.set_title(r"close-up, $\varrho$ = 16.6")
+    axz.legend(loc="upper left")
+    fig.tight_layout()
+    limit = pe.Omega[-1]
+    below = limit[limit < np.sqrt(2) + 1e-3].max()
+    rows = [
+        Row(
+            name,
+            "rho -> infinity: finite chain approaches Eq. 28 (last pole below the gap, "
+            "rho = 1e4, vs sqrt(2))",
+            float(np.sqrt(2)),
+            float(below),
+            0.01,
+        ),
+        Row(
+            name,
+            "rho = 16.6: gap of the finite chain, lower edge (Omega)",
+            "see note",
+            lo,
+            kind="note",
+            note="narrower than the large-payload bounds sqrt(2) .. 2.631",
+        ),
+        Row(
+            name,
+            "rho = 16.6: gap of the finite chain, upper edge (Omega)",
+            "see note",
+            hi,
+            kind="note",
+        ),
+    ]
+    return Panel(name, "pole evolution with the payload ratio", fig, pe.to_xarray(), rows)
+
+
+def experiment_panel(
+    name: str = "fig5c", model: ExperimentModel | None = None, measured: MeasuredFRF | None = None
+) -> Panel:
+    """Transfer functions from the cart to the even masses 8..18 (accelerations), damped,
+    1-40 Hz, with the paper's gap ranges marked and measured data overlaid when given."""
+    plt = _plt()
+    model = model or ExperimentModel()
+    f = np.linspace(1.0, 40.0, 2500)
+    frf = model.frf(f)
+    gaps = model.gaps_hz()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.axvspan(*PAPER_SIMULATED_HZ, color="0.9", lw=0, label="paper: simulated gap")
+    ax.axvline(PAPER_MEASURED_HZ[0], color="0.5", ls=":", lw=1, label="paper: measured gap")
+    ax.axvline(PAPER_MEASURED_HZ[1], color="0.5", ls=":", lw=1)
+    for j, m in enumerate(frf.masses):
+        ax.plot(f, frf.db[:, j], lw=1.1, label=f"mass {m}", color=f"C{j}")
+    if measured is not None:
+        ax.plot(measured.frequency, measured.db, "k.", ms=2, label=measured.label)
+    ax.set_xlim(0, 40)
+    ax.set_xlabel("frequency (Hz)")
+    ax.set_ylabel(r"$|\ddot X_i/\ddot x|$ (dB)")
+    ax.set_title(
+        f"experiment model: l = {100 * model.length:.2f} cm, "
+        + r"$\zeta$"
+        + f" = {model.zeta:g}, even masses 8-18"
+    )
+    ax.legend(ncol=3, fontsize=7, loc="lower left")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    lat, fin = gaps["lattice"], gaps["finite_chain"]
+    ratio_paper = PAPER_SIMULATED_HZ[1] / PAPER_SIMULATED_HZ[0]
+    rows = [
+        Row(
+            name,
+            "ratio of the simulated gap edges (paper 24.5 / 13.1) vs the large-payload "
+            "bounds sqrt(2/mu) / sqrt(2)",
+            ratio_paper,
+            lat[1] / lat[0],
+            0.01,
+            "rel",
+        ),
+        Row(
+            name,
+            "simulated gap upper edge (Hz), large-payload bound at the default length "
+            "(lower edge fixes the length)",
+            PAPER_SIMULATED_HZ[1],
+            lat[1],
+            0.25,
+            "abs",
+            "Hz",
+        ),
+        Row(
+            name,
+            "finite chain (exact model, rho = 16.6) gap at the default length (Hz)",
+            "13.1 - 24.5",
+            f"{fin[0]:.1f} - {fin[1]:.1f}",
+            kind="note",
+            unit="Hz",
+            note="the exact finite chain's gap is narrower and higher than the paper's range",
+        ),
+        Row(
+            name,
+            "measured gap (Hz)",
+            "14.7 - 26.5",
+            "not modelled",
+            kind="note",
+            note="measured data can be overlaid with --measured",
+        ),
+    ]
+    return Panel(
+        name, "experiment: transfer functions of the even masses", fig, frf.to_xarray(), rows
+    )
+
+
+def table1_panel(name: str = "table1") -> Panel:
+    """Table 1: the equivalent lattices of cases I-III, read off the code."""
+    import xarray as xr
+
+    rows: list[Row] = []
+    lines = [
+        "| case | actual chain | dispersion-equivalent lattice | boundaries |",
+        "| --- | --- | --- | --- |",
+    ]
+    cells = {}
+    for case in (CASE_I, CASE_II, CASE_III):
+        lat = case.chain().equivalent_lattice()
+        s = lat.summary()
+        cells[case.label] = s
+        if case is CASE_I:
+            config = "identical masses and linkages"
+            detail = s["classification"]
+        elif case is CASE_II:
+            config = f"periodic masses m2/m1 = {case.mu:g}, uniform linkage"
+            detail = (
+                f"{s['classification']}: k2/k1 = {s['stiffness_ratio']:.4g}, "
+                f"m2/m1 = {s['mass_ratio']:.4g}"
+            )
+        else:
+            config = f"periodic linkage l2/l1 = {case.kappa:g}, uniform masses"
+            detail = (
+                f"{s['classification']}: foundation k2/k1 = {s['foundation_ratio']:.4g}, "
+                f"m2/m1 = {s['mass_ratio']:.4g}, k1 = {s['cell_foundation'][0]:.4g} m w0^2"
+            )
+        lines.append(f"| {case.label} | {config} | {detail} | {s['boundary_conditions']} |")
+    s2, s3 = cells[CASE_II.label], cells[CASE_III.label]
+    c3 = case3_lattice_springs(CASE_III.kappa)
+    rows += [
+        Row(
+            name,
+            "case I: monatomic lattice, free-free",
+            1.0,
+            float(
+                cells[CASE_I.label]["classification"] == "monatomic lattice"
+                and cells[CASE_I.label]["boundary_conditions"] == "free-free"
+            ),
+            0,
+        ),
+        Row(name, "case II: stiffness ratio k2/k1 = mu", CASE_II.mu, s2["stiffness_ratio"], 1e-12),
+        Row(name, "case II: mass ratio m2/m1 = 1", 1.0, s2["mass_ratio"], 1e-12),
+        Row(name, "case II: free-free", 1.0, float(s2["boundary_conditions"] == "free-free"), 0),
+        Row(
+            name,
+            "case III: foundation ratio k2/k1 = -1/kappa",
+            -1 / CASE_III.kappa,
+            s3["foundation_ratio"],
+            1e-9,
+        ),
+        Row(
+            name, "case III: mass ratio m2/m1 = 1/kappa", 1 / CASE_III.kappa, s3["mass_ratio"], 1e-9
+        ),
+        Row(
+            name,
+            "case III: k1 = (2m/kappa) w0^2 (kappa - 1), in m w0^2",
+            c3["k1"],
+            s3["cell_foundation"][0],
+            1e-9,
+        ),
+        Row(
+            name,
+            "case III: k1 k2 < 0",
+            0.0,
+            s3["cell_foundation"][0] * s3["cell_foundation"][1],
+            0,
+            "max",
+        ),
+        Row(
+            name,
+            "case III boundary conditions (paper: fixed-fixed)",
+            "fixed-fixed",
+            s3["boundary_conditions"],
+            kind="note",
+            note="the ends carry grounded springs k_eta, k_xi; the lattice keeps a "
+            "zero-frequency mode, so it is not fixed-fixed in the usual sense",
+        ),
+    ]
+    data = xr.Dataset(attrs={k: str(v) for k, v in cells.items()})
+    return Panel(name, "Table 1: equivalent lattices", None, data, rows, text="\n".join(lines))

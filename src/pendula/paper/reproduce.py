@@ -1,0 +1,129 @@
+"""Regenerate every data-carrying figure panel of the paper and its Table 1, with a report."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from .._atomic import write_with
+from ..errors import ParameterError
+from ..results import save_dataset
+from .cases import CASE_I, CASE_II, CASE_III
+from .experiment import ExperimentModel, MeasuredFRF
+from .figures import dispersion_panel, field_panel, frf_panel
+from .figures_experiment import experiment_panel, pole_evolution_panel, table1_panel
+from .report import Panel, write_report
+
+__all__ = ["FIGURES", "reproduce", "NOTES"]
+
+FIGURES: dict[str, str] = {
+    "fig2a": "case I FRF and poles, rho = 1e2",
+    "fig2b": "case I FRF and poles, rho = 1e3",
+    "fig2c": "case I dispersion contours (n = 31)",
+    "fig3c": "case II FRF and poles",
+    "fig3d": "case II steady states",
+    "fig3e": "case II dispersion contours (n = 41)",
+    "fig4c": "case III FRF and poles",
+    "fig4d": "case III steady states",
+    "fig4e": "case III dispersion contours (n = 41)",
+    "fig5b": "experiment: pole evolution with rho",
+    "fig5c": "experiment: transfer functions of the even masses",
+    "table1": "Table 1: equivalent lattices",
+}
+
+NOTES = [
+    "All cases use m = l = 1, g = 9.81 (results in Omega do not depend on them).",
+    "The equivalent system is the large-payload limit (K ~ g m_t diag(l), infinite payload "
+    "in M^-1) forced like the actual chain, by e_1 x'' / l_1; its FRF equals the paper's "
+    "closed forms (Eqs. 21, 27, 28, 33).",
+    "The experiment's link length and masses are not given in the paper. With the ratios "
+    "fixed, frequencies in Hz scale as sqrt(g / l) and do not depend on the masses. The "
+    "default length (4.81 cm) puts sqrt(2) omega0 at 13.1 Hz; the paper's simulated range "
+    "13.1-24.5 Hz then matches the large-payload bounds sqrt(2) .. sqrt(2/mu) omega0 (ratio "
+    "1.86 vs the paper's 1.87). The exact finite chain at rho = 16.6 has a narrower gap "
+    "(Omega 1.795-2.785); the measured 14.7-26.5 Hz is not derived from the model.",
+    "The paper labels case III fixed-fixed; its lattice ends carry grounded springs and the "
+    "chain keeps a zero-frequency mode. For even n a truncation mode lies in the gap at "
+    "Omega^2 = 1 + 1/kappa.",
+]
+
+
+def _build(
+    name: str, quick: bool, model: ExperimentModel | None, measured: MeasuredFRF | None
+) -> Panel:
+    if name == "fig2a":
+        return frf_panel(CASE_I, name, rho=1e2)
+    if name == "fig2b":
+        return frf_panel(CASE_I, name, rho=1e3)
+    if name == "fig2c":
+        return dispersion_panel(CASE_I, name, quick)
+    case = {"3": CASE_II, "4": CASE_III}.get(name[3])
+    if case is not None:
+        kind = name[4]
+        if kind == "c":
+            return frf_panel(case, name)
+        if kind == "d":
+            return field_panel(case, name)
+        return dispersion_panel(case, name, quick)
+    if name == "fig5b":
+        return pole_evolution_panel(name, quick)
+    if name == "fig5c":
+        return experiment_panel(name, model, measured)
+    return table1_panel(name)
+
+
+def reproduce(
+    out: str | Path = "pendula-reproduction",
+    only: list[str] | None = None,
+    quick: bool = False,
+    model: ExperimentModel | None = None,
+    measured: MeasuredFRF | None = None,
+    progress: Callable[[str, int, int], None] | None = None,
+    pdf: bool = True,
+) -> dict[str, Any]:
+    """Regenerate the paper's figures into ``out``: PNG (and PDF) figures, a netCDF file of
+    the data behind each, ``report.md`` and ``report.html``. Returns a summary dict with
+    the rows."""
+    names = list(FIGURES) if not only else only
+    unknown = [n for n in names if n not in FIGURES]
+    if unknown:
+        raise ParameterError("--only", f"names from {', '.join(FIGURES)}", ",".join(unknown))
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    import matplotlib.pyplot as plt
+
+    panels: list[Panel] = []
+    timings: dict[str, float] = {}
+    for k, name in enumerate(names):
+        if progress:
+            progress(name, k, len(names))
+        t0 = time.perf_counter()
+        panel = _build(name, quick, model, measured)
+        if panel.figure is not None:
+            fig = panel.figure
+            write_with(
+                out / f"{name}.png", lambda tmp, fig=fig: fig.savefig(tmp, format="png", dpi=150)
+            )
+            if pdf:
+                write_with(out / f"{name}.pdf", lambda tmp, fig=fig: fig.savefig(tmp, format="pdf"))
+            plt.close(fig)
+        if panel.data is not None:
+            save_dataset(panel.data, out / f"{name}.nc")
+        panels.append(panel)
+        timings[name] = time.perf_counter() - t0
+    if progress:
+        progress("report", len(names), len(names))
+    header = "pendula: reproduction of Al Ba'ba'a, Callanan & Nouh (2019)"
+    md, html = write_report(out, panels, header, NOTES)
+    rows = [r for p in panels for r in p.rows]
+    return {
+        "out": str(out),
+        "figures": [p.name for p in panels],
+        "rows": [r.as_dict() for r in rows],
+        "agree": sum(r.ok is True for r in rows),
+        "judged": sum(r.ok is not None for r in rows),
+        "report": [str(md), str(html)],
+        "seconds": timings,
+    }
