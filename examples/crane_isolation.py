@@ -27,8 +27,10 @@ for mu in np.linspace(0.1, 0.9, 17):
     f = np.linspace(*band, 200)
     worst = chain.frequency_response(f, unit="hz", output="acceleration", damping=damping).db.max()
     gaps = chain.band_gaps().hz
-    print(f"mu = {mu:.2f}: lattice gap {gaps[0][0]:.1f}-{gaps[0][1]:.1f} Hz, "
-          f"worst transmissibility in band {worst:.1f} dB")
+    print(
+        f"mu = {mu:.2f}: lattice gap {gaps[0][0]:.1f}-{gaps[0][1]:.1f} Hz, "
+        f"worst transmissibility in band {worst:.1f} dB"
+    )
     covers = gaps[0][0] <= band[0] / 1.05 and gaps[0][1] >= band[1] * 1.05
     if covers and (best is None or mu > best[0]):
         best = (mu, chain)
@@ -37,8 +39,9 @@ if best is None:
 mu, chain = best
 print(f"chosen mu = {mu:.2f} (the least contrast whose gap covers the band)")
 chain.with_(name=f"crane chain, mu = {mu:.2f}").save(out / "crane_design.toml")
-frf = chain.frequency_response(np.linspace(0.2, 30, 1500), unit="hz", output="acceleration",
-                               damping=damping)
+frf = chain.frequency_response(
+    np.linspace(0.2, 30, 1500), unit="hz", output="acceleration", damping=damping
+)
 fig = frf.plot(gaps=list(chain.band_gaps()))
 fig.axes[0].axvspan(*band, color="C3", alpha=0.15, label="trolley vibration")
 fig.axes[0].legend(fontsize="small")

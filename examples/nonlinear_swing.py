@@ -22,8 +22,10 @@ for deg in (1, 30, 60):
     lin = chain.simulate(t, phi0=phi0)
     non = chain.simulate(t, phi0=phi0, nonlinear=True, rtol=1e-10, atol=1e-12)
     diff = np.abs(non.angles - lin.angles).max() / phi0
-    print(f"{deg:2d} deg: nonlinear vs linear, max difference {100 * diff:.2f} % of the "
-          f"amplitude; energy drift {non.energy_drift():.1e}")
+    print(
+        f"{deg:2d} deg: nonlinear vs linear, max difference {100 * diff:.2f} % of the "
+        f"amplitude; energy drift {non.energy_drift():.1e}"
+    )
 fig = non.snapshots([0.0, 0.5, 1.0, 1.5])
 fig.savefig(out / "nonlinear_swing.png", dpi=120)
 non.animate(str(out / "nonlinear_swing.gif"), fps=20, every=20)

@@ -23,8 +23,10 @@ print(lat)
 d = dispersion(chain)
 print("lattice gaps (Hz):", [(round(lo, 2), round(hi, 2)) for lo, hi in d.gaps.hz])
 fg = finite_gaps(chain)
-print("finite chain gaps (Hz):",
-      [(round(a / 2 / np.pi, 2), round(b / 2 / np.pi, 2)) for a, b in fg.edges])
+print(
+    "finite chain gaps (Hz):",
+    [(round(a / 2 / np.pi, 2), round(b / 2 / np.pi, 2)) for a, b in fg.edges],
+)
 # isolation predicted from the attenuation per cell, against the finite chain's response
 for lo, hi in d.gaps:
     mid = 0.5 * (lo + hi)
@@ -32,8 +34,10 @@ for lo, hi in d.gaps:
     predicted = cb.isolation_db(chain.n // 3)[0]
     ss = chain.frequency_response([mid], output="angle", masses=[1, chain.n])
     measured = 20 * np.log10(abs(ss.response[0, 1] / ss.response[0, 0]))
-    print(f"at {mid / 2 / np.pi:.2f} Hz: predicted {predicted:.0f} dB over {chain.n // 3} "
-          f"cells, the chain's angles fall by {measured:.0f} dB")
+    print(
+        f"at {mid / 2 / np.pi:.2f} Hz: predicted {predicted:.0f} dB over {chain.n // 3} "
+        f"cells, the chain's angles fall by {measured:.0f} dB"
+    )
 fig = d.plot(unit="hz")
 fig.savefig(out / "three_link_bands.png", dpi=120)
 print(f"wrote {out / 'three_link_bands.png'}")

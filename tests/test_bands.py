@@ -225,3 +225,22 @@ def test_dispersion_result(case3: Chain, tmp_path) -> None:  # type: ignore[no-u
     )
     assert d.save(tmp_path / "d.nc").exists()
     assert d.to_xarray()["omega"].dims == ("beta", "branch")
+
+
+@pytest.mark.parametrize(
+    "cell", [([1.0, 0.25], [1.0]), ([1.0], [1.0, 0.2]), ([1.0, 0.4, 0.15], [0.3, 0.2, 0.1])]
+)
+def test_beaded_string_picture_has_the_same_bands(cell) -> None:  # type: ignore[no-untyped-def]
+    masses, lengths = cell
+    chain = Chain.periodic(30, masses, lengths, payload=1e4)
+    lat = chain.equivalent_lattice()
+    string = lat.string_picture()
+    assert not string.has_foundation
+    np.testing.assert_allclose(
+        bloch_frequencies(string, BETA) ** 2,
+        bloch_frequencies(lat, BETA) ** 2,
+        atol=1e-10 * lat.omega0**2,
+    )
+    exact = chain.equivalent_lattice(exact=True).string_picture()
+    np.testing.assert_allclose(exact.masses, chain.point_masses)
+    np.testing.assert_allclose(exact.springs, chain.linear().springs[1:])

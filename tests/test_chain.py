@@ -132,3 +132,23 @@ def test_omega0_without_payload() -> None:
     c = Chain.uniform(3, length=2.0)
     assert c.rho == 0.0
     assert c.omega0 == pytest.approx(math.sqrt(9.81 / 2.0))
+
+
+def test_files_are_written_atomically_with_normal_permissions(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import os
+    import stat
+
+    from pendula._atomic import write_with
+
+    c = Chain.uniform(3)
+    path = c.save(tmp_path / "c.toml")
+    assert stat.S_IMODE(os.stat(path).st_mode) & 0o044  # readable by others (umask allowing)
+
+    def crash(tmp):  # type: ignore[no-untyped-def]
+        tmp.write_text("half")
+        raise RuntimeError("crash while writing")
+
+    with pytest.raises(RuntimeError):
+        write_with(path, crash)
+    assert Chain.load(path) == c  # the old file is intact
+    assert [p.name for p in tmp_path.iterdir()] == ["c.toml"]  # no leftovers

@@ -36,8 +36,21 @@ def test_modes_json() -> None:
 
 def test_frf_writes_files(tmp_path) -> None:  # type: ignore[no-untyped-def]
     png, nc = tmp_path / "f.png", tmp_path / "f.nc"
-    r = run("frf", str(EXAMPLES / "crane.toml"), "--from", "0.5", "--to", "30", "--points",
-            "200", "--png", str(png), "--data", str(nc), "--json")
+    r = run(
+        "frf",
+        str(EXAMPLES / "crane.toml"),
+        "--from",
+        "0.5",
+        "--to",
+        "30",
+        "--points",
+        "200",
+        "--png",
+        str(png),
+        "--data",
+        str(nc),
+        "--json",
+    )
     assert r.exit_code == 0, r.output
     assert png.stat().st_size > 1000 and nc.stat().st_size > 1000
     assert json.loads(r.stdout)["isolation_bands"]
@@ -52,9 +65,24 @@ def test_bands_json(tmp_path) -> None:  # type: ignore[no-untyped-def]
 
 
 def test_simulate_and_animate(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    r = run("simulate", str(EXAMPLES / "crane.toml"), "--excitation", "burst", "--f0", "2.2",
-            "--cycles", "5", "--t-end", "4", "--png", str(tmp_path / "s.png"), "--data",
-            str(tmp_path / "s.nc"), "--animate", str(tmp_path / "s.gif"))
+    r = run(
+        "simulate",
+        str(EXAMPLES / "crane.toml"),
+        "--excitation",
+        "burst",
+        "--f0",
+        "2.2",
+        "--cycles",
+        "5",
+        "--t-end",
+        "4",
+        "--png",
+        str(tmp_path / "s.png"),
+        "--data",
+        str(tmp_path / "s.nc"),
+        "--animate",
+        str(tmp_path / "s.gif"),
+    )
     assert r.exit_code == 0, r.output
     assert (tmp_path / "s.gif").exists() and (tmp_path / "s.nc").exists()
 
@@ -79,8 +107,9 @@ def test_analyze(tmp_path) -> None:  # type: ignore[no-untyped-def]
 )
 def test_errors_are_one_line_with_exit_code_2(args: list[str], message: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
     args = [str(EXAMPLES / "crane.toml") if a == "EX" else a for a in args]
-    proc = subprocess.run([sys.executable, "-m", "pendula", *args], capture_output=True,
-                          text=True, cwd=tmp_path)
+    proc = subprocess.run(
+        [sys.executable, "-m", "pendula", *args], capture_output=True, text=True, cwd=tmp_path
+    )
     assert proc.returncode == 2, proc.stderr
     err = proc.stderr.strip().splitlines()
     assert len(err) == 1 and message in err[0] and "Traceback" not in proc.stderr
@@ -89,6 +118,7 @@ def test_errors_are_one_line_with_exit_code_2(args: list[str], message: str, tmp
 def test_bad_chain_file_is_one_line(tmp_path) -> None:  # type: ignore[no-untyped-def]
     p = tmp_path / "bad.toml"
     p.write_text("[ratios]\nn = 3\nmuu = 2\n")
-    proc = subprocess.run([sys.executable, "-m", "pendula", "modes", str(p)],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "pendula", "modes", str(p)], capture_output=True, text=True
+    )
     assert proc.returncode == 2 and "unknown key 'ratios.muu'" in proc.stderr

@@ -18,7 +18,9 @@ def test_reproduce_quick(tmp_path) -> None:  # type: ignore[no-untyped-def]
     out = tmp_path / "repro"
     proc = subprocess.run(
         [sys.executable, "-m", "pendula", "reproduce", "--quick", "--out", str(out), "--json"],
-        capture_output=True, text=True, timeout=600,
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
     summary = json.loads(proc.stdout)
@@ -51,8 +53,9 @@ def test_measured_overlay(tmp_path) -> None:  # type: ignore[no-untyped-def]
     labels = [line.get_label() for line in panel.figure.axes[0].lines]
     assert "measured" in labels
     csv2 = tmp_path / "db.csv"
-    np.savetxt(csv2, np.c_[f, 20 * np.log10(np.abs(h))], delimiter=",", header="f_hz,db",
-               comments="")
+    np.savetxt(
+        csv2, np.c_[f, 20 * np.log10(np.abs(h))], delimiter=",", header="f_hz,db", comments=""
+    )
     np.testing.assert_allclose(load_measured_frf(csv2).db, meas.db)
 
 

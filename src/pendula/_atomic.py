@@ -8,7 +8,7 @@ import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
-__all__ = ["atomic_path", "write_text_atomic", "write_with"]
+__all__ = ["atomic_path", "write_text_atomic", "write_with", "save_figure"]
 
 
 @contextlib.contextmanager
@@ -24,6 +24,10 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     tmp_path = Path(tmp)
     try:
         yield tmp_path
+        # mkstemp creates the file private (0600); give it the usual permissions
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp_path, 0o666 & ~umask)
         os.replace(tmp_path, target)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
@@ -43,3 +47,12 @@ def write_with(path: str | Path, writer: Callable[[Path], object]) -> Path:
     with atomic_path(path) as tmp:
         writer(tmp)
     return Path(path)
+
+
+def save_figure(fig: object, path: str | Path, dpi: int = 150) -> Path:
+    """Save a matplotlib figure atomically; the format follows the suffix (png, pdf, svg)."""
+    target = Path(path)
+    fmt = target.suffix.lstrip(".").lower() or "png"
+    with atomic_path(target) as tmp:
+        fig.savefig(tmp, format=fmt, dpi=dpi)  # type: ignore[attr-defined]
+    return target

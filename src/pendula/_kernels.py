@@ -8,33 +8,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["sturm_counts", "tridiag_solve_many", "frf_tridiagonal", "eigenvalues_by_index"]
+__all__ = ["sturm_counts", "frf_tridiagonal", "eigenvalues_by_index"]
 
 
 @cache
 def _compiled() -> dict[str, Any]:
     import numba as nb
-
-    @nb.njit(cache=True, parallel=True)
-    def sturm(d, e2, shifts, pivmin):
-        out = np.empty(shifts.size, dtype=np.int64)
-        n = d.size
-        for k in nb.prange(shifts.size):
-            lam = shifts[k]
-            count = 0
-            q = d[0] - lam
-            if abs(q) < pivmin:
-                q = -pivmin
-            if q < 0:
-                count += 1
-            for i in range(1, n):
-                q = d[i] - lam - e2[i - 1] / q
-                if abs(q) < pivmin:
-                    q = -pivmin
-                if q < 0:
-                    count += 1
-            out[k] = count
-        return out
 
     @nb.njit(cache=True)
     def count1(d, e2, lam, pivmin):
@@ -53,6 +32,13 @@ def _compiled() -> dict[str, Any]:
         return count
 
     @nb.njit(cache=True, parallel=True)
+    def sturm(d, e2, shifts, pivmin):
+        out = np.empty(shifts.size, dtype=np.int64)
+        for k in nb.prange(shifts.size):
+            out[k] = count1(d, e2, shifts[k], pivmin)
+        return out
+
+    @nb.njit(cache=True, parallel=True)
     def kth(d, e2, indices, lo, hi, rtol, pivmin):
         # eigenvalue number indices[j] (0-based, ascending) by bisection on Sturm counts in
         # the bracket [lo[j], hi[j]] (count(lo) <= k < count(hi))
@@ -69,52 +55,6 @@ def _compiled() -> dict[str, Any]:
                 else:
                     a = mid
             out[j] = 0.5 * (a + b)
-        return out
-
-    @nb.njit(cache=True)
-    def gtsv(dl, d, du, du2, b):
-        # In-place tridiagonal solve with partial pivoting (LAPACK ?gtsv); b holds the result.
-        n = d.size
-        for i in range(n - 1):
-            du2[i] = 0
-            if abs(d[i]) >= abs(dl[i]):
-                if d[i] == 0:
-                    d[i] = 1e-300
-                fact = dl[i] / d[i]
-                d[i + 1] -= fact * du[i]
-                b[i + 1] -= fact * b[i]
-            else:
-                fact = d[i] / dl[i]
-                d[i] = dl[i]
-                temp = d[i + 1]
-                d[i + 1] = du[i] - fact * temp
-                if i < n - 2:
-                    du2[i] = du[i + 1]
-                    du[i + 1] = -fact * du2[i]
-                du[i] = temp
-                temp2 = b[i]
-                b[i] = b[i + 1]
-                b[i + 1] = temp2 - fact * b[i + 1]
-        if d[n - 1] == 0:
-            d[n - 1] = 1e-300
-        b[n - 1] /= d[n - 1]
-        if n > 1:
-            b[n - 2] = (b[n - 2] - du[n - 2] * b[n - 1]) / d[n - 2]
-        for i in range(n - 3, -1, -1):
-            b[i] = (b[i] - du[i] * b[i + 1] - du2[i] * b[i + 2]) / d[i]
-
-    @nb.njit(cache=True, parallel=True)
-    def gtsv_many(lower, diag, upper, rhs):
-        nf, n = diag.shape
-        out = np.empty_like(rhs)
-        for k in nb.prange(nf):
-            dl = lower[k].copy()
-            d = diag[k].copy()
-            du = upper[k].copy()
-            du2 = np.zeros(n, dtype=d.dtype)
-            b = rhs[k].copy()
-            gtsv(dl, d, du, du2, b)
-            out[k] = b
         return out
 
     @nb.njit(cache=True, parallel=True)
@@ -183,7 +123,7 @@ def _compiled() -> dict[str, Any]:
                         j += 1
         return phi_out, u_out
 
-    return {"sturm": sturm, "gtsv_many": gtsv_many, "frf": frf, "kth": kth}
+    return {"sturm": sturm, "frf": frf, "kth": kth}
 
 
 def sturm_counts(
@@ -227,19 +167,6 @@ def eigenvalues_by_index(
         lo_arr = np.ascontiguousarray(brackets[0], dtype=float)
         hi_arr = np.ascontiguousarray(brackets[1], dtype=float)
     return np.asarray(_compiled()["kth"](d, e2, idx, lo_arr, hi_arr, rtol, pivmin))
-
-
-def tridiag_solve_many(
-    lower: NDArray[Any], diag: NDArray[Any], upper: NDArray[Any], rhs: NDArray[Any]
-) -> NDArray[Any]:
-    """Solve many tridiagonal systems at once (one per row), with partial pivoting.
-
-    Arrays have shape (nsys, n) (``lower`` and ``upper`` of length n-1 padded to n); the
-    dtype is that of the inputs (float or complex).
-    """
-    dtype = np.result_type(lower, diag, upper, rhs)
-    args = [np.ascontiguousarray(a, dtype=dtype) for a in (lower, diag, upper, rhs)]
-    return np.asarray(_compiled()["gtsv_many"](*args))
 
 
 def _threads() -> int:

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ._atomic import write_with
+from ._atomic import save_figure
 from .chain import Chain
 from .paper.report import Panel, Row, write_report
 from .results import save_dataset
@@ -111,9 +111,7 @@ def analyze(
     for p in panels:
         if p.figure is not None:
             f = p.figure
-            write_with(
-                out / f"{p.name}.png", lambda tmp, f=f: f.savefig(tmp, format="png", dpi=150)
-            )
+            save_figure(f, out / f"{p.name}.png")
             plt.close(f)
         if p.data is not None:
             save_dataset(p.data, out / f"{p.name}.nc")

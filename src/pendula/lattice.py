@@ -18,7 +18,7 @@ the row sums, and the boundary springs are what the end rows add to the periodic
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -93,6 +93,7 @@ class EquivalentLattice(Result):
     exact: bool
     reference_mass: float
     omega0: float
+    _chain: Chain | None = field(default=None, repr=False, compare=False)
 
     @property
     def stiffness_unit(self) -> float:
@@ -160,6 +161,10 @@ class EquivalentLattice(Result):
             "cell_foundation": cf.tolist(),
             "boundary_springs": [b / self.stiffness_unit for b in self.boundary],
         }
+        if self._chain is not None:
+            st = self.string_picture()
+            out["string_cell_masses"] = st.nd("cell_masses").tolist()
+            out["string_cell_springs"] = st.nd("cell_springs").tolist()
         if self.period == 2:
             out["stiffness_ratio"] = cs[0] / cs[1]
             out["mass_ratio"] = cm[1] / cm[0]
@@ -171,6 +176,39 @@ class EquivalentLattice(Result):
         return (
             f"EquivalentLattice({self.classification}, period={self.period}, "
             f"{'exact' if self.exact else 'large-payload'}, n={self.masses.size})"
+        )
+
+    def string_picture(self) -> EquivalentLattice:
+        """The beaded-string picture of the same chain (PHYSICS.md): bead masses ``m_i``
+        joined by springs ``k_j = g S_j / l_j`` (``g m_t / l_j`` in the large-payload
+        limit), fixed at the cart. Case II is then a diatomic *mass* lattice and case III a
+        diatomic *spring* lattice; both pictures have the same frequencies."""
+        assert self._chain is not None
+        c = self._chain
+        tension = c.g * (c.hanging_masses if self.exact else np.full(c.n, c.payload))
+        k = tension / c.lengths
+        m = c.point_masses if self.exact else c.masses
+        nxt = np.concatenate((k[1:], [0.0]))
+        p = self.period
+        ck = (c.g * c.payload if c.payload > 0 else c.g) / c.lengths[:p]
+        cm = c.masses[:p]
+        cell_springs = np.roll(ck, -1)  # bead j to j+1: k_{j+1}
+        cell_diag = ck + cell_springs
+        return EquivalentLattice(
+            masses=m,
+            springs=k[1:],
+            foundation=np.concatenate(([k[0]], np.zeros(c.n - 1))),
+            diagonal=k + nxt,
+            period=p,
+            cell_masses=cm,
+            cell_springs=cell_springs,
+            cell_foundation=np.zeros(p),
+            cell_diagonal=cell_diag,
+            boundary=(float(k[0]), 0.0),
+            exact=self.exact,
+            reference_mass=self.reference_mass,
+            omega0=self.omega0,
+            _chain=None,
         )
 
     def stiffness_matrix_banded(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -283,4 +321,5 @@ def equivalent_lattice(chain: Chain, exact: bool = False) -> EquivalentLattice:
         exact=exact,
         reference_mass=chain.reference_mass,
         omega0=chain.omega0,
+        _chain=chain,
     )

@@ -8,7 +8,7 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from .._atomic import write_with
+from .._atomic import save_figure
 from ._options import AlphaOpt, BetaOpt, JointOpt, ZetaOpt, make_damping, progress_bar
 from ._util import console, handles_errors, load, print_json
 from .app import ChainArg, app
@@ -75,7 +75,7 @@ def frf(
         )
     res.save(data)
     fig = res.plot()
-    write_with(png, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
+    save_figure(fig, png)
     bands = res.isolation_bands(threshold_db)
     if as_json:
         print_json(

@@ -73,10 +73,9 @@ def modes(
             table.add_row(str(i + 1), f"{w:.6g}", f"{h:.6g}", f"{o:.6g}")
         console().print(table)
     if plot is not None:
-        from .._atomic import write_with
+        from .._atomic import save_figure
 
-        fig = m.plot()
-        write_with(plot, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
+        save_figure(m.plot(), plot)
 
 
 def _register() -> None:

@@ -8,7 +8,7 @@ from typing import Annotated, Any
 import numpy as np
 import typer
 
-from .._atomic import write_with
+from .._atomic import save_figure
 from ._util import console, handles_errors, load, print_json
 from .app import ChainArg, app
 
@@ -55,7 +55,7 @@ def bands(
         label = "truncation mode" if i == 0 else None
         ax.axhline(w / chain.omega0, color="C2", ls="-.", lw=1, label=label)
     ax.legend(fontsize="small", loc="lower right")
-    write_with(png, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
+    save_figure(fig, png)
     summary = lat.summary()
     lattice_gaps = _gap_rows(disp.gaps, chain.omega0)
     chain_gaps = _gap_rows(fg.edges, chain.omega0)
@@ -95,6 +95,12 @@ def bands(
     )
     con.print(
         "  boundary springs / m w0^2: " + ", ".join(f"{x:.4g}" for x in summary["boundary_springs"])
+    )
+    con.print(
+        "beaded-string picture (same frequencies): bead masses / m: "
+        + ", ".join(f"{x:.4g}" for x in summary["string_cell_masses"])
+        + "; springs / m w0^2: "
+        + ", ".join(f"{x:.4g}" for x in summary["string_cell_springs"])
     )
     for title, rows in (
         ("large-payload lattice gaps", lattice_gaps),

@@ -13,6 +13,10 @@ from .app import ChainArg, app
 __all__ = ["reproduce", "experiment", "analyze"]
 
 
+def _fmt(x: object) -> str:
+    return x if isinstance(x, str) else format(float(x), ".4g")  # type: ignore[arg-type]
+
+
 @app.command()
 @handles_errors
 def reproduce(
@@ -68,7 +72,7 @@ def reproduce(
         ]
         con.print(
             f"{mark} {r['figure']}: {r['statement']}: paper {r['paper']}, "
-            f"pendula {r['computed'] if isinstance(r['computed'], str) else format(r['computed'], '.4g')}"
+            f"pendula {_fmt(r['computed'])}"
         )
     con.print(
         f"{summary['agree']} of {summary['judged']} statements agree; "
@@ -91,12 +95,13 @@ def experiment(
     dependence on the link length, and the FRF of the even masses (measured data overlaid)."""
     import numpy as np
 
-    from .._atomic import write_with
+    from .._atomic import save_figure
     from ..paper.experiment import ExperimentModel, load_measured_frf
     from ..paper.figures_experiment import experiment_panel
 
-    kw = {"mass": mass, "zeta": zeta}
-    model = ExperimentModel(**kw) if length is None else ExperimentModel(length=length, **kw)
+    model = ExperimentModel(mass=mass, zeta=zeta)
+    if length is not None:
+        model = ExperimentModel(mass=mass, zeta=zeta, length=length)
     gaps = model.gaps_hz()
     con = console()
     con.print(
@@ -110,7 +115,7 @@ def experiment(
         con.print(f"  l = {ell * 100:.3g} cm: finite chain gap {lo:.2f} - {hi:.2f} Hz")
     meas = load_measured_frf(measured) if measured is not None else None
     panel = experiment_panel("experiment", model, meas)
-    write_with(png, lambda tmp: panel.figure.savefig(tmp, format="png", dpi=150))
+    save_figure(panel.figure, png)
     con.print(f"wrote {png}")
 
 

@@ -8,7 +8,7 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from .._atomic import write_with
+from .._atomic import save_figure
 from ._options import AlphaOpt, BetaOpt, JointOpt, make_damping, progress_bar
 from ._util import console, handles_errors, load
 from .app import ChainArg, app
@@ -89,7 +89,7 @@ def simulate(
         )
     sim.save(data)
     fig = sim.plot(masses="payload")
-    write_with(png, lambda tmp: fig.savefig(tmp, format="png", dpi=150))
+    save_figure(fig, png)
     con = console()
     con.print(repr(sim))
     con.print(

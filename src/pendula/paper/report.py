@@ -35,7 +35,7 @@ class Row:
     def ok(self) -> bool | None:
         if self.kind == "note":
             return None
-        p, c = float(self.paper), float(self.computed)  # type: ignore[arg-type]
+        p, c = float(self.paper), float(self.computed)
         if self.kind == "abs":
             return abs(c - p) <= self.tolerance
         if self.kind == "rel":

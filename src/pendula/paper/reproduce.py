@@ -7,7 +7,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from .._atomic import write_with
+from .._atomic import save_figure
 from ..errors import ParameterError
 from ..results import save_dataset
 from .cases import CASE_I, CASE_II, CASE_III
@@ -103,11 +103,9 @@ def reproduce(
         panel = _build(name, quick, model, measured)
         if panel.figure is not None:
             fig = panel.figure
-            write_with(
-                out / f"{name}.png", lambda tmp, fig=fig: fig.savefig(tmp, format="png", dpi=150)
-            )
+            save_figure(fig, out / f"{name}.png")
             if pdf:
-                write_with(out / f"{name}.pdf", lambda tmp, fig=fig: fig.savefig(tmp, format="pdf"))
+                save_figure(fig, out / f"{name}.pdf")
             plt.close(fig)
         if panel.data is not None:
             save_dataset(panel.data, out / f"{name}.nc")
