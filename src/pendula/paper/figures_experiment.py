@@ -139,8 +139,30 @@ def experiment_panel(
             note="measured data can be overlaid with --measured",
         ),
     ]
+    lengths = np.array([0.02, model.length, 0.10, 0.20])
+    sens = model.sensitivity(lengths, [model.mass, 10 * model.mass])
+    table = [
+        "How the model's gap in Hz depends on the unknown parameters (rho = 16.6, mu = 1/3.46):",
+        "",
+        "| link length (cm) | heavy mass (kg) | large-payload gap (Hz) | finite chain gap (Hz) |",
+        "| --- | --- | --- | --- |",
+    ]
+    for ell, lo, hi in sens["length"]:
+        lat_e = ExperimentModel(length=ell, mass=model.mass).gaps_hz()["lattice"]
+        table.append(
+            f"| {100 * ell:.3g} | {model.mass:g} | {lat_e[0]:.2f} - {lat_e[1]:.2f} | "
+            f"{lo:.2f} - {hi:.2f} |"
+        )
+    for m, lo, hi in sens["mass"]:
+        table.append(f"| {100 * model.length:.3g} | {m:g} | (as above) | {lo:.2f} - {hi:.2f} |")
+    table += ["", "Frequencies scale as 1/sqrt(l) and do not depend on the masses at fixed ratios."]
     return Panel(
-        name, "experiment: transfer functions of the even masses", fig, frf.to_xarray(), rows
+        name,
+        "experiment: transfer functions of the even masses",
+        fig,
+        frf.to_xarray(),
+        rows,
+        text="\n".join(table),
     )
 
 
