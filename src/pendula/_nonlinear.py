@@ -21,7 +21,7 @@ __all__ = ["kernels"]
 def kernels() -> dict[str, Any]:
     import numba as nb
 
-    @nb.njit(cache=True, fastmath=True)
+    @nb.njit(cache=True, fastmath=True, error_model="numpy")
     def rhs(phi, dphi, xdd, im, il, l, g, c, T, a, b, cc, rhs_t, P, out):
         # im = 1 / m, il = 1 / l: multiplications instead of divisions in the hot loops
         # work arrays: T (tensions), a, b, cc (tridiagonal), rhs_t, P (damper forces); the
@@ -101,7 +101,7 @@ def kernels() -> dict[str, Any]:
         )
         return out
 
-    @nb.njit(cache=True)
+    @nb.njit(cache=True, error_model="numpy")
     def rk4(phi0, dphi0, acc, dt, substeps, nout, m, l, g, c):
         # fixed-step RK4; acc holds the cart acceleration at every half step
         # (2 * substeps * (nout - 1) + 1 samples); returns phi, dphi at the output times
