@@ -26,12 +26,14 @@ from .errors import ParameterError
 from .units import check_memory
 
 if TYPE_CHECKING:  # pragma: no cover - imports for type checkers only
+    from .bands import BandGaps
     from .damping import Damping
     from .frf import FrequencyResponse
     from .lattice import EquivalentLattice
     from .linear import LinearModel
     from .modes import Modes
     from .poles import PoleZeroMap
+    from .simulate import Simulation
 
 __all__ = ["Chain"]
 
@@ -344,13 +346,13 @@ class Chain:
 
         return equivalent_lattice(self, exact=exact)
 
-    def band_gaps(self, **kwargs: Any) -> Any:
+    def band_gaps(self) -> BandGaps:
         """Band gaps of the large-payload lattice; see :func:`pendula.bands.band_gaps`."""
         from .bands import band_gaps
 
-        return band_gaps(self, **kwargs)
+        return band_gaps(self)
 
-    def simulate(self, t: ArrayLike, excitation: Any = None, **kwargs: Any) -> Any:
+    def simulate(self, t: ArrayLike, excitation: Any = None, **kwargs: Any) -> Simulation:
         """Time-domain simulation; see :func:`pendula.simulate.simulate`."""
         from .simulate import simulate
 

@@ -111,7 +111,7 @@ def experiment(
     con.print("large-payload gap: {:.2f} - {:.2f} Hz".format(*gaps["lattice"]))
     con.print("finite chain (rho = 16.6) gap: {:.2f} - {:.2f} Hz".format(*gaps["finite_chain"]))
     sens = model.sensitivity(model.length * np.array([0.5, 1.0, 2.0]), [model.mass])
-    for ell, lo, hi in sens["length"]:
+    for ell, _, _, lo, hi in sens["length"]:
         con.print(f"  l = {ell * 100:.3g} cm: finite chain gap {lo:.2f} - {hi:.2f} Hz")
     meas = load_measured_frf(measured) if measured is not None else None
     panel = experiment_panel("experiment", model, meas)

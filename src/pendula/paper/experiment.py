@@ -86,14 +86,14 @@ class ExperimentModel:
         }
 
     def sensitivity(self, lengths: ArrayLike, masses: ArrayLike) -> dict[str, Any]:
-        """Gap edges (Hz) of the finite chain against the link length and the heavy mass."""
+        """Gap edges (Hz) against the link length and against the heavy mass: rows of
+        ``(value, lattice low, lattice high, finite-chain low, finite-chain high)``."""
         out: dict[str, Any] = {"length": [], "mass": []}
-        for ell in np.atleast_1d(lengths):
-            g = ExperimentModel(length=float(ell), mass=self.mass).gaps_hz()["finite_chain"]
-            out["length"].append((float(ell), *g))
-        for m in np.atleast_1d(masses):
-            g = ExperimentModel(length=self.length, mass=float(m)).gaps_hz()["finite_chain"]
-            out["mass"].append((float(m), *g))
+        for key, values in (("length", lengths), ("mass", masses)):
+            for val in np.atleast_1d(values):
+                kw = {"length": self.length, "mass": self.mass, key: float(val)}
+                g = ExperimentModel(zeta=self.zeta, **kw).gaps_hz()  # type: ignore[arg-type]
+                out[key].append((float(val), *g["lattice"], *g["finite_chain"]))
         return out
 
 

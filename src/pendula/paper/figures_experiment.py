@@ -147,14 +147,10 @@ def experiment_panel(
         "| link length (cm) | heavy mass (kg) | large-payload gap (Hz) | finite chain gap (Hz) |",
         "| --- | --- | --- | --- |",
     ]
-    for ell, lo, hi in sens["length"]:
-        lat_e = ExperimentModel(length=ell, mass=model.mass).gaps_hz()["lattice"]
-        table.append(
-            f"| {100 * ell:.3g} | {model.mass:g} | {lat_e[0]:.2f} - {lat_e[1]:.2f} | "
-            f"{lo:.2f} - {hi:.2f} |"
-        )
-    for m, lo, hi in sens["mass"]:
-        table.append(f"| {100 * model.length:.3g} | {m:g} | (as above) | {lo:.2f} - {hi:.2f} |")
+    for key in ("length", "mass"):
+        for val, a, b, lo, hi in sens[key]:
+            ell, m = (val, model.mass) if key == "length" else (model.length, val)
+            table.append(f"| {100 * ell:.3g} | {m:g} | {a:.2f} - {b:.2f} | {lo:.2f} - {hi:.2f} |")
     table += ["", "Frequencies scale as 1/sqrt(l) and do not depend on the masses at fixed ratios."]
     return Panel(
         name,
