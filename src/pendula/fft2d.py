@@ -65,7 +65,7 @@ class SpectralDispersion(Result):
             attrs={"omega0": self.omega0},
         )
 
-    def plot(self, ax: Any = None, *, omega_max: float | None = None, levels: int = 12) -> Any:
+    def plot(self, ax: Any = None, *, omega_max: float | None = None, levels: int = 8) -> Any:
         """Contours of ``|U|`` (dB) with the analytic branches dashed."""
         from .plotting.fft2d import plot_spectral
 

@@ -243,7 +243,7 @@ def dispersion_panel(case: PaperCase, name: str, quick: bool = False) -> Panel:
     sd = spectral_dispersion(chain, sim)
     fig, ax = plt.subplots(figsize=(4.8, 4))
     sd.plot(ax=ax, omega_max=case.omega_max)
-    ax.set_title(f"{case.label}, n = {chain.n}: 2D FFT of a pulse response")
+    ax.set_title(f"{case.label}, n = {chain.n}: 2D FFT", fontsize=9)
     fig.tight_layout()
     fom = sd.figure_of_merit(0.1)
     rows = [

@@ -38,7 +38,7 @@ def pole_evolution_panel(name: str = "fig5b", quick: bool = False) -> Panel:
     axz.set_ylim(1.0, 3.4)
     axz.set_ylabel(r"$\Omega$")
     axz.set_title(r"close-up, $\varrho$ = 16.6")
-    axz.legend(loc="upper left")
+    axz.legend(loc="lower right", fontsize=7)
     fig.tight_layout()
     limit = pe.Omega[-1]
     below = limit[limit < np.sqrt(2) + 1e-3].max()

@@ -15,7 +15,7 @@ __all__ = ["plot_spectral"]
 
 
 def plot_spectral(
-    sd: SpectralDispersion, ax: Any = None, omega_max: float | None = None, levels: int = 12
+    sd: SpectralDispersion, ax: Any = None, omega_max: float | None = None, levels: int = 8
 ) -> Any:
     """Filled contours of ``|U|`` in dB (top 40 dB) against beta/pi and Omega, with the
     analytic branches of the equivalent lattice dashed."""
