@@ -244,3 +244,16 @@ def test_beaded_string_picture_has_the_same_bands(cell) -> None:  # type: ignore
     exact = chain.equivalent_lattice(exact=True).string_picture()
     np.testing.assert_allclose(exact.masses, chain.point_masses)
     np.testing.assert_allclose(exact.springs, chain.linear().springs[1:])
+
+
+def test_aperiodic_chains(rng) -> None:  # type: ignore[no-untyped-def]
+    from pendula import ParameterError
+
+    chain = Chain(rng.uniform(1, 2, 3000), 1.0, payload=10.0)
+    assert detect_period(chain.masses, chain.lengths) == 3000
+    assert chain.equivalent_lattice().classification.startswith("no repeating cell")
+    with pytest.raises(ParameterError, match="^chain must be periodic"):
+        chain.band_gaps()
+    assert chain.frequency_response([1.0]).gaps == ()
+    periodic = Chain.from_ratios(20, mu=0.25, rho=1e3)
+    assert periodic.frequency_response([1.0]).gaps == tuple(periodic.band_gaps())

@@ -3,7 +3,6 @@ API: modes, gaps, equivalent lattice, FRF to the payload, isolation bands, dispe
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -54,7 +53,11 @@ def analyze(
     lines.append(f"lowest mode {modes.hz[0]:.4g} Hz; highest computed {modes.hz[-1]:.4g} Hz")
     top = float(modes.omega[-1]) * 1.2
     gaps_rad: list[tuple[float, float]] = []
-    if chain.payload > 0:
+    from .bands import MAX_CELL
+
+    if chain.payload > 0 and chain.equivalent_lattice().period > MAX_CELL:
+        lines.append("no repeating cell: the chain has no Bloch band gaps to report")
+    elif chain.payload > 0:
         lat = chain.equivalent_lattice()
         s = lat.summary()
         gaps = chain.band_gaps()
@@ -94,7 +97,6 @@ def analyze(
         )
     freqs = np.linspace(top / 2000, top, 2000)
     frf = chain.frequency_response(freqs, output="acceleration")
-    frf = dataclasses.replace(frf, gaps=tuple(gaps_rad))
     fig = frf.plot(unit="hz")
     bands = frf.isolation_bands(threshold_db)
     text = ", ".join(f"{lo / (2 * np.pi):.4g}-{hi / (2 * np.pi):.4g} Hz" for lo, hi in bands)

@@ -54,10 +54,26 @@ def _lattice(obj: Any) -> EquivalentLattice:
     raise ParameterError("chain", "a Chain or an EquivalentLattice", type(obj).__name__)
 
 
+#: Longest cell (in links) for a Bloch analysis; longer "cells" mean no repeating pattern.
+MAX_CELL = 512
+
+
+def _check_period(lattice: EquivalentLattice) -> int:
+    if lattice.period > MAX_CELL:
+        from .errors import ParameterError
+
+        raise ParameterError(
+            "chain",
+            f"periodic with a cell of at most {MAX_CELL} links for a Bloch analysis",
+            detail=f"its smallest repeating cell has {lattice.period} links",
+        )
+    return lattice.period
+
+
 def bloch_frequencies(lattice: EquivalentLattice, beta: ArrayLike) -> NDArray[np.float64]:
     """Branches ``omega_j(beta)`` (rad/s), shape (len(beta), p), ascending in ``j``."""
     b = np.atleast_1d(np.asarray(beta, dtype=float))
-    p = lattice.period
+    p = _check_period(lattice)
     D, k, M = lattice.cell_diagonal, lattice.cell_springs, lattice.cell_masses
     K = np.zeros((b.size, p, p), dtype=complex)
     idx = np.arange(p)
@@ -79,7 +95,7 @@ def half_trace(lattice: EquivalentLattice, omega: ArrayLike) -> NDArray[np.float
     band)."""
     w = np.atleast_1d(np.asarray(omega, dtype=float))
     D, k, M = lattice.cell_diagonal, lattice.cell_springs, lattice.cell_masses
-    p = lattice.period
+    p = _check_period(lattice)
     # state (u_j, u_{j-1}) -> (u_{j+1}, u_j) from the row
     # k_{j-1} u_{j-1} - (D_j - w^2 M_j) u_j + k_j u_{j+1} = 0
     T = np.zeros((w.size, 2, 2))

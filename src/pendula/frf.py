@@ -359,6 +359,7 @@ def frequency_response(
         else:
             resp = (1.0 + w2 * u) / (-w2) if input == "acceleration" else 1.0 + w2 * u
     return FrequencyResponse(
+        gaps=_known_gaps(chain),
         frequencies=f,
         unit=unit,
         omega=w,
@@ -370,3 +371,14 @@ def frequency_response(
         response_unit=_UNITS[(output, input)],
         label=("equivalent " if equivalent else "") + (chain.name or "chain"),
     )
+
+
+def _known_gaps(chain: Chain) -> tuple[tuple[float, float], ...]:
+    """The large-payload lattice's gaps (rad/s) when the chain is periodic with a payload,
+    for shading plots; empty otherwise."""
+    from .bands import MAX_CELL, band_gaps
+    from .lattice import detect_period
+
+    if chain.payload <= 0 or detect_period(chain.masses, chain.lengths) > MAX_CELL:
+        return ()
+    return tuple(band_gaps(chain))

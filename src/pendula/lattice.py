@@ -34,22 +34,31 @@ __all__ = ["EquivalentLattice", "equivalent_lattice", "detect_period"]
 
 
 def detect_period(
-    masses: NDArray[np.float64], lengths: NDArray[np.float64], rtol: float = 1e-12
+    masses: NDArray[np.float64],
+    lengths: NDArray[np.float64],
+    rtol: float = 1e-12,
+    max_checks: int = 64,
 ) -> int:
     """The smallest ``p`` such that masses and lengths repeat with period ``p`` (payload
     excluded); ``n`` for a chain with no repeating pattern.
+
+    Candidate periods are those whose first entries match; at most ``max_checks`` of them
+    are checked in full (O(n) each), so aperiodic chains cost O(n) too.
 
     >>> import numpy as np
     >>> detect_period(np.array([1.0, 2, 3, 1, 2, 3, 1]), np.ones(7))
     3
     """
     n = masses.size
-    for p in range(1, n + 1):
-        if np.allclose(masses[p:], masses[: n - p], rtol=rtol, atol=0) and np.allclose(
-            lengths[p:], lengths[: n - p], rtol=rtol, atol=0
-        ):
-            return p
-    return n  # pragma: no cover - p = n always matches
+
+    def close(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.bool_]:
+        return np.asarray(np.abs(a - b) <= rtol * np.abs(b))
+
+    first = close(masses[1:], masses[0]) & close(lengths[1:], lengths[0])
+    for p in (np.flatnonzero(first) + 1)[:max_checks]:
+        if close(masses[p:], masses[: n - p]).all() and close(lengths[p:], lengths[: n - p]).all():
+            return int(p)
+    return n
 
 
 @dataclass(frozen=True, repr=False)
@@ -130,6 +139,10 @@ class EquivalentLattice(Result):
     def classification(self) -> str:
         """The lattice type in words (as in the paper's Table 1)."""
         p = self.period
+        from .bands import MAX_CELL
+
+        if p > MAX_CELL:
+            return f"no repeating cell shorter than {MAX_CELL} links (graded lattice)"
         rel = self.stiffness_unit * 1e-9
         masses_equal = np.allclose(self.cell_masses, self.cell_masses[0], rtol=1e-9)
         springs_equal = np.allclose(self.cell_springs, self.cell_springs[0], rtol=1e-9, atol=rel)

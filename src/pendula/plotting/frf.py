@@ -35,7 +35,11 @@ def plot_frf(
         ax.plot(x, db[:, j], label=lab, **line_kw)
     gap_list = gaps if gaps is not None else frf.gaps
     if gap_list:
-        shade_gaps(ax, [tuple(from_rad_s(np.asarray(g), unit, frf.omega0)) for g in gap_list])
+        shade_gaps(
+            ax,
+            [tuple(from_rad_s(np.asarray(g), unit, frf.omega0)) for g in gap_list],
+            label="band gap (lattice)",
+        )
     ax.set_xlabel(freq_label(unit))
     what = {
         "angle": r"$\phi$",
