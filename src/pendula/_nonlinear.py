@@ -65,18 +65,19 @@ def kernels() -> dict[str, Any]:
         for i in range(n - 2, -1, -1):
             b[i] = (rhs_t[i] - cc[i] * b[i + 1]) / b[i]
         # b now holds the tensions; out holds sin differences; cc holds -cos diff / m
+        sd_prev = 0.0  # sin(phi[i] - phi[i-1]) from the previous pass (out is overwritten)
         for i in range(n):
             acc = P[i] * im[i]
+            sdi = out[i]
             if i + 1 < n:
                 # cc[i] = -cos(phi[i+1] - phi[i]) / m[i]
-                acc += b[i + 1] * out[i] * im[i] + P[i + 1] * cc[i]
+                acc += b[i + 1] * sdi * im[i] + P[i + 1] * cc[i]
             if i == 0:
                 acc += -g * s0 + xdd * c0
             else:
-                acc += (-b[i - 1] * out[i - 1] + P[i]) * im[i - 1] + P[i - 1] * cc[i - 1]
-            rhs_t[i] = acc * il[i]
-        for i in range(n):
-            out[i] = rhs_t[i]
+                acc += (-b[i - 1] * sd_prev + P[i]) * im[i - 1] + P[i - 1] * cc[i - 1]
+            out[i] = acc * il[i]
+            sd_prev = sdi
 
     @nb.njit(cache=True)
     def rhs_alloc(phi, dphi, xdd, m, l, g, c):
@@ -101,7 +102,7 @@ def kernels() -> dict[str, Any]:
         )
         return out
 
-    @nb.njit(cache=True, error_model="numpy")
+    @nb.njit(cache=True, fastmath=True, error_model="numpy")
     def rk4(phi0, dphi0, acc, dt, substeps, nout, m, l, g, c):
         # fixed-step RK4; acc holds the cart acceleration at every half step
         # (2 * substeps * (nout - 1) + 1 samples); returns phi, dphi at the output times
