@@ -152,3 +152,35 @@ def test_files_are_written_atomically_with_normal_permissions(tmp_path) -> None:
         write_with(path, crash)
     assert Chain.load(path) == c  # the old file is intact
     assert [p.name for p in tmp_path.iterdir()] == ["c.toml"]  # no leftovers
+
+
+@pytest.mark.parametrize(
+    ("call", "name"),
+    [
+        (lambda c: c.modes(k=0), "k"),
+        (lambda c: c.modes(band=(2.0, 1.0)), "band"),
+        (lambda c: c.modes(k=2, band=(0.0, 1.0)), "k and band"),
+        (lambda c: c.sturm_count([-1.0]), "frequency"),
+        (lambda c: c.sturm_count(1.0, unit="rpm"), "unit"),
+        (lambda c: c.simulate([0.0, 0.1, 0.2], phi0=np.nan), "phi0/dphi0"),
+        (lambda c: c.with_(payload=0).band_gaps(), "payload"),
+    ],
+)
+def test_analysis_arguments_are_validated(call, name: str) -> None:  # type: ignore[no-untyped-def]
+    chain = Chain.from_ratios(6, mu=0.5, rho=10.0)
+    with pytest.raises(ParameterError) as info:
+        call(chain)
+    assert str(info.value).startswith(name)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [({"alpha": -1.0}, "alpha"), ({"beta": np.inf}, "beta"), ({"zeta": 1.5}, "zeta"),
+     ({"joints": [-0.1]}, "joints"), ({"zeta": 0.1, "alpha": 0.1}, "zeta")],
+)
+def test_damping_validation(kwargs: dict, name: str) -> None:
+    from pendula import Damping
+
+    with pytest.raises(ParameterError) as info:
+        Damping(**kwargs)
+    assert str(info.value).startswith(name)
