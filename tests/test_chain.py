@@ -175,8 +175,13 @@ def test_analysis_arguments_are_validated(call, name: str) -> None:  # type: ign
 
 @pytest.mark.parametrize(
     ("kwargs", "name"),
-    [({"alpha": -1.0}, "alpha"), ({"beta": np.inf}, "beta"), ({"zeta": 1.5}, "zeta"),
-     ({"joints": [-0.1]}, "joints"), ({"zeta": 0.1, "alpha": 0.1}, "zeta")],
+    [
+        ({"alpha": -1.0}, "alpha"),
+        ({"beta": np.inf}, "beta"),
+        ({"zeta": 1.5}, "zeta"),
+        ({"joints": [-0.1]}, "joints"),
+        ({"zeta": 0.1, "alpha": 0.1}, "zeta"),
+    ],
 )
 def test_damping_validation(kwargs: dict, name: str) -> None:
     from pendula import Damping
