@@ -55,10 +55,10 @@ def analyze(
     gaps_rad: list[tuple[float, float]] = []
     from .bands import MAX_CELL
 
-    if chain.payload > 0 and chain.equivalent_lattice().period > MAX_CELL:
+    lat = chain.equivalent_lattice() if chain.payload > 0 else None
+    if lat is not None and lat.period > MAX_CELL:
         lines.append("no repeating cell: the chain has no Bloch band gaps to report")
-    elif chain.payload > 0:
-        lat = chain.equivalent_lattice()
+    elif lat is not None:
         s = lat.summary()
         gaps = chain.band_gaps()
         gaps_rad = list(gaps)
