@@ -18,6 +18,8 @@ import numpy as np
 from pendula import Chain
 from pendula._nonlinear import kernels
 
+REPEAT = 3  # best of three runs, for both sides alike
+
 sys.path.insert(0, str(Path(__file__).parent))
 from mujoco_chain import chain_model  # noqa: E402
 
@@ -29,9 +31,12 @@ def per_step_pendula(chain: Chain, dt: float, steps: int) -> float:
     acc = np.zeros(2 * steps + 1)
     args = (chain.point_masses, chain.lengths, chain.g, np.zeros(n))
     rk4(phi0, np.zeros(n), acc[:3], dt, 1, 2, *args)  # compile
-    t0 = time.perf_counter()
-    rk4(phi0, np.zeros(n), acc, dt, steps, 2, *args)
-    return (time.perf_counter() - t0) / steps
+    best = np.inf
+    for _ in range(REPEAT):
+        t0 = time.perf_counter()
+        rk4(phi0, np.zeros(n), acc, dt, steps, 2, *args)
+        best = min(best, time.perf_counter() - t0)
+    return best / steps
 
 
 def per_step_mujoco(chain: Chain, dt: float, steps: int) -> float:
@@ -43,10 +48,13 @@ def per_step_mujoco(chain: Chain, dt: float, steps: int) -> float:
     data.qpos[0] = 0.1
     for _ in range(10):
         mujoco.mj_step(model, data)
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        mujoco.mj_step(model, data)
-    return (time.perf_counter() - t0) / steps
+    best = np.inf
+    for _ in range(REPEAT):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            mujoco.mj_step(model, data)
+        best = min(best, time.perf_counter() - t0)
+    return best / steps
 
 
 def main() -> None:

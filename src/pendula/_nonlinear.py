@@ -22,62 +22,67 @@ def kernels() -> dict[str, Any]:
     import numba as nb
 
     @nb.njit(cache=True, fastmath=True, error_model="numpy")
-    def rhs(phi, dphi, xdd, im, il, l, g, c, T, a, b, cc, rhs_t, P, out):
-        # im = 1 / m, il = 1 / l: multiplications instead of divisions in the hot loops
-        # work arrays: T (tensions), a, b, cc (tridiagonal), rhs_t, P (damper forces); the
-        # sines and cosines of the angle differences are built from one sin/cos per link
-        # (held in a / cc before they are overwritten) to keep two transcendentals per link.
+    def rhs(phi, dphi, xdd, im, il, l, g, c, T, sd, piv, cc, rr, P, out):
+        # Two passes. Forward: sines/cosines of the angle differences (one sin and one cos per
+        # link), the tension equations and their elimination. Backward: the tensions and, one
+        # link behind them, the angular accelerations. im = 1/m, il = 1/l. Work arrays:
+        # T tensions, sd sin(phi[i+1] - phi[i]), piv pivots, cc super-diagonal
+        # (-cos(phi[i+1] - phi[i]) / m[i]), rr eliminated right-hand side, P damper forces.
         n = phi.size
+        damped = False
         for i in range(n):
-            q = -c[i] * (dphi[i] - (dphi[i - 1] if i > 0 else 0.0))
-            if i + 1 < n:
-                q += c[i + 1] * (dphi[i + 1] - dphi[i])
-            P[i] = q * il[i]
-        # sd[i] = sin(phi[i+1] - phi[i]), cd[i] = cos(phi[i+1] - phi[i]) -> stored in out, T
-        s_prev = np.sin(phi[0])
-        c_prev = np.cos(phi[0])
-        s0, c0 = s_prev, c_prev
-        for i in range(n - 1):
-            s1 = np.sin(phi[i + 1])
-            c1 = np.cos(phi[i + 1])
-            out[i] = s1 * c_prev - c1 * s_prev  # sin(phi[i+1] - phi[i])
-            T[i] = c1 * c_prev + s1 * s_prev  # cos(phi[i+1] - phi[i])
-            s_prev, c_prev = s1, c1
+            if c[i] != 0.0:
+                damped = True
+                break
+        if damped:
+            for i in range(n):
+                q = -c[i] * (dphi[i] - (dphi[i - 1] if i > 0 else 0.0))
+                if i + 1 < n:
+                    q += c[i + 1] * (dphi[i + 1] - dphi[i])
+                P[i] = q * il[i]
+        else:
+            for i in range(n):
+                P[i] = 0.0
+        s_i = np.sin(phi[0])
+        c_i = np.cos(phi[0])
+        s0, c0 = s_i, c_i
         for i in range(n):
             r = l[i] * dphi[i] * dphi[i]
             if i + 1 < n:
-                r += P[i + 1] * out[i] * im[i]  # -P_{i+1} sin(phi_i - phi_{i+1}) / m_i
-                cc[i] = -T[i] * im[i]
+                s1 = np.sin(phi[i + 1])
+                c1 = np.cos(phi[i + 1])
+                sd[i] = s1 * c_i - c1 * s_i
+                cc[i] = -(c1 * c_i + s1 * s_i) * im[i]
+                s_i, c_i = s1, c1
+                r += P[i + 1] * sd[i] * im[i]
             if i == 0:
                 r += g * c0 + xdd * s0
-                b[i] = im[i]
+                piv[0] = im[0]
+                rr[0] = r
             else:
-                r -= P[i - 1] * out[i - 1] * im[i - 1]  # -P_{i-1} sin(phi_i - phi_{i-1}) / m_{i-1}
-                b[i] = im[i] + im[i - 1]
-                a[i] = -T[i - 1] * im[i - 1]
-            rhs_t[i] = r
-        # Thomas elimination; it leaves cc (= -cos difference / m) untouched for later use
-        for i in range(1, n):
-            w = a[i] / b[i - 1]
-            b[i] -= w * cc[i - 1]
-            rhs_t[i] -= w * rhs_t[i - 1]
-        b[n - 1] = rhs_t[n - 1] / b[n - 1]
-        for i in range(n - 2, -1, -1):
-            b[i] = (rhs_t[i] - cc[i] * b[i + 1]) / b[i]
-        # b now holds the tensions; out holds sin differences; cc holds -cos diff / m
-        sd_prev = 0.0  # sin(phi[i] - phi[i-1]) from the previous pass (out is overwritten)
-        for i in range(n):
-            acc = P[i] * im[i]
-            sdi = out[i]
+                r -= P[i - 1] * sd[i - 1] * im[i - 1]
+                inv = 1.0 / piv[i - 1]
+                piv[i - 1] = inv  # keep reciprocals: the backward pass only multiplies
+                w = cc[i - 1] * inv  # sub-diagonal a_i = cc[i-1] (symmetric)
+                piv[i] = im[i] + im[i - 1] - w * cc[i - 1]
+                rr[i] = r - w * rr[i - 1]
+        piv[n - 1] = 1.0 / piv[n - 1]
+
+        def acc(i):  # angular acceleration of link i, once T[i-1] and T[i+1] are known
+            a = P[i] * im[i]
             if i + 1 < n:
-                # cc[i] = -cos(phi[i+1] - phi[i]) / m[i]
-                acc += b[i + 1] * sdi * im[i] + P[i + 1] * cc[i]
+                a += T[i + 1] * sd[i] * im[i] + P[i + 1] * cc[i]
             if i == 0:
-                acc += -g * s0 + xdd * c0
+                a += -g * s0 + xdd * c0
             else:
-                acc += (-b[i - 1] * sd_prev + P[i]) * im[i - 1] + P[i - 1] * cc[i - 1]
-            out[i] = acc * il[i]
-            sd_prev = sdi
+                a += (-T[i - 1] * sd[i - 1] + P[i]) * im[i - 1] + P[i - 1] * cc[i - 1]
+            return a * il[i]
+
+        T[n - 1] = rr[n - 1] * piv[n - 1]
+        for i in range(n - 2, -1, -1):
+            T[i] = (rr[i] - cc[i] * T[i + 1]) * piv[i]
+            out[i + 1] = acc(i + 1)
+        out[0] = acc(0)
 
     @nb.njit(cache=True)
     def rhs_alloc(phi, dphi, xdd, m, l, g, c):
