@@ -65,7 +65,7 @@ def main() -> None:
         theirs = per_step_mujoco(chain, dt, max(20_000 // n, 20))
         print(
             f"n={n}: pendula RK4 step {ours * 1e6:.2f} us, MuJoCo mj_step (RK4) "
-            f"{theirs * 1e6:.1f} us, ratio {theirs / ours:.0f}x (target >= {target}x)"
+            f"{theirs * 1e6:.1f} us, ratio {theirs / ours:.1f}x (target >= {target}x)"
         )
     n = 10**5
     chain = Chain.uniform(n, mass=0.1, length=1e-5, payload=1.0)

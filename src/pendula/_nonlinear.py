@@ -23,9 +23,9 @@ def kernels() -> dict[str, Any]:
 
     @nb.njit(cache=True, fastmath=True, error_model="numpy")
     def rhs(phi, dphi, xdd, im, il, l, g, c, T, sd, piv, cc, rr, P, out):
-        # Two passes. Forward: sines/cosines of the angle differences (one sin and one cos per
-        # link), the tension equations and their elimination. Backward: the tensions and, one
-        # link behind them, the angular accelerations. im = 1/m, il = 1/l. Work arrays:
+        # Forward pass: sines/cosines of the angle differences (one sin and one cos per link),
+        # the tension equations and their elimination; backward pass: the tensions; last, the
+        # angular accelerations. im = 1/m, il = 1/l. Work arrays:
         # T tensions, sd sin(phi[i+1] - phi[i]), piv pivots, cc super-diagonal
         # (-cos(phi[i+1] - phi[i]) / m[i]), rr eliminated right-hand side, P damper forces.
         n = phi.size
@@ -68,7 +68,11 @@ def kernels() -> dict[str, Any]:
                 rr[i] = r - w * rr[i - 1]
         piv[n - 1] = 1.0 / piv[n - 1]
 
-        def acc(i):  # angular acceleration of link i, once T[i-1] and T[i+1] are known
+        T[n - 1] = rr[n - 1] * piv[n - 1]
+        for i in range(n - 2, -1, -1):
+            T[i] = (rr[i] - cc[i] * T[i + 1]) * piv[i]
+        # angular accelerations from the components normal to the rods
+        for i in range(n):
             a = P[i] * im[i]
             if i + 1 < n:
                 a += T[i + 1] * sd[i] * im[i] + P[i + 1] * cc[i]
@@ -76,13 +80,7 @@ def kernels() -> dict[str, Any]:
                 a += -g * s0 + xdd * c0
             else:
                 a += (-T[i - 1] * sd[i - 1] + P[i]) * im[i - 1] + P[i - 1] * cc[i - 1]
-            return a * il[i]
-
-        T[n - 1] = rr[n - 1] * piv[n - 1]
-        for i in range(n - 2, -1, -1):
-            T[i] = (rr[i] - cc[i] * T[i + 1]) * piv[i]
-            out[i + 1] = acc(i + 1)
-        out[0] = acc(0)
+            out[i] = a * il[i]
 
     @nb.njit(cache=True)
     def rhs_alloc(phi, dphi, xdd, m, l, g, c):
