@@ -89,6 +89,7 @@ def test_energy_conserved_at_60_degrees() -> None:
         np.linspace(0, t_end, nout), nonlinear=True, method="rk4", phi0=np.radians(60), substeps=sub
     )
     assert sim.energy_drift() < 1e-6
+    assert sim.constraint_error() < 1e-12
 
 
 def test_linear_simulation_reaches_the_frequency_response(make_random_chain) -> None:  # type: ignore[no-untyped-def]

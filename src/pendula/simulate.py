@@ -100,6 +100,17 @@ class Simulation(Result):
         rest = -self.g * float(np.sum(self.point_masses * np.cumsum(self.lengths)))
         return float(np.max(np.abs(e - e[0])) / max(abs(e[0] - rest), 1e-300))
 
+    def constraint_error(self) -> float:
+        """Largest relative error of the rod lengths recomputed from the Cartesian positions
+        of the masses (nonlinear runs). The angle coordinates satisfy the constraints by
+        construction, so this stays at round-off; it checks the reconstruction."""
+        if not self.nonlinear:
+            return 0.0
+        x = np.concatenate((self.cart_position[:, None], self.positions), axis=1)
+        y = np.concatenate((np.zeros((self.t.size, 1)), self.heights), axis=1)
+        lengths = np.hypot(np.diff(x, axis=1), np.diff(y, axis=1))
+        return float(np.max(np.abs(lengths / self.lengths - 1)))
+
     def __repr__(self) -> str:
         kind = "nonlinear" if self.nonlinear else "linear"
         return (
