@@ -96,8 +96,10 @@ def simulate(
         f"max |angle| {np.abs(sim.angles).max():.4g} rad; payload sway "
         f"{np.abs(sim.offsets[:, -1]).max():.4g} m; wrote {png} and {data}"
     )
-    if sim.nonlinear and exc.__class__.__name__ == "Rest":
-        con.print(f"energy drift {sim.energy_drift():.2e} (relative)")
+    if sim.nonlinear:
+        con.print(f"rod length error {sim.constraint_error():.1e} (relative)")
+        if isinstance(exc, ex.Rest) and damping.is_zero:
+            con.print(f"energy drift {sim.energy_drift():.2e} (relative)")
     if animate is not None:
         every = max(1, t.size // 400)
         sim.animate(str(animate), fps=25, every=every)
