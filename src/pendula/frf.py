@@ -31,6 +31,7 @@ from . import _validate as v
 from ._kernels import frf_tridiagonal
 from .damping import Damping, as_damping
 from .errors import ParameterError
+from .linear import to_banded
 from .results import Result
 from .units import check_memory, check_unit, from_rad_s, to_rad_s
 
@@ -96,15 +97,7 @@ def _joint_system_banded(chain: Chain, damping: Damping) -> tuple[Any, Any]:
     cd, co = damping.phi_damping_tridiagonal(chain)
     B = lin.minv_sparse() @ diags([co, cd, co], [-1, 0, 1], format="csr")
     B = B + damping.alpha * diags([np.ones(chain.n)], [0]) + damping.beta * A
-
-    def banded(S: Any) -> NDArray[np.float64]:
-        n = chain.n
-        ab = np.zeros((5, n))
-        S = S.tocoo()
-        ab[2 + S.row - S.col, S.col] = S.data
-        return ab
-
-    return banded(A), banded(B)
+    return to_banded(A, 2, 2), to_banded(B, 2, 2)
 
 
 def response_per_acceleration(

@@ -28,7 +28,7 @@ from .units import check_memory
 if TYPE_CHECKING:  # pragma: no cover
     from .chain import Chain
 
-__all__ = ["LinearModel", "angles_to_offsets", "offsets_to_angles"]
+__all__ = ["LinearModel", "angles_to_offsets", "offsets_to_angles", "to_banded"]
 
 
 def angles_to_offsets(phi: ArrayLike, lengths: ArrayLike) -> NDArray[np.float64]:
@@ -41,6 +41,19 @@ def offsets_to_angles(u: ArrayLike, lengths: ArrayLike) -> NDArray[np.float64]:
     u = np.asarray(u)
     d = np.diff(u, axis=-1, prepend=np.zeros_like(u[..., :1]))
     return d / np.asarray(lengths)
+
+
+def to_banded(S: Any, lower: int, upper: int) -> NDArray[np.float64]:
+    """LAPACK banded storage ``ab[upper + i - j, j] = S[i, j]`` of a sparse matrix, keeping
+    the entries within ``lower`` sub- and ``upper`` super-diagonals (duplicates summed).
+
+    ``upper=0`` gives the lower storage of :func:`scipy.linalg.cholesky_banded`."""
+    S = S.tocoo()
+    keep = (S.row - S.col <= lower) & (S.col - S.row <= upper)
+    r, c = S.row[keep], S.col[keep]
+    ab = np.zeros((lower + upper + 1, S.shape[1]))
+    np.add.at(ab, (upper + r - c, c), S.data[keep])
+    return ab
 
 
 class LinearModel:

@@ -26,6 +26,7 @@ from . import _validate as v
 from .damping import Damping, as_damping
 from .errors import ParameterError
 from .excitations import Excitation, as_excitation
+from .linear import offsets_to_angles, to_banded
 from .results import Result
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -181,16 +182,6 @@ def _string_damping(chain: Chain, d: Damping) -> Any:
     return Ku, C.tocsr()
 
 
-def _to_banded_lower(S: Any, bw: int) -> Array:
-    n = S.shape[0]
-    ab = np.zeros((bw + 1, n))
-    S = S.tocoo()
-    low = S.row >= S.col
-    r, c, val = S.row[low], S.col[low], S.data[low]
-    np.add.at(ab, (r - c, c), val)
-    return ab
-
-
 def _newmark(
     chain: Chain,
     t: Array,
@@ -210,7 +201,7 @@ def _newmark(
     Keff = Ku + (gamma / (beta * dt)) * C
     Keff = Keff + _diag(m / (beta * dt * dt), n)
     bw = 2 if d.has_joints else 1
-    factor = cholesky_banded(_to_banded_lower(Keff, bw), lower=True)
+    factor = cholesky_banded(to_banded(Keff, bw, 0), lower=True)
     acc = exc.acceleration(t)
     u = np.cumsum(chain.lengths * phi0)
     vel = np.cumsum(chain.lengths * dphi0)
@@ -229,8 +220,6 @@ def _newmark(
         U[k], V[k] = u, vel
         if progress and (k % 256 == 0 or k == t.size - 1):
             progress(k, t.size - 1)
-    from .linear import offsets_to_angles
-
     return offsets_to_angles(U, chain.lengths), offsets_to_angles(V, chain.lengths)
 
 
