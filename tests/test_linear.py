@@ -134,3 +134,13 @@ def test_no_dense_inverse_in_package() -> None:
         text = path.read_text()
         assert "linalg.inv(" not in text, path
         assert "inv(M" not in text, path
+
+
+def test_linear_model_is_shared_and_read_only(case2: Chain) -> None:
+    lin = case2.linear()
+    assert case2.linear() is lin
+    d, _ = lin.symmetric_tridiagonal
+    for a in (lin.stiffness, lin.minv_diagonal, lin.springs, d):
+        with pytest.raises(ValueError, match="read-only"):
+            a[0] = 1.0
+    assert case2.with_(g=9.0).linear() is not lin

@@ -1,4 +1,6 @@
-"""Compiled O(n) kernels (internal). numba is imported here only, on first use."""
+"""Compiled O(n) kernel of the frequency response (internal); numba is imported on first use.
+
+The eigenvalue and Sturm-count kernels are in :mod:`pendula._eigvals`."""
 
 from __future__ import annotations
 
@@ -8,54 +10,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["sturm_counts", "frf_tridiagonal", "eigenvalues_by_index"]
+__all__ = ["frf_tridiagonal"]
 
 
 @cache
 def _compiled() -> dict[str, Any]:
     import numba as nb
-
-    @nb.njit(cache=True)
-    def count1(d, e2, lam, pivmin):
-        count = 0
-        q = d[0] - lam
-        if abs(q) < pivmin:
-            q = -pivmin
-        if q < 0:
-            count += 1
-        for i in range(1, d.size):
-            q = d[i] - lam - e2[i - 1] / q
-            if abs(q) < pivmin:
-                q = -pivmin
-            if q < 0:
-                count += 1
-        return count
-
-    @nb.njit(cache=True, parallel=True)
-    def sturm(d, e2, shifts, pivmin):
-        out = np.empty(shifts.size, dtype=np.int64)
-        for k in nb.prange(shifts.size):
-            out[k] = count1(d, e2, shifts[k], pivmin)
-        return out
-
-    @nb.njit(cache=True, parallel=True)
-    def kth(d, e2, indices, lo, hi, rtol, pivmin):
-        # eigenvalue number indices[j] (0-based, ascending) by bisection on Sturm counts in
-        # the bracket [lo[j], hi[j]] (count(lo) <= k < count(hi))
-        out = np.empty(indices.size)
-        for j in nb.prange(indices.size):
-            k = indices[j]
-            a, b = lo[j], hi[j]
-            for _ in range(200):
-                mid = 0.5 * (a + b)
-                if mid <= a or mid >= b or (b - a) <= rtol * max(abs(a), abs(b)):
-                    break
-                if count1(d, e2, mid, pivmin) > k:
-                    b = mid
-                else:
-                    a = mid
-            out[j] = 0.5 * (a + b)
-        return out
 
     @nb.njit(cache=True, parallel=True)
     def frf(lo, di, up, scale, shift, lengths, idx, nthreads):
@@ -123,50 +83,7 @@ def _compiled() -> dict[str, Any]:
                         j += 1
         return phi_out, u_out
 
-    return {"sturm": sturm, "frf": frf, "kth": kth}
-
-
-def sturm_counts(
-    d: NDArray[np.float64], e: NDArray[np.float64], shifts: NDArray[np.float64]
-) -> NDArray[np.int64]:
-    """Number of eigenvalues of the symmetric tridiagonal ``(d, e)`` below each shift."""
-    d = np.ascontiguousarray(d, dtype=float)
-    e2 = np.ascontiguousarray(np.asarray(e, dtype=float) ** 2)
-    scale = max(float(np.abs(d).max()), float(np.sqrt(e2.max())) if e2.size else 0.0, 1e-300)
-    pivmin = np.finfo(float).tiny * max(1.0, scale * scale)
-    shifts = np.ascontiguousarray(np.atleast_1d(np.asarray(shifts, dtype=float)))
-    return np.asarray(_compiled()["sturm"](d, e2, shifts, pivmin))
-
-
-def eigenvalues_by_index(
-    d: NDArray[np.float64],
-    e: NDArray[np.float64],
-    indices: NDArray[np.int64],
-    brackets: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
-    rtol: float = 4e-16,
-) -> NDArray[np.float64]:
-    """Eigenvalues number ``indices`` (0-based, ascending) of the symmetric tridiagonal
-    ``(d, e)`` by bisection on Sturm counts: O(n) per step, no factorisation stored.
-
-    ``brackets`` (lower, upper arrays) must satisfy count(lower) <= k < count(upper); by
-    default the Gershgorin interval is used."""
-    d = np.ascontiguousarray(d, dtype=float)
-    e = np.asarray(e, dtype=float)
-    e2 = np.ascontiguousarray(e**2)
-    scale = max(float(np.abs(d).max()), 1e-300)
-    pivmin = np.finfo(float).tiny * max(1.0, scale * scale)
-    idx = np.ascontiguousarray(np.atleast_1d(indices), dtype=np.int64)
-    if brackets is None:
-        ae = np.abs(e)
-        rad = np.concatenate(([0.0], ae)) + np.concatenate((ae, [0.0]))
-        lo, hi = float((d - rad).min()), float((d + rad).max())
-        span = max(hi - lo, 1e-300)
-        lo_arr = np.full(idx.size, lo - 1e-3 * span)
-        hi_arr = np.full(idx.size, hi + 1e-3 * span)
-    else:
-        lo_arr = np.ascontiguousarray(brackets[0], dtype=float)
-        hi_arr = np.ascontiguousarray(brackets[1], dtype=float)
-    return np.asarray(_compiled()["kth"](d, e2, idx, lo_arr, hi_arr, rtol, pivmin))
+    return {"frf": frf}
 
 
 def _threads() -> int:

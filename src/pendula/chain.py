@@ -308,10 +308,16 @@ class Chain:
 
     # ------------------------------------------------------------------ analyses
     def linear(self) -> LinearModel:
-        """The exact linear model (tridiagonal structure); see :class:`pendula.LinearModel`."""
-        from .linear import LinearModel
+        """The exact linear model (tridiagonal structure); see :class:`pendula.LinearModel`.
 
-        return LinearModel(self)
+        Built once per chain (the chain is immutable) and shared by its analyses."""
+        model = self.__dict__.get("_linear")
+        if model is None:
+            from .linear import LinearModel
+
+            model = LinearModel(self)
+            object.__setattr__(self, "_linear", model)
+        return model
 
     def modes(self, **kwargs: Any) -> Modes:
         """Natural frequencies and mode shapes; see :func:`pendula.modes.compute_modes`."""

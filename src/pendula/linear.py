@@ -18,7 +18,7 @@ inverts ``M`` numerically: for a heavy payload it is nearly of rank one.
 from __future__ import annotations
 
 from functools import cached_property
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -29,6 +29,21 @@ if TYPE_CHECKING:  # pragma: no cover
     from .chain import Chain
 
 __all__ = ["LinearModel", "angles_to_offsets", "offsets_to_angles", "to_banded"]
+
+_T = TypeVar("_T")
+
+
+class _shared(cached_property[_T]):  # noqa: N801 - used as a decorator
+    """A cached property whose arrays are read-only: a chain keeps its model, and every
+    analysis of that chain shares these arrays."""
+
+    def __get__(self, instance: Any, owner: Any = None) -> Any:
+        value = super().__get__(instance, owner)
+        if instance is not None:
+            for a in value if isinstance(value, tuple) else (value,):
+                if isinstance(a, np.ndarray):
+                    a.setflags(write=False)
+        return value
 
 
 def angles_to_offsets(phi: ArrayLike, lengths: ArrayLike) -> NDArray[np.float64]:
@@ -73,19 +88,19 @@ class LinearModel:
         self.chain = chain
 
     # --------------------------------------------------------------- phi form
-    @cached_property
+    @_shared
     def stiffness(self) -> NDArray[np.float64]:
         """Diagonal of ``K``: ``g l_i S_i``, N m."""
         c = self.chain
         return c.g * c.lengths * c.hanging_masses
 
-    @cached_property
+    @_shared
     def forcing(self) -> NDArray[np.float64]:
         """``f``: ``l_i S_i``, kg m."""
         c = self.chain
         return c.lengths * c.hanging_masses
 
-    @cached_property
+    @_shared
     def minv_diagonal(self) -> NDArray[np.float64]:
         """Diagonal of ``M^-1``, 1/(kg m^2)."""
         m = self.chain.point_masses
@@ -93,7 +108,7 @@ class LinearModel:
         prev = np.concatenate(([0.0], inv[:-1]))
         return (prev + inv) / self.chain.lengths**2
 
-    @cached_property
+    @_shared
     def minv_offdiagonal(self) -> NDArray[np.float64]:
         """Off-diagonal of ``M^-1`` (length n-1), 1/(kg m^2)."""
         m = self.chain.point_masses
@@ -162,30 +177,30 @@ class LinearModel:
         return mo * k[:-1], md * k, mo * k[1:]
 
     # --------------------------------------------------------------- beaded string
-    @cached_property
+    @_shared
     def bead_masses(self) -> NDArray[np.float64]:
         """Masses of the beaded string, kg (payload in the last)."""
         return self.chain.point_masses
 
-    @cached_property
+    @_shared
     def springs(self) -> NDArray[np.float64]:
         """Spring ``k_j = g S_j / l_j`` between bead ``j-1`` (the cart for ``j = 1``) and
         bead ``j``, N/m."""
         c = self.chain
         return c.g * c.hanging_masses / c.lengths
 
-    @cached_property
+    @_shared
     def string_stiffness_diagonal(self) -> NDArray[np.float64]:
         """Diagonal of ``K_u``: ``k_i + k_{i+1}`` (``k_{n+1} = 0``), N/m."""
         k = self.springs
         return k + np.concatenate((k[1:], [0.0]))
 
-    @cached_property
+    @_shared
     def string_stiffness_offdiagonal(self) -> NDArray[np.float64]:
         """Off-diagonal of ``K_u``: ``-k_{i+1}``, N/m."""
         return -self.springs[1:]
 
-    @cached_property
+    @_shared
     def symmetric_tridiagonal(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(d, e)`` of ``m^-1/2 K_u m^-1/2`` whose eigenvalues are ``omega^2`` (rad^2/s^2)."""
         m = self.bead_masses

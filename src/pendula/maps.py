@@ -150,7 +150,7 @@ def _large_chain_edges(
 ) -> tuple[tuple[float, float], NDArray[np.float64]]:
     """Edges (rad/s) and in-gap poles of the widest pole-free interval near a predicted gap
     ``(lo2, hi2)`` (in omega^2), from Sturm counts on a grid refined by bisection."""
-    from ._kernels import eigenvalues_by_index, sturm_counts
+    from ._eigvals import eigenvalues_by_index, sturm_counts
 
     grid = np.linspace(0.7 * lo2, 1.3 * hi2, 64)
     counts = sturm_counts(d, e, grid)
@@ -205,7 +205,7 @@ def finite_gaps(chain: Chain) -> FiniteGaps:
     >>> [round(float(x / fg.omega0), 4) for x in fg.truncation_modes]   # sqrt(1 + 1/kappa)
     [2.4495]
     """
-    from ._kernels import eigenvalues_by_index, sturm_counts
+    from ._eigvals import eigenvalues_by_index, sturm_counts
 
     pred = tuple(band_gaps(chain))
     d, e = chain.linear().symmetric_tridiagonal

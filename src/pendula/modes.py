@@ -10,6 +10,7 @@ from numpy.typing import NDArray
 from scipy.linalg import eigh_tridiagonal
 
 from . import _validate as v
+from ._eigvals import sturm_counts, tridiagonal_eigenvalues
 from .errors import ParameterError
 from .linear import offsets_to_angles
 from .results import Result
@@ -126,41 +127,31 @@ def compute_modes(
         raise ParameterError("k and band", "not both given")
     d, e = chain.linear().symmetric_tridiagonal
     n = chain.n
-    kw: dict[str, Any] = {"lapack_driver": "auto"}
+    select: dict[str, Any] = {}
     if k is not None:
-        k = v.positive_int("k", k)
-        k = min(k, n)
-        kw.update(select="i", select_range=(0, k - 1))
+        k = min(v.positive_int("k", k), n)
         if k < n:
-            kw["lapack_driver"] = "stebz"
+            select["index_range"] = (0, k)
     elif band is not None:
         lo, hi = (float(x) for x in band)
         if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo <= hi):
             raise ParameterError("band", "(low, high) with 0 <= low <= high, finite", band)
         wl, wh = to_rad_s([lo, hi], unit, chain.omega0)
-        kw.update(select="v", select_range=(float(wl) ** 2, float(wh) ** 2), lapack_driver="stebz")
+        # the band is closed: [low, high] in omega, [low^2, high^2] in omega^2
+        select["value_range"] = (float(wl) ** 2, float(np.nextafter(float(wh) ** 2, np.inf)))
     nmodes = k if k is not None else n
+    vecs = None
     if shapes:
         check_memory(8.0 * 2 * nmodes * n, f"{nmodes} mode shapes of {n} masses")
-    if n == 1:
-        w2 = d.copy()
-        vecs = np.ones((1, 1))
-        if band is not None and not (kw["select_range"][0] <= w2[0] <= kw["select_range"][1]):
-            w2 = w2[:0]
-            vecs = vecs[:, :0]
-    elif shapes:
-        w2, vecs = eigh_tridiagonal(d, e, eigvals_only=False, **kw)
+        w2, vecs = _with_shapes(d, e, select)
     else:
-        if k is None and band is None:
-            kw["lapack_driver"] = "sterf"  # all eigenvalues, no vectors: fastest O(n^2) QR
-        w2 = eigh_tridiagonal(d, e, eigvals_only=True, **kw)
-        vecs = None
+        # Sturm-safeguarded Laguerre iteration, vectorised across the eigenvalues (O(n) per
+        # eigenvalue and iteration); faster than LAPACK's sequential QR, see _eigvals
+        w2 = tridiagonal_eigenvalues(d, e, **select)
     w2 = np.clip(np.asarray(w2, dtype=float), 0.0, None)
     omega = np.sqrt(w2)
     if band is not None:
-        from .sturm import sturm_counts
-
-        first = int(sturm_counts(d, e, np.array([kw["select_range"][0]]))[0])
+        first = int(sturm_counts(d, e, [select["value_range"][0]])[0])
         index = np.arange(first, first + omega.size)
     else:
         index = np.arange(omega.size)
@@ -175,3 +166,21 @@ def compute_modes(
     return Modes(
         omega=omega, omega0=chain.omega0, index=index, offsets=offsets, angles=angles, chain=chain
     )
+
+
+def _with_shapes(
+    d: NDArray[np.float64], e: NDArray[np.float64], select: dict[str, Any]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Eigenvalues and eigenvectors (columns) of the tridiagonal ``(d, e)`` by LAPACK."""
+    if d.size == 1:
+        lam = tridiagonal_eigenvalues(d, e, **select)
+        return lam, np.ones((1, lam.size))
+    kw: dict[str, Any] = {}
+    if "index_range" in select:
+        kw = {"select": "i", "select_range": (0, select["index_range"][1] - 1)}
+    elif "value_range" in select:
+        kw = {"select": "v", "select_range": select["value_range"]}
+    if kw:
+        kw["lapack_driver"] = "stebz"
+    w2, vecs = eigh_tridiagonal(d, e, eigvals_only=False, **kw)
+    return np.asarray(w2), np.asarray(vecs)

@@ -106,13 +106,11 @@ def _zeros(A: Any, B: Any, C: Any, D: Any) -> NDArray[np.complex128]:
 def equivalent_poles(chain: Chain) -> NDArray[np.float64]:
     """Natural frequencies (rad/s, ascending) of the paper's large-payload equivalent
     system, from its symmetric tridiagonal form."""
-    from scipy.linalg import eigh_tridiagonal
+    from ._eigvals import tridiagonal_eigenvalues
 
     lo, di, up = chain.linear().system_tridiagonal(equivalent=True)
-    if chain.n == 1:
-        return np.sqrt(np.clip(di, 0, None))
     e = -np.sqrt(lo * up)  # similar symmetric tridiagonal (lo * up > 0)
-    w2 = eigh_tridiagonal(di, e, eigvals_only=True, lapack_driver="sterf")
+    w2 = tridiagonal_eigenvalues(di, e)
     return np.sqrt(np.clip(w2, 0.0, None))
 
 

@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _validate as v
-from ._kernels import sturm_counts
+from ._eigvals import sturm_counts
 from .units import to_rad_s
 
 if TYPE_CHECKING:  # pragma: no cover
