@@ -151,8 +151,11 @@ class Simulation(Result):
 
         return plot_snapshots(self, times, ax=ax, scale=scale)
 
-    def animate(self, path: str, fps: int = 25, scale: float = 1.0, every: int = 1) -> Any:
-        """Write an animated GIF (or MP4 when ffmpeg is available) of the motion."""
+    def animate(
+        self, path: str, fps: int = 25, scale: float = 1.0, every: int | None = None
+    ) -> Any:
+        """Write an animated GIF (or MP4 when ffmpeg is available) of the motion; by default
+        in real time (see :func:`pendula.plotting.time.animate`)."""
         from .plotting.time import animate
 
         return animate(self, path, fps=fps, scale=scale, every=every)

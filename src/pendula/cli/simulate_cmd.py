@@ -101,6 +101,5 @@ def simulate(
         if isinstance(exc, ex.Rest) and damping.is_zero:
             con.print(f"energy drift {sim.energy_drift():.2e} (relative)")
     if animate is not None:
-        every = max(1, t.size // 400)
-        sim.animate(str(animate), fps=25, every=every)
+        sim.animate(str(animate), fps=25)  # real time, at most 600 frames
         con.print(f"wrote {animate}")

@@ -56,14 +56,27 @@ def plot_snapshots(sim: Simulation, times: ArrayLike, ax: Any = None, scale: flo
     return fig
 
 
-def animate(sim: Simulation, path: str, fps: int = 25, scale: float = 1.0, every: int = 1) -> Any:
-    """Write an animation of the chain (GIF through Pillow; MP4 needs ffmpeg), atomically."""
+def animate(
+    sim: Simulation,
+    path: str,
+    fps: int = 25,
+    scale: float = 1.0,
+    every: int | None = None,
+    max_frames: int = 600,
+) -> Any:
+    """Write an animation of the chain (GIF through Pillow; MP4 needs ffmpeg), atomically.
+
+    Every ``every``-th sample is a frame; by default the samples ``1/fps`` apart, so that the
+    animation plays in real time (faster when that would take more than ``max_frames``)."""
     use_headless_backend()
     import matplotlib.pyplot as plt
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 
     from .._atomic import atomic_path
 
+    if every is None:
+        dt = float(np.median(np.diff(sim.t))) if sim.t.size > 1 else 1.0
+        every = max(round(1.0 / (fps * dt)), -(-sim.t.size // max_frames), 1)
     frames = range(0, sim.t.size, max(1, int(every)))
     fig, ax = plt.subplots(figsize=(4, 5))
     length = float(np.sum(sim.lengths))
