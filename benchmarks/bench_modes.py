@@ -1,8 +1,9 @@
 """Benchmark: natural frequencies from the tridiagonal form vs a dense generalized eigensolve.
 
 Prints, from one run, the speed-up of ``Chain.modes()`` over ``scipy.linalg.eigh(K, M)``
-for all frequencies at n = 1000 and 4000 (targets >= 10x and >= 50x), and the time for the
-20 lowest modes of an n = 10^6 chain (target < 5 s).
+for all frequencies at n = 1000 and 4000 (targets >= 10x and >= 50x), beside LAPACK's QR
+(``dsterf``) on the same tridiagonal form, and the time for the 20 lowest modes of an
+n = 10^6 chain (target < 5 s).
 
 Run: ``python benchmarks/bench_modes.py``
 """
@@ -13,6 +14,7 @@ import time
 
 import numpy as np
 import scipy.linalg as sla
+from scipy.linalg import eigh_tridiagonal
 
 from pendula import Chain
 
@@ -34,6 +36,8 @@ def main() -> None:
         K, M = np.diag(lin.stiffness), lin.mass_matrix()
         t_dense = best_of(lambda K=K, M=M: sla.eigh(K, M, eigvals_only=True), 1 if n > 2000 else 3)
         t_ours = best_of(lambda chain=chain: chain.modes())
+        d, e = lin.symmetric_tridiagonal
+        t_qr = best_of(lambda d=d, e=e: eigh_tridiagonal(d, e, True, lapack_driver="sterf"))
         w_dense = np.sqrt(sla.eigh(K, M, eigvals_only=True)) if n <= 1000 else None
         err = (
             f", max rel. diff {np.max(np.abs(chain.modes().omega / w_dense - 1)):.1e}"
@@ -43,6 +47,10 @@ def main() -> None:
         print(
             f"all modes, n={n}: pendula {t_ours * 1e3:.1f} ms, dense eigh(K, M) "
             f"{t_dense * 1e3:.0f} ms, ratio {t_dense / t_ours:.0f}x (target >= {target}x){err}"
+        )
+        print(
+            f"    same tridiagonal by LAPACK's QR (dsterf, the fastest LAPACK values-only "
+            f"driver): {t_qr * 1e3:.1f} ms, pendula {t_qr / t_ours:.1f}x faster"
         )
     chain = Chain.uniform(10**6, payload=1e3)
     t = best_of(lambda: chain.modes(k=20), 1)
