@@ -67,10 +67,10 @@ def animate(
     """Write an animation of the chain (GIF through Pillow; MP4 needs ffmpeg), atomically.
 
     Every ``every``-th sample is a frame; by default the samples ``1/fps`` apart, so that the
-    animation plays in real time (faster when that would take more than ``max_frames``)."""
+    animation plays in real time (faster when that would take more than ``max_frames``).
+    GIF frames are blitted: the axes are drawn once, then only the chain on each frame."""
     use_headless_backend()
     import matplotlib.pyplot as plt
-    from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 
     from .._atomic import atomic_path
 
@@ -84,24 +84,57 @@ def animate(
     ax.set_xlim(-span * 1.2 + sim.cart_position.min(), span * 1.2 + sim.cart_position.max())
     ax.set_ylim(-1.1 * length, 0.1 * length)
     ax.set_aspect("equal")
-    (line,) = ax.plot([], [], "o-", ms=4, lw=1.2, color="C0")
-    (cart,) = ax.plot([], [], "s", ms=10, color="k")
-    title = ax.set_title("")
+    (line,) = ax.plot([], [], "o-", ms=4, lw=1.2, color="C0", animated=True)
+    (cart,) = ax.plot([], [], "s", ms=10, color="k", animated=True)
+    clock = ax.text(0.5, 1.02, "", transform=ax.transAxes, ha="center", animated=True)
 
     def draw(k: int) -> tuple[Any, ...]:
         xs, ys = _shape(sim, k, scale)
         line.set_data(xs, ys)
         cart.set_data([xs[0]], [0.0])
-        title.set_text(f"t = {sim.t[k]:.2f} s")
-        return line, cart, title
+        clock.set_text(f"t = {sim.t[k]:.2f} s")
+        return line, cart, clock
 
-    anim = FuncAnimation(fig, draw, frames=frames, blit=False)
-    mp4 = str(path).lower().endswith(".mp4")
-    writer = FFMpegWriter(fps=fps) if mp4 else PillowWriter(fps=fps)
-    suffix = ".mp4" if mp4 else ".gif"
-    with atomic_path(path) as tmp:
-        out = tmp.with_suffix(suffix)
-        anim.save(str(out), writer=writer)
-        out.replace(tmp)
-    plt.close(fig)
+    try:
+        with atomic_path(path) as tmp:
+            if str(path).lower().endswith(".mp4"):
+                _write_mp4(fig, draw, frames, fps, tmp)
+            else:
+                _write_gif(fig, draw, frames, fps, tmp)
+    finally:
+        plt.close(fig)
     return path
+
+
+def _write_gif(fig: Any, draw: Any, frames: range, fps: int, tmp: Any) -> None:
+    from PIL import Image
+
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    images = []
+    for k in frames:
+        canvas.restore_region(background)
+        for artist in draw(k):
+            fig.draw_artist(artist)
+        rgb = np.asarray(canvas.buffer_rgba())[..., :3]
+        images.append(Image.fromarray(rgb).quantize(colors=64))
+    images[0].save(
+        tmp,
+        format="GIF",
+        save_all=True,
+        append_images=images[1:],
+        duration=round(1000 / fps),
+        loop=0,
+    )
+
+
+def _write_mp4(fig: Any, draw: Any, frames: range, fps: int, tmp: Any) -> None:
+    from matplotlib.animation import FFMpegWriter, FuncAnimation
+
+    for artist in draw(frames[0]):
+        artist.set_animated(False)
+    anim = FuncAnimation(fig, draw, frames=frames, blit=False)
+    out = tmp.with_suffix(".mp4")
+    anim.save(str(out), writer=FFMpegWriter(fps=fps))
+    out.replace(tmp)
