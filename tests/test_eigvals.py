@@ -3,16 +3,22 @@ high-precision arithmetic."""
 
 from __future__ import annotations
 
+import ctypes
 from typing import Any
 
 import mpmath
 import numpy as np
 import pytest
-from scipy.linalg import eigh_tridiagonal
+from scipy.linalg import cython_lapack, eigh_tridiagonal
 from scipy.linalg.lapack import dsterf
 
 from pendula import Chain
-from pendula._eigvals import eigenvalues_by_index, sturm_counts, tridiagonal_eigenvalues
+from pendula._eigvals import (
+    eigenvalues_by_index,
+    ldl_eigenvalues,
+    sturm_counts,
+    tridiagonal_eigenvalues,
+)
 
 
 def _qr(d: Any, e: Any) -> np.ndarray:
@@ -162,3 +168,67 @@ def test_one_by_one() -> None:
 def test_bad_matrices_are_refused(d: list, e: list) -> None:
     with pytest.raises(ValueError, match="tridiagonal"):
         tridiagonal_eigenvalues(d, e)
+
+
+def _dqds_squared(diag: np.ndarray, off: np.ndarray) -> np.ndarray:
+    """Squared singular values (ascending) of the bidiagonal (diag, off) by LAPACK's dqds
+    (dlasq1, through scipy's Cython LAPACK table): high relative accuracy, another
+    algorithm."""
+    api = ctypes.pythonapi
+    api.PyCapsule_GetName.restype = ctypes.c_char_p
+    api.PyCapsule_GetName.argtypes = [ctypes.py_object]
+    api.PyCapsule_GetPointer.restype = ctypes.c_void_p
+    api.PyCapsule_GetPointer.argtypes = [ctypes.py_object, ctypes.c_char_p]
+    cap = cython_lapack.__pyx_capi__["dlasq1"]  # type: ignore[attr-defined]
+    dp = ctypes.POINTER(ctypes.c_double)
+    ip = ctypes.POINTER(ctypes.c_int)
+    fn = ctypes.CFUNCTYPE(None, ip, dp, dp, dp, ip)(
+        api.PyCapsule_GetPointer(cap, api.PyCapsule_GetName(cap))
+    )
+    n = diag.size
+    d = np.array(diag, dtype=float)
+    e = np.concatenate((off, [0.0]))
+    work = np.empty(4 * n)
+    info = ctypes.c_int(0)
+    fn(ctypes.byref(ctypes.c_int(n)), *(a.ctypes.data_as(dp) for a in (d, e, work)), info)
+    assert info.value == 0
+    return np.sort(d) ** 2
+
+
+@pytest.mark.parametrize(
+    "chain",
+    [
+        Chain.uniform(3000, payload=0.0),
+        Chain.from_ratios(3000, mu=0.25, rho=1e3),
+        Chain.periodic(3000, masses=[1.0, 0.3, 2.0], lengths=[0.5, 1.0, 0.2], payload=50.0),
+    ],
+    ids=["hanging", "case2", "three-link-cell"],
+)
+def test_factored_string_to_full_relative_accuracy(chain: Chain) -> None:
+    # lambda_1 / ||T|| is ~1e-8 here: the tridiagonal form loses ~1e-11 of relative accuracy,
+    # the factored form none
+    lin = chain.linear()
+    k, m = lin.springs, lin.bead_masses
+    exact = _dqds_squared(np.sqrt(k / m), np.sqrt(k[1:] / m[:-1]))
+    lam = ldl_eigenvalues(*lin.ldl_factors)
+    assert np.max(np.abs(lam / exact - 1)) < 1e-12
+    assert np.allclose(chain.modes(k=5).omega ** 2, exact[:5], rtol=1e-12, atol=0)
+    D, dl2 = lin.ldl_factors
+    shifts = 0.5 * (exact[1:] + exact[:-1])[::97]
+    assert np.array_equal(sturm_counts(D, dl2, shifts, ldl=True), np.arange(1, exact.size)[::97])
+
+
+def test_factored_and_tridiagonal_forms_agree() -> None:
+    rng = np.random.default_rng(7)
+    D, dl2 = rng.uniform(0.1, 3.0, 400), rng.uniform(0.1, 3.0, 399)
+    d = D + np.concatenate(([0.0], dl2))
+    e = np.sqrt(dl2 * D[:-1])
+    ref = _qr(d, e)
+    lam = ldl_eigenvalues(D, dl2)
+    assert np.max(np.abs(lam - ref)) < 1e-13 * ref[-1]
+    part = ldl_eigenvalues(D, dl2, index_range=(10, 30))
+    assert np.allclose(part, ref[10:30], rtol=1e-13)
+    idx = np.array([0, 200, 399])
+    assert np.allclose(eigenvalues_by_index(D, dl2, idx, ldl=True), ref[idx], rtol=1e-13)
+    with pytest.raises(ValueError, match="positive pivots"):
+        ldl_eigenvalues(-D, dl2)

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["tridiagonal_eigenvalues", "sturm_counts", "eigenvalues_by_index"]
+__all__ = ["tridiagonal_eigenvalues", "ldl_eigenvalues", "sturm_counts", "eigenvalues_by_index"]
 
 # eigenvalues per sweep: SIMD lanes, a runtime size (a constant is unrolled, not vectorised);
 # at least 16, or LLVM leaves the loop scalar and the sweep latency-bound
@@ -54,28 +54,42 @@ def _threads() -> int:
 
 class _Scaled:
     """``(d, e)`` scaled by a power of two to a unit norm (``S2 ~ 1/(x - lambda)^2`` must
-    not overflow; Sturm counts alone need no scaling), with ``e^2`` and the pivot floor."""
+    not overflow; Sturm counts alone need no scaling), with ``e^2`` and the pivot floor.
 
-    def __init__(self, d: Any, e: Any, rescale: bool = True) -> None:
+    With ``ldl=True`` the matrix is given factored, ``L D L^T``, as ``d = D`` (the pivots,
+    length n) and ``e = D_j l_j^2`` (length n - 1); sweeps then use the stationary qd
+    transform, which keeps small eigenvalues to full relative accuracy."""
+
+    def __init__(self, d: Any, e: Any, rescale: bool = True, ldl: bool = False) -> None:
         d = np.asarray(d, dtype=float)
         e = np.asarray(e, dtype=float)
         if d.ndim != 1 or d.size < 1 or e.shape != (d.size - 1,):
             raise ValueError("a tridiagonal matrix needs d of length n >= 1 and e of length n-1")
         if not (np.all(np.isfinite(d)) and np.all(np.isfinite(e))):
             raise ValueError("the tridiagonal matrix must have finite entries")
+        if ldl and not (np.all(d > 0) and np.all(e > 0)):
+            raise ValueError("a factored L D L^T needs positive pivots D and D l^2")
+        self.ldl = ldl
         big = max(float(np.abs(d).max()), float(np.abs(e).max()) if e.size else 0.0)
         self.scale = float(2.0 ** np.round(np.log2(big))) if big > 0 and rescale else 1.0
         self.d = np.ascontiguousarray(d / self.scale) if rescale else np.ascontiguousarray(d)
-        self.e2 = np.ascontiguousarray((e / self.scale) ** 2)
+        if ldl:
+            self.dl2 = np.ascontiguousarray(e / self.scale)
+            self.e2 = np.ascontiguousarray(self.dl2 * self.d[:-1])
+        else:
+            self.dl2 = np.zeros(0)
+            self.e2 = np.ascontiguousarray((e / self.scale) ** 2)
         self.pivmin = float(np.finfo(float).tiny) * max(1.0, (big / self.scale) ** 2)
         self.n = self.d.size
-        self._e = e
 
     @cached_property
     def _gershgorin(self) -> tuple[float, float]:
-        ae = np.abs(self._e) / self.scale
+        diag = self.d + np.concatenate(([0.0], self.dl2)) if self.ldl else self.d
+        ae = np.sqrt(self.e2)
         rad = np.concatenate(([0.0], ae)) + np.concatenate((ae, [0.0]))
-        lo, hi = float((self.d - rad).min()), float((self.d + rad).max())
+        lo, hi = float((diag - rad).min()), float((diag + rad).max())
+        if self.ldl:
+            lo = 0.0  # positive definite
         pad = 4 * _EPS * max(abs(lo), abs(hi)) * self.n + 1e-300
         return lo - pad, hi + pad
 
@@ -94,7 +108,8 @@ class _Scaled:
             return np.zeros(0, dtype=np.int64)
         # a few shifts: one scalar lane each, spread over the threads (latency-bound anyway)
         lanes = _LANES if xs.size >= 2 * _LANES else max(1, -(-xs.size // _threads()))
-        return np.asarray(_compiled()["counts"](self.d, self.e2, xs, self.pivmin, lanes))
+        p, q = (self.d, self.dl2) if self.ldl else (self.d, self.e2)
+        return np.asarray(_compiled()["counts"](p, q, xs, self.pivmin, lanes, self.ldl))
 
     def laguerre(
         self,
@@ -116,7 +131,17 @@ class _Scaled:
         atol = 0.01 * _EPS * max(abs(self.glo), abs(self.ghi))
         args = [np.ascontiguousarray(a) for a in (idx, lo, hi, clo, chi)]
         lam, _ = _compiled()["laguerre"](
-            self.d, self.e2, *args, self.pivmin, rtol, atol, maxit, lanes, nchunks
+            self.d,
+            self.e2,
+            self.dl2,
+            self.ldl,
+            *args,
+            self.pivmin,
+            rtol,
+            atol,
+            maxit,
+            lanes,
+            nchunks,
         )
         return np.asarray(lam) * self.scale
 
@@ -189,14 +214,15 @@ def _merge(
     return X2[order], np.maximum.accumulate(C2[order])
 
 
-def sturm_counts(d: Any, e: Any, shifts: Any) -> NDArray[np.int64]:
-    """Number of eigenvalues of the symmetric tridiagonal ``(d, e)`` below each shift.
+def sturm_counts(d: Any, e: Any, shifts: Any, ldl: bool = False) -> NDArray[np.int64]:
+    """Number of eigenvalues of the symmetric tridiagonal ``(d, e)`` (or, with ``ldl``, of
+    the factored ``L D L^T`` given as in :func:`ldl_eigenvalues`) below each shift.
 
     >>> import numpy as np
     >>> sturm_counts(np.full(5, 2.0), np.full(4, -1.0), [0.0, 0.5, 2.5, 5.0]).tolist()
     [0, 1, 3, 5]
     """
-    return _Scaled(d, e, rescale=False).counts(shifts)
+    return _Scaled(d, e, rescale=False, ldl=ldl).counts(shifts)
 
 
 def tridiagonal_eigenvalues(
@@ -220,7 +246,40 @@ def tridiagonal_eigenvalues(
     >>> bool(np.allclose(lam, exact, rtol=1e-14))
     True
     """
-    t = _Scaled(d, e)
+    return _solve(_Scaled(d, e), value_range, index_range, rtol)
+
+
+def ldl_eigenvalues(
+    D: Any,
+    dl2: Any,
+    *,
+    value_range: tuple[float, float] | None = None,
+    index_range: tuple[int, int] | None = None,
+    rtol: float = 4 * _EPS,
+) -> NDArray[np.float64]:
+    """Eigenvalues (ascending) of the positive definite ``L D L^T``, ``L`` unit lower
+    bidiagonal, given as the pivots ``D`` (n, positive) and ``D_j l_j^2`` (n - 1,
+    positive): the form of a beaded string, whose small eigenvalues this keeps to full
+    relative accuracy (the stationary qd transform, as in LAPACK's MRRR). Arguments as for
+    :func:`tridiagonal_eigenvalues`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> D = np.array([2.0, 1.5, 4 / 3])   # -1 2 -1 of order 3: l_j = -1 / D_j
+    >>> lam = ldl_eigenvalues(D, 1 / D[:-1])
+    >>> bool(np.allclose(lam, [2 - np.sqrt(2), 2, 2 + np.sqrt(2)], rtol=1e-14))
+    True
+    """
+    return _solve(_Scaled(D, dl2, ldl=True), value_range, index_range, rtol)
+
+
+def _solve(
+    t: _Scaled,
+    value_range: tuple[float, float] | None,
+    index_range: tuple[int, int] | None,
+    rtol: float,
+) -> NDArray[np.float64]:
     n = t.n
     from_bottom = True
     if value_range is not None:
@@ -256,21 +315,24 @@ def eigenvalues_by_index(
     indices: Any,
     brackets: tuple[Any, Any] | None = None,
     rtol: float = 4 * _EPS,
+    ldl: bool = False,
 ) -> NDArray[np.float64]:
     """Eigenvalues number ``indices`` (0-based, ascending order of the spectrum) of the
     symmetric tridiagonal ``(d, e)``, in the order given.
 
     ``brackets`` (lower, upper arrays) must satisfy ``count(lower) <= k < count(upper)``;
-    without them the eigenvalues ``min(indices) .. max(indices)`` are all found.
+    without them the eigenvalues ``min(indices) .. max(indices)`` are all found. With
+    ``ldl``, ``(d, e)`` is a factored ``L D L^T`` as in :func:`ldl_eigenvalues`.
     """
     idx = np.atleast_1d(np.asarray(indices, dtype=np.int64))
     if idx.size == 0:
         return np.zeros(0)
     if brackets is None:
         first = int(idx.min())
-        lam = tridiagonal_eigenvalues(d, e, index_range=(first, int(idx.max()) + 1), rtol=rtol)
+        t = _Scaled(d, e, ldl=ldl)
+        lam = _solve(t, None, (first, int(idx.max()) + 1), rtol)
         return lam[idx - first]
-    t = _Scaled(d, e)
+    t = _Scaled(d, e, ldl=ldl)
     lo = np.asarray(brackets[0], dtype=float) / t.scale
     hi = np.asarray(brackets[1], dtype=float) / t.scale
     unknown = np.full(idx.size, -1, dtype=np.int64)

@@ -33,8 +33,33 @@ def count_sweep(d, e2, x, pivmin, c):
             c[k] += qk < 0
 
 
+@_jit
+def count_sweep_ldl(D, dl2, x, pivmin, c):
+    # Sturm count of L D L^T - x I by the stationary qd transform (dstqds): the pivots
+    # D+_j = D_j + s_j, s_j+1 = dl2_j s_j / D+_j - x, dl2_j = D_j l_j^2; mixed relatively
+    # stable, so small eigenvalues keep their relative accuracy
+    nl = x.size
+    s = np.empty(nl)
+    for k in range(nl):
+        s[k] = -x[k]
+        c[k] = 0
+    for j in range(D.size - 1):
+        dj = D[j]
+        lj = dl2[j]
+        for k in range(nl):
+            qk = dj + s[k]
+            qk = qk if abs(qk) >= pivmin else -pivmin
+            c[k] += qk < 0
+            s[k] = lj * s[k] / qk - x[k]
+    for k in range(nl):
+        qk = D[D.size - 1] + s[k]
+        qk = qk if abs(qk) >= pivmin else -pivmin
+        c[k] += qk < 0
+
+
 @_pjit
-def counts(d, e2, xs, pivmin, lanes):
+def counts(d, e2, xs, pivmin, lanes, ldl):
+    # ldl: (d, e2) are (D, dl2) of a factored L D L^T
     m = xs.size
     out = np.empty(m, dtype=np.int64)
     nblk = (m + lanes - 1) // lanes
@@ -44,7 +69,10 @@ def counts(d, e2, xs, pivmin, lanes):
         x = np.full(lanes, xs[j0])  # idle lanes run along (see laguerre)
         x[:w] = xs[j0 : j0 + w]
         c = np.empty(lanes, dtype=np.int64)
-        count_sweep(d, e2, x, pivmin, c)
+        if ldl:
+            count_sweep_ldl(d, e2, x, pivmin, c)
+        else:
+            count_sweep(d, e2, x, pivmin, c)
         out[j0 : j0 + w] = c[:w]
     return out
 
@@ -82,8 +110,47 @@ def laguerre_sweep(d, e2, x, pivmin, c, s1, s2, r, a, b):
             b[k] = bk
 
 
+@_jit
+def laguerre_sweep_ldl(D, dl2, e2, x, pivmin, c, s1, s2, s, sp, spp):
+    # as laguerre_sweep for L D L^T - x I through the stationary qd transform: s_j and its
+    # derivatives s', s'' (D+_j' = s_j'); e2_j = dl2_j D_j is the squared off-diagonal
+    nl = x.size
+    for k in range(nl):
+        s[k] = -x[k]
+        sp[k] = -1.0
+        spp[k] = 0.0
+        c[k] = 0
+        s1[k] = 0.0
+        s2[k] = 0.0
+    for j in range(D.size - 1):
+        dj = D[j]
+        lj = dl2[j]
+        ej = e2[j]
+        for k in range(nl):
+            qk = dj + s[k]
+            qk = qk if abs(qk) >= pivmin else -pivmin
+            rk = 1.0 / qk
+            ak = sp[k] * rk
+            bk = spp[k] * rk
+            s1[k] += ak
+            s2[k] += ak * ak - bk
+            c[k] += qk < 0
+            s[k] = lj * s[k] * rk - x[k]
+            sp[k] = ej * ak * rk - 1.0
+            spp[k] = ej * rk * (bk - 2.0 * ak * ak)
+    for k in range(nl):
+        qk = D[D.size - 1] + s[k]
+        qk = qk if abs(qk) >= pivmin else -pivmin
+        rk = 1.0 / qk
+        ak = sp[k] * rk
+        s1[k] += ak
+        s2[k] += ak * ak - spp[k] * rk
+        c[k] += qk < 0
+
+
 @_pjit
-def laguerre(d, e2, idx, lo, hi, clo, chi, pivmin, rtol, atol, maxit, lanes, nchunks):
+def laguerre(d, e2, dl2, ldl, idx, lo, hi, clo, chi, pivmin, rtol, atol, maxit, lanes, nchunks):
+    # ldl: d is D and dl2 = D l^2 of a factored L D L^T (e2 = dl2 D either way)
     # eigenvalue idx[s] (0-based) in [lo[s], hi[s]], clo/chi the Sturm counts there.
     # Each chunk of eigenvalues runs `lanes` at a time; a finished lane takes the next.
     m = idx.size
@@ -134,7 +201,10 @@ def laguerre(d, e2, idx, lo, hi, clo, chi, pivmin, rtol, atol, maxit, lanes, nch
                         x[k] = hi[s]
                     else:
                         x[k] = 0.5 * (lo[s] + hi[s])
-            laguerre_sweep(d, e2, x, pivmin, c, s1, s2, r, a, b)
+            if ldl:
+                laguerre_sweep_ldl(d, dl2, e2, x, pivmin, c, s1, s2, r, a, b)
+            else:
+                laguerre_sweep(d, e2, x, pivmin, c, s1, s2, r, a, b)
             for k in range(nl):
                 s = slot[k]
                 if s < 0:

@@ -209,6 +209,17 @@ class LinearModel:
         e = self.string_stiffness_offdiagonal / (sq[:-1] * sq[1:])
         return d, e
 
+    @_shared
+    def ldl_factors(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(D, D_j l_j^2)`` of ``L D L^T = B B^T``, where ``B = k^1/2 Delta m^-1/2`` is the
+        bidiagonal factor of the string (``Delta`` the difference of neighbouring offsets):
+        ``D_j = k_j / m_j``, ``D_j l_j^2 = k_j+1 / m_j``. ``B B^T`` has the eigenvalues of
+        :attr:`symmetric_tridiagonal` (``B^T B``), and this form keeps the small ones to full
+        relative accuracy (rad^2/s^2)."""
+        k = self.springs
+        m = self.bead_masses
+        return k / m, k[1:] / m[:-1]
+
     def string_stiffness_dense(self) -> NDArray[np.float64]:
         """Dense ``K_u`` (for tests and small chains)."""
         n = self.chain.n

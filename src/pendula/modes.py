@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 from scipy.linalg import eigh_tridiagonal
 
 from . import _validate as v
-from ._eigvals import sturm_counts, tridiagonal_eigenvalues
+from ._eigvals import ldl_eigenvalues, sturm_counts
 from .errors import ParameterError
 from .linear import offsets_to_angles
 from .results import Result
@@ -125,7 +125,8 @@ def compute_modes(
     """
     if k is not None and band is not None:
         raise ParameterError("k and band", "not both given")
-    d, e = chain.linear().symmetric_tridiagonal
+    lin = chain.linear()
+    d, e = lin.symmetric_tridiagonal
     n = chain.n
     select: dict[str, Any] = {}
     if k is not None:
@@ -145,13 +146,14 @@ def compute_modes(
         check_memory(8.0 * 2 * nmodes * n, f"{nmodes} mode shapes of {n} masses")
         w2, vecs = _with_shapes(d, e, select)
     else:
-        # Sturm-safeguarded Laguerre iteration, vectorised across the eigenvalues (O(n) per
-        # eigenvalue and iteration); faster than LAPACK's sequential QR, see _eigvals
-        w2 = tridiagonal_eigenvalues(d, e, **select)
+        # Sturm-safeguarded Laguerre iteration on the string's factored form, vectorised
+        # across the eigenvalues (O(n) per eigenvalue and iteration); see _eigvals
+        w2 = ldl_eigenvalues(*lin.ldl_factors, **select)
     w2 = np.clip(np.asarray(w2, dtype=float), 0.0, None)
     omega = np.sqrt(w2)
     if band is not None:
-        first = int(sturm_counts(d, e, [select["value_range"][0]])[0])
+        D, dl2 = lin.ldl_factors
+        first = int(sturm_counts(D, dl2, [select["value_range"][0]], ldl=True)[0])
         index = np.arange(first, first + omega.size)
     else:
         index = np.arange(omega.size)
@@ -173,7 +175,7 @@ def _with_shapes(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Eigenvalues and eigenvectors (columns) of the tridiagonal ``(d, e)`` by LAPACK."""
     if d.size == 1:
-        lam = tridiagonal_eigenvalues(d, e, **select)
+        lam = ldl_eigenvalues(d, e[:0], **select)  # one link: d = D = k / m
         return lam, np.ones((1, lam.size))
     kw: dict[str, Any] = {}
     if "index_range" in select:

@@ -32,8 +32,8 @@ def sturm_count(chain: Chain, frequency: ArrayLike, unit: str = "rad/s") -> NDAr
     """
     f = v.frequencies("frequency", frequency)
     w = to_rad_s(f, unit, chain.omega0)
-    d, e = chain.linear().symmetric_tridiagonal
-    return sturm_counts(d, e, w**2)
+    D, dl2 = chain.linear().ldl_factors
+    return sturm_counts(D, dl2, w**2, ldl=True)
 
 
 def count_in_band(chain: Chain, low: float, high: float, unit: str = "rad/s") -> int:
