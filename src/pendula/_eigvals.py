@@ -1,5 +1,5 @@
-"""Eigenvalues of a symmetric tridiagonal matrix by Sturm-safeguarded Laguerre iteration
-(internal).
+"""Eigenvalues of a symmetric tridiagonal matrix (plain or factored) by Sturm-safeguarded
+Laguerre iteration (internal).
 
 Every eigenvalue is found on its own, so the work is vectorised across eigenvalues (SIMD
 lanes of one sweep down the matrix) and split across threads; LAPACK's QR (``dsterf``) is a
@@ -19,8 +19,11 @@ Laguerre step only when the Sturm count says that ``lambda_j`` is the adjacent r
 multisection pass of Sturm counts gives every eigenvalue a bracket adjacent to it at one end
 (Li & Zeng, SIAM J. Sci. Comput. 15, 1994, use Laguerre's iteration the same way).
 
-The accuracy is that of bisection on the same matrix (absolute ``O(eps ||T||)``, often much
-better for the small eigenvalues), and every result is checked by its Sturm bracket.
+On a plain tridiagonal the accuracy is that of bisection (absolute ``O(eps ||T||)``). A
+positive definite matrix given factored, ``L D L^T`` (a beaded string: ``B B^T`` with ``B``
+its bidiagonal factor), is swept by the stationary qd transform instead of forming ``T``;
+that keeps every eigenvalue, the smallest included, to full relative accuracy. Results are
+clipped to their Sturm brackets.
 """
 
 from __future__ import annotations
