@@ -34,6 +34,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ._kernels import _threads
+
 __all__ = ["tridiagonal_eigenvalues", "ldl_eigenvalues", "sturm_counts", "eigenvalues_by_index"]
 
 # eigenvalues per sweep: SIMD lanes, a runtime size (a constant is unrolled, not vectorised);
@@ -47,12 +49,6 @@ def _compiled() -> dict[str, Any]:
     from . import _eigvals_jit as k
 
     return {"counts": k.counts, "laguerre": k.laguerre}
-
-
-def _threads() -> int:
-    import numba
-
-    return int(numba.get_num_threads())
 
 
 class _Scaled:
@@ -111,8 +107,8 @@ class _Scaled:
             return np.zeros(0, dtype=np.int64)
         # a few shifts: one scalar lane each, spread over the threads (latency-bound anyway)
         lanes = _LANES if xs.size >= 2 * _LANES else max(1, -(-xs.size // _threads()))
-        p, q = (self.d, self.dl2) if self.ldl else (self.d, self.e2)
-        return np.asarray(_compiled()["counts"](p, q, xs, self.pivmin, lanes, self.ldl))
+        q = self.dl2 if self.ldl else self.e2
+        return np.asarray(_compiled()["counts"](self.d, q, xs, self.pivmin, lanes, self.ldl))
 
     def laguerre(
         self,
@@ -330,12 +326,11 @@ def eigenvalues_by_index(
     idx = np.atleast_1d(np.asarray(indices, dtype=np.int64))
     if idx.size == 0:
         return np.zeros(0)
+    t = _Scaled(d, e, ldl=ldl)
     if brackets is None:
         first = int(idx.min())
-        t = _Scaled(d, e, ldl=ldl)
         lam = _solve(t, None, (first, int(idx.max()) + 1), rtol)
         return lam[idx - first]
-    t = _Scaled(d, e, ldl=ldl)
     lo = np.asarray(brackets[0], dtype=float) / t.scale
     hi = np.asarray(brackets[1], dtype=float) / t.scale
     unknown = np.full(idx.size, -1, dtype=np.int64)

@@ -146,15 +146,15 @@ LARGE_CHAIN = 20_000
 
 
 def _large_chain_edges(
-    d: NDArray[np.float64], e: NDArray[np.float64], lo2: float, hi2: float
+    D: NDArray[np.float64], dl2: NDArray[np.float64], lo2: float, hi2: float
 ) -> tuple[tuple[float, float], NDArray[np.float64]]:
     """Edges (rad/s) and in-gap poles of the widest pole-free interval near a predicted gap
-    ``(lo2, hi2)`` (in omega^2), from Sturm counts on a grid refined by bisection; ``(d, e)``
+    ``(lo2, hi2)`` (in omega^2), from Sturm counts on a grid refined by bisection; ``(D, dl2)``
     is the string's factored form, :attr:`pendula.LinearModel.ldl_factors`."""
     from ._eigvals import eigenvalues_by_index, sturm_counts
 
     grid = np.linspace(0.7 * lo2, 1.3 * hi2, 64)
-    counts = sturm_counts(d, e, grid, ldl=True)
+    counts = sturm_counts(D, dl2, grid, ldl=True)
     flat = np.diff(counts) == 0
     # runs of flat intervals; a jump of one or two poles between two flat runs of at least
     # two intervals each is a truncation mode inside the gap
@@ -182,13 +182,13 @@ def _large_chain_edges(
     best = max(merged, key=lambda r: grid[r[1] + 1] - grid[r[0]])
     i0, i1 = best[0], best[1] + 1
     k_lo, k_hi = int(counts[i0]), int(counts[i1])
-    n = d.size
+    n = D.size
     idx = np.array([max(k_lo - 1, 0), min(k_hi, n - 1)])
     lo_b = np.array([grid[max(i0 - 1, 0)] if i0 > 0 else 0.0, grid[i1]])
     hi_b = np.array([grid[i0], grid[min(i1 + 1, grid.size - 1)]])
-    w2 = eigenvalues_by_index(d, e, idx, brackets=(lo_b, hi_b), rtol=1e-12, ldl=True)
+    w2 = eigenvalues_by_index(D, dl2, idx, brackets=(lo_b, hi_b), rtol=1e-12, ldl=True)
     inner = np.arange(k_lo, k_hi)
-    w_in = eigenvalues_by_index(d, e, inner, rtol=1e-12, ldl=True) if inner.size else np.zeros(0)
+    w_in = eigenvalues_by_index(D, dl2, inner, rtol=1e-12, ldl=True) if inner.size else np.zeros(0)
     w = np.sqrt(np.clip(w2, 0, None))
     return (float(w[0]), float(w[1])), np.sqrt(np.clip(w_in, 0, None))
 
@@ -209,18 +209,19 @@ def finite_gaps(chain: Chain) -> FiniteGaps:
     from ._eigvals import eigenvalues_by_index, sturm_counts
 
     pred = tuple(band_gaps(chain))
-    d, e = chain.linear().ldl_factors
+    D, dl2 = chain.linear().ldl_factors
     n = chain.n
     edges, inside = [], []
     for lo, hi in pred:
-        c_lo, c_hi = (int(x) for x in sturm_counts(d, e, np.array([lo * lo, hi * hi]), ldl=True))
+        c_lo, c_hi = (int(x) for x in sturm_counts(D, dl2, np.array([lo * lo, hi * hi]), ldl=True))
         if n > LARGE_CHAIN:
-            edge, w_in = _large_chain_edges(d, e, lo * lo, hi * hi)
+            edge, w_in = _large_chain_edges(D, dl2, lo * lo, hi * hi)
             edges.append(edge)
             inside.append(w_in)
             continue
         first, last = max(c_lo - 4, 0), min(c_hi + 4, n, c_lo + 40)
-        w = np.sqrt(np.clip(eigenvalues_by_index(d, e, np.arange(first, last), ldl=True), 0, None))
+        w2 = eigenvalues_by_index(D, dl2, np.arange(first, last), ldl=True)
+        w = np.sqrt(np.clip(w2, 0, None))
         if w.size < 2:
             edges.append((float(w[0]) if w.size else 0.0, np.inf))
             inside.append(np.zeros(0))

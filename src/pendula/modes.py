@@ -126,7 +126,7 @@ def compute_modes(
     if k is not None and band is not None:
         raise ParameterError("k and band", "not both given")
     lin = chain.linear()
-    d, e = lin.symmetric_tridiagonal
+    D, dl2 = lin.ldl_factors
     n = chain.n
     select: dict[str, Any] = {}
     if k is not None:
@@ -144,15 +144,18 @@ def compute_modes(
     vecs = None
     if shapes:
         check_memory(8.0 * 2 * nmodes * n, f"{nmodes} mode shapes of {n} masses")
+    if shapes and n > 1:
+        d, e = lin.symmetric_tridiagonal
         w2, vecs = _with_shapes(d, e, select)
     else:
         # Sturm-safeguarded Laguerre iteration on the string's factored form, vectorised
         # across the eigenvalues (O(n) per eigenvalue and iteration); see _eigvals
-        w2 = ldl_eigenvalues(*lin.ldl_factors, **select)
+        w2 = ldl_eigenvalues(D, dl2, **select)
+        if shapes:  # one link: its only shape
+            vecs = np.ones((1, w2.size))
     w2 = np.clip(np.asarray(w2, dtype=float), 0.0, None)
     omega = np.sqrt(w2)
     if band is not None:
-        D, dl2 = lin.ldl_factors
         first = int(sturm_counts(D, dl2, [select["value_range"][0]], ldl=True)[0])
         index = np.arange(first, first + omega.size)
     else:
@@ -173,10 +176,8 @@ def compute_modes(
 def _with_shapes(
     d: NDArray[np.float64], e: NDArray[np.float64], select: dict[str, Any]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Eigenvalues and eigenvectors (columns) of the tridiagonal ``(d, e)`` by LAPACK."""
-    if d.size == 1:
-        lam = ldl_eigenvalues(d, e[:0], **select)  # one link: d = D = k / m
-        return lam, np.ones((1, lam.size))
+    """Eigenvalues and eigenvectors (columns) of the tridiagonal ``(d, e)`` (n > 1) by
+    LAPACK."""
     kw: dict[str, Any] = {}
     if "index_range" in select:
         kw = {"select": "i", "select_range": (0, select["index_range"][1] - 1)}
