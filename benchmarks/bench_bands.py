@@ -11,8 +11,7 @@ import time
 import numpy as np
 import scipy.linalg as sla
 
-from pendula import Chain
-from pendula.maps import finite_gaps
+from pendula import Chain, finite_gaps
 
 
 def main() -> None:

@@ -26,7 +26,7 @@ def timed(fn):  # type: ignore[no-untyped-def]
 def main() -> None:
     import control
 
-    from pendula.export import to_control
+    from pendula import to_control
 
     n, nf = 1000, 1000
     chain = Chain.from_ratios(n, mu=0.25, rho=1e3)

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from pendula import Chain
-from pendula._nonlinear import kernels
+from pendula.time._nonlinear import kernels
 
 REPEAT = 3  # best of three runs, for both sides alike
 

@@ -11,9 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pendula import Chain, dispersion
-from pendula.bands import complex_bands
-from pendula.maps import finite_gaps
+from pendula import Chain, complex_bands, dispersion, finite_gaps
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
 out.mkdir(parents=True, exist_ok=True)

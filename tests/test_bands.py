@@ -6,17 +6,17 @@ import numpy as np
 import pytest
 
 from pendula import Chain, dispersion
-from pendula.bands import bloch_frequencies, complex_bands, half_trace
-from pendula.closed_forms import (
+from pendula.frequency.closed_forms import (
     case3_lattice_springs,
     dispersion_appendix_a,
     dispersion_appendix_b,
     dispersion_diatomic,
     dispersion_monatomic,
 )
-from pendula.fields import steady_state
-from pendula.lattice import detect_period
-from pendula.maps import finite_gaps, gap_map, pole_evolution
+from pendula.frequency.fields import steady_state
+from pendula.lattice.bands import bloch_frequencies, complex_bands, half_trace
+from pendula.lattice.equivalent import detect_period
+from pendula.lattice.maps import finite_gaps, gap_map, pole_evolution
 
 BETA = np.linspace(0, np.pi, 101)
 
@@ -178,7 +178,7 @@ def test_truncation_modes_case3(n: int) -> None:
 
 
 def test_finite_gaps_large_chain_path_agrees(monkeypatch) -> None:  # type: ignore[no-untyped-def]
-    import pendula.maps as pm
+    import pendula.lattice.maps as pm
 
     for chain in (
         Chain.from_ratios(600, kappa=0.2, rho=1e9),

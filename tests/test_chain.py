@@ -138,7 +138,7 @@ def test_files_are_written_atomically_with_normal_permissions(tmp_path) -> None:
     import os
     import stat
 
-    from pendula._atomic import write_with
+    from pendula.core.atomic import write_with
 
     c = Chain.uniform(3)
     path = c.save(tmp_path / "c.toml")

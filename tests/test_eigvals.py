@@ -13,7 +13,7 @@ from scipy.linalg import cython_lapack, eigh_tridiagonal
 from scipy.linalg.lapack import dsterf
 
 from pendula import Chain
-from pendula._eigvals import (
+from pendula.spectrum.eigvals import (
     eigenvalues_by_index,
     ldl_eigenvalues,
     sturm_counts,

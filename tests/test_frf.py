@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from pendula import Chain, Damping, ParameterError
-from pendula.closed_forms import tf_case1, tf_case2, tf_case3
-from pendula.fields import steady_state
-from pendula.poles import equivalent_poles, pole_zero_map
+from pendula.frequency.closed_forms import tf_case1, tf_case2, tf_case3
+from pendula.frequency.fields import steady_state
+from pendula.frequency.poles import equivalent_poles, pole_zero_map
 
 DAMPINGS = [
     Damping(),
@@ -103,7 +103,7 @@ def test_actual_tends_to_closed_form_like_one_over_rho(
 
 def test_against_python_control(make_random_chain) -> None:  # type: ignore[no-untyped-def]
     control = pytest.importorskip("control")
-    from pendula.export import to_control, to_scipy
+    from pendula.frequency.export import to_control, to_scipy
 
     chain = make_random_chain(9)
     d = Damping(joints=0.2, beta=1e-3)

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from pendula import Chain, Damping, ParameterError
-from pendula._nonlinear import kernels
-from pendula.excitations import (
+from pendula.time._nonlinear import kernels
+from pendula.time.excitations import (
     Harmonic,
     PointToPoint,
     Pulse,
@@ -17,7 +17,7 @@ from pendula.excitations import (
     Sweep,
     ToneBurst,
 )
-from pendula.fft2d import simulate_for_dispersion, spectral_dispersion
+from pendula.time.fft2d import simulate_for_dispersion, spectral_dispersion
 
 
 def dense_eq8(chain: Chain, phi, dphi, xdd: float, c):  # type: ignore[no-untyped-def]

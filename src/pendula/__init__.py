@@ -5,6 +5,24 @@ builds the exact linear model (tridiagonal structure, O(n) analyses), natural fr
 frequency responses, the paper's equivalent lattice and its band gaps, and linear and
 nonlinear simulations.
 
+The package is layered; each layer imports only from the layers above it in this list:
+
+========================  ==========================================================
+``pendula.core``          errors, units, validation, atomic files, the result base
+``pendula.model``         :class:`Chain`, its exact linear model, damping, chain files
+``pendula.spectrum``      natural frequencies, Sturm counts, the eigenvalue solver
+``pendula.lattice``       the equivalent lattice, Bloch bands, gaps of finite chains
+``pendula.frequency``     frequency responses, poles and zeros, fields, closed forms
+``pendula.time``          excitations, linear and nonlinear simulation, 2D FFT
+``pendula.report``        Markdown/HTML reports, ``analyze``
+``pendula.plotting``      matplotlib figures of the results
+``pendula.paper``         the paper's figures and table, on this public API
+``pendula.cli``           the ``pendula`` command
+========================  ==========================================================
+
+Everything a user needs is importable from ``pendula`` itself; heavier parts load on first
+use, so ``import pendula`` imports neither matplotlib, xarray nor numba.
+
 >>> import pendula
 >>> chain = pendula.Chain.from_ratios(15, mu=0.25, rho=1e3)
 >>> [round(float(x), 3) for x in chain.modes().Omega[7:9]]
@@ -17,47 +35,92 @@ from importlib import import_module
 from importlib.metadata import PackageNotFoundError, version
 from typing import Any
 
-from .chain import Chain
-from .errors import ChainFileError, ParameterError, PendulaError, TooLargeError
-from .linear import LinearModel
-from .modes import Modes
+from .core.errors import ChainFileError, ParameterError, PendulaError, TooLargeError
+from .model.chain import Chain
 
 try:
     __version__ = version("pendula")
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0"
 
+# name -> (module, attribute); attribute None means the module itself.
+_LAZY: dict[str, tuple[str, str | None]] = {
+    # model
+    "LinearModel": ("model.linear", "LinearModel"),
+    "Damping": ("model.damping", "Damping"),
+    "load_chain": ("model.io", "load_chain"),
+    "save_chain": ("model.io", "save_chain"),
+    # spectrum
+    "Modes": ("spectrum.modes", "Modes"),
+    "compute_modes": ("spectrum.modes", "compute_modes"),
+    "sturm_count": ("spectrum.sturm", "sturm_count"),
+    # lattice
+    "EquivalentLattice": ("lattice.equivalent", "EquivalentLattice"),
+    "equivalent_lattice": ("lattice.equivalent", "equivalent_lattice"),
+    "BandGaps": ("lattice.bands", "BandGaps"),
+    "band_gaps": ("lattice.bands", "band_gaps"),
+    "Dispersion": ("lattice.bands", "Dispersion"),
+    "dispersion": ("lattice.bands", "dispersion"),
+    "ComplexBands": ("lattice.bands", "ComplexBands"),
+    "complex_bands": ("lattice.bands", "complex_bands"),
+    "FiniteGaps": ("lattice.maps", "FiniteGaps"),
+    "finite_gaps": ("lattice.maps", "finite_gaps"),
+    "GapMap": ("lattice.maps", "GapMap"),
+    "gap_map": ("lattice.maps", "gap_map"),
+    "PoleEvolution": ("lattice.maps", "PoleEvolution"),
+    "pole_evolution": ("lattice.maps", "pole_evolution"),
+    # frequency
+    "FrequencyResponse": ("frequency.frf", "FrequencyResponse"),
+    "frequency_response": ("frequency.frf", "frequency_response"),
+    "PoleZeroMap": ("frequency.poles", "PoleZeroMap"),
+    "pole_zero_map": ("frequency.poles", "pole_zero_map"),
+    "equivalent_poles": ("frequency.poles", "equivalent_poles"),
+    "SteadyState": ("frequency.fields", "SteadyState"),
+    "steady_state": ("frequency.fields", "steady_state"),
+    "to_control": ("frequency.export", "to_control"),
+    "to_scipy": ("frequency.export", "to_scipy"),
+    "closed_forms": ("frequency.closed_forms", None),
+    # time
+    "Simulation": ("time.simulate", "Simulation"),
+    "simulate": ("time.simulate", "simulate"),
+    "SpectralDispersion": ("time.fft2d", "SpectralDispersion"),
+    "spectral_dispersion": ("time.fft2d", "spectral_dispersion"),
+    "simulate_for_dispersion": ("time.fft2d", "simulate_for_dispersion"),
+    "excitations": ("time.excitations", None),
+    "Excitation": ("time.excitations", "Excitation"),
+    "Rest": ("time.excitations", "Rest"),
+    "Harmonic": ("time.excitations", "Harmonic"),
+    "ToneBurst": ("time.excitations", "ToneBurst"),
+    "Sweep": ("time.excitations", "Sweep"),
+    "Pulse": ("time.excitations", "Pulse"),
+    "PointToPoint": ("time.excitations", "PointToPoint"),
+    "Sampled": ("time.excitations", "Sampled"),
+    # reports
+    "analyze": ("report.analyze", "analyze"),
+    # helpers
+    "units": ("core.units", None),
+}
+
 __all__ = [
     "Chain",
-    "LinearModel",
-    "Modes",
     "PendulaError",
     "ParameterError",
     "ChainFileError",
     "TooLargeError",
-    "Damping",
-    "FrequencyResponse",
-    "EquivalentLattice",
-    "Dispersion",
-    "dispersion",
-    "excitations",
+    *_LAZY,
     "__version__",
 ]
-
-# Heavier parts load on first use so that ``import pendula`` stays light.
-_LAZY = {
-    "Damping": ("damping", "Damping"),
-    "FrequencyResponse": ("frf", "FrequencyResponse"),
-    "EquivalentLattice": ("lattice", "EquivalentLattice"),
-    "Dispersion": ("bands", "Dispersion"),
-    "dispersion": ("bands", "dispersion"),
-    "excitations": ("excitations", None),
-}
 
 
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
         mod_name, attr = _LAZY[name]
         mod = import_module(f".{mod_name}", __name__)
-        return mod if attr is None else getattr(mod, attr)
+        value = mod if attr is None else getattr(mod, attr)
+        globals()[name] = value
+        return value
     raise AttributeError(f"module 'pendula' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

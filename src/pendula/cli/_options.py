@@ -8,7 +8,7 @@ from typing import Annotated, Any
 
 import typer
 
-from ..damping import Damping
+from ..model.damping import Damping
 
 __all__ = ["JointOpt", "AlphaOpt", "BetaOpt", "ZetaOpt", "make_damping", "progress_bar"]
 

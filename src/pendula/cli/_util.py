@@ -11,7 +11,7 @@ from typing import Any, TypeVar
 
 import typer
 
-from ..errors import PendulaError
+from ..core.errors import PendulaError
 
 __all__ = ["fail", "handles_errors", "load", "print_json", "console"]
 
@@ -46,7 +46,7 @@ def handles_errors(func: F) -> F:
 
 
 def load(path: Path) -> Any:
-    from ..io import load_chain
+    from ..model.io import load_chain
 
     return load_chain(path)
 

@@ -8,7 +8,7 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from .._atomic import save_figure
+from ..core.atomic import save_figure
 from ._options import AlphaOpt, BetaOpt, JointOpt, ZetaOpt, make_damping, progress_bar
 from ._util import console, handles_errors, load, print_json
 from .app import ChainArg, app
@@ -48,7 +48,7 @@ def frf(
 ) -> None:
     """Frequency response from the cart to masses of a chain: a PNG, a data file, and the
     frequency bands the chain isolates."""
-    from ..errors import ParameterError
+    from ..core.errors import ParameterError
 
     chain = load(chain_file)
     if points < 2:

@@ -73,7 +73,7 @@ def modes(
             table.add_row(str(i + 1), f"{w:.6g}", f"{h:.6g}", f"{o:.6g}")
         console().print(table)
     if plot is not None:
-        from .._atomic import save_figure
+        from ..core.atomic import save_figure
 
         save_figure(m.plot(), plot)
 

@@ -8,7 +8,7 @@ from typing import Annotated, Any
 import numpy as np
 import typer
 
-from .._atomic import save_figure
+from ..core.atomic import save_figure
 from ._util import console, handles_errors, load, print_json
 from .app import ChainArg, app
 
@@ -38,8 +38,8 @@ def bands(
 ) -> None:
     """The repeating cell, its equivalent lattice (the paper's Table 1), the band gaps of the
     large-payload lattice and of the finite chain, and the band diagram."""
-    from ..bands import dispersion
-    from ..maps import finite_gaps
+    from ..lattice.bands import dispersion
+    from ..lattice.maps import finite_gaps
 
     chain = load(chain_file)
     lat = chain.equivalent_lattice()

@@ -95,7 +95,7 @@ def experiment(
     dependence on the link length, and the FRF of the even masses (measured data overlaid)."""
     import numpy as np
 
-    from .._atomic import save_figure
+    from ..core.atomic import save_figure
     from ..paper.experiment import ExperimentModel, load_measured_frf
     from ..paper.figures_experiment import experiment_panel
 
@@ -128,7 +128,7 @@ def analyze(
 ) -> None:
     """A report for a user's chain: modes, gaps, equivalent lattice, FRF to the payload,
     isolation bands and the dispersion diagram."""
-    from ..analysis import analyze as run
+    from ..report.analyze import analyze as run
 
     chain = load(chain_file)
     summary = run(chain, out)

@@ -8,7 +8,7 @@ from typing import Annotated
 import numpy as np
 import typer
 
-from .._atomic import save_figure
+from ..core.atomic import save_figure
 from ._options import AlphaOpt, BetaOpt, JointOpt, make_damping, progress_bar
 from ._util import console, handles_errors, load
 from .app import ChainArg, app
@@ -44,9 +44,9 @@ def simulate(
 ) -> None:
     """Simulate a chain driven by the cart; write a figure, the data and optionally an
     animation."""
-    from .. import excitations as ex
-    from ..errors import ParameterError
-    from ..units import to_rad_s
+    from ..core.errors import ParameterError
+    from ..core.units import to_rad_s
+    from ..time import excitations as ex
 
     chain = load(chain_file)
     if excitation not in EXCITATIONS:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..chain import Chain
+from .. import Chain
 
 __all__ = ["PaperCase", "CASE_I", "CASE_II", "CASE_III", "EXPERIMENT_MU", "EXPERIMENT_RHO"]
 

@@ -18,10 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..chain import Chain
-from ..damping import Damping
-from ..errors import ParameterError
-from ..frf import FrequencyResponse
+from .. import Chain, Damping, FrequencyResponse, ParameterError
 
 __all__ = ["ExperimentModel", "MeasuredFRF", "load_measured_frf", "length_for_lower_edge"]
 
@@ -74,7 +71,7 @@ class ExperimentModel:
     def gaps_hz(self) -> dict[str, tuple[float, float]]:
         """The gap in Hz three ways: the large-payload lattice bounds, the undamped finite
         chain's poles around it, and where the damped payload-side response is lowest."""
-        from ..maps import finite_gaps
+        from .. import finite_gaps
 
         c = self.chain()
         fg = finite_gaps(c)

@@ -6,15 +6,18 @@ from typing import Any
 
 import numpy as np
 
-from ..chain import Chain
-from ..closed_forms import tf_case1, tf_case2, tf_case3
-from ..fft2d import simulate_for_dispersion, spectral_dispersion
-from ..fields import steady_state
-from ..maps import finite_gaps
+from .. import (
+    Chain,
+    equivalent_poles,
+    finite_gaps,
+    simulate_for_dispersion,
+    spectral_dispersion,
+    steady_state,
+)
+from ..frequency.closed_forms import tf_case1, tf_case2, tf_case3
 from ..plotting._common import use_headless_backend
-from ..poles import equivalent_poles
+from ..report.writer import Panel, Row
 from .cases import CASE_I, PaperCase
-from .report import Panel, Row
 
 __all__ = ["frf_panel", "field_panel", "dispersion_panel"]
 

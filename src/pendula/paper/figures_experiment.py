@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..chain import Chain
-from ..closed_forms import case3_lattice_springs
-from ..maps import finite_gaps, pole_evolution
+from .. import Chain, finite_gaps, pole_evolution
+from ..frequency.closed_forms import case3_lattice_springs
+from ..report.writer import Panel, Row
 from .cases import CASE_I, CASE_II, CASE_III, EXPERIMENT_MU, EXPERIMENT_RHO
 from .experiment import PAPER_MEASURED_HZ, PAPER_SIMULATED_HZ, ExperimentModel, MeasuredFRF
 from .figures import _plt
-from .report import Panel, Row
 
 __all__ = ["pole_evolution_panel", "experiment_panel", "table1_panel"]
 

@@ -7,14 +7,14 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from .._atomic import save_figure
-from ..errors import ParameterError
-from ..results import save_dataset
+from .. import ParameterError
+from ..core.atomic import save_figure
+from ..core.results import save_dataset
+from ..report.writer import Panel, write_report
 from .cases import CASE_I, CASE_II, CASE_III
 from .experiment import ExperimentModel, MeasuredFRF
 from .figures import dispersion_panel, field_panel, frf_panel
 from .figures_experiment import experiment_panel, pole_evolution_panel, table1_panel
-from .report import Panel, write_report
 
 __all__ = ["FIGURES", "reproduce", "NOTES"]
 

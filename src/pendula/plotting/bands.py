@@ -6,12 +6,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..units import from_rad_s
+from ..core.units import from_rad_s
 from ._common import axes, freq_label, shade_gaps
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..bands import ComplexBands, Dispersion
-    from ..maps import GapMap, PoleEvolution
+    from ..lattice.bands import ComplexBands, Dispersion
+    from ..lattice.maps import GapMap, PoleEvolution
 
 __all__ = ["plot_dispersion", "plot_complex_bands", "plot_gap_map", "plot_pole_evolution"]
 

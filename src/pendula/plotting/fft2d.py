@@ -9,7 +9,7 @@ import numpy as np
 from ._common import axes
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..fft2d import SpectralDispersion
+    from ..time.fft2d import SpectralDispersion
 
 __all__ = ["plot_spectral"]
 

@@ -9,7 +9,7 @@ import numpy as np
 from ._common import axes, freq_label
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..fields import SteadyState
+    from ..frequency.fields import SteadyState
 
 __all__ = ["plot_field"]
 

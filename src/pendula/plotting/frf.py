@@ -6,11 +6,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..units import from_rad_s
+from ..core.units import from_rad_s
 from ._common import axes, freq_label, shade_gaps
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..frf import FrequencyResponse
+    from ..frequency.frf import FrequencyResponse
 
 __all__ = ["plot_frf"]
 

@@ -9,7 +9,7 @@ import numpy as np
 from ._common import axes
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..lattice import EquivalentLattice
+    from ..lattice.equivalent import EquivalentLattice
 
 __all__ = ["plot_lattice"]
 

@@ -6,11 +6,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..units import from_rad_s
+from ..core.units import from_rad_s
 from ._common import axes, freq_label
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..modes import Modes
+    from ..spectrum.modes import Modes
 
 __all__ = ["plot_modes", "plot_pole_chart"]
 

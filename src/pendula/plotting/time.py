@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike
 from ._common import axes, use_headless_backend
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..simulate import Simulation
+    from ..time.simulate import Simulation
 
 __all__ = ["plot_simulation", "plot_snapshots", "animate"]
 
@@ -19,7 +19,7 @@ def plot_simulation(
     sim: Simulation, ax: Any = None, masses: Any = "payload", quantity: str = "angle"
 ) -> Any:
     """Time histories of the chosen masses."""
-    from ..frf import parse_masses
+    from ..frequency.frf import parse_masses
 
     fig, ax = axes(ax, figsize=(6, 3.5))
     data = {"angle": sim.angles, "offset": sim.offsets, "position": sim.positions}[quantity]
@@ -72,7 +72,7 @@ def animate(
     use_headless_backend()
     import matplotlib.pyplot as plt
 
-    from .._atomic import atomic_path
+    from ..core.atomic import atomic_path
 
     if every is None:
         dt = float(np.median(np.diff(sim.t))) if sim.t.size > 1 else 1.0

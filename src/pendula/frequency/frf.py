@@ -1,0 +1,377 @@
+"""Frequency response of any chain to the cart's motion, O(n) per frequency.
+
+The chain is solved in the angle coordinates, where ``M^-1 K`` is tridiagonal and the cart
+drives only the first angle (``M^-1 f = e_1 / l_1``):
+
+    (M^-1 K + i w M^-1 C - w^2 I) Phi = e_1 / l_1 * A,
+
+``A`` the cart's acceleration amplitude. One banded solve per frequency (tridiagonal for no
+damping or Rayleigh damping, pentadiagonal with joint dampers; modal superposition for a
+modal damping ratio). Outputs per mass ``i``:
+
+``"angle"``         phi_i (rad)
+``"offset"``        u_i = sum_{j<=i} l_j phi_j, horizontal offset from the cart (m)
+``"position"``      X_i = x - u_i, absolute horizontal position (m)
+``"acceleration"``  X_i'' / x'', the ratio of the mass's to the cart's horizontal
+                    acceleration (the paper's experiment); the same for either input.
+
+each per unit cart ``"displacement"`` (default) or ``"acceleration"``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..core import validate as v
+from ..core.errors import ParameterError
+from ..core.results import Result
+from ..core.units import check_memory, check_unit, from_rad_s, to_rad_s
+from ..model.damping import Damping, as_damping
+from ..model.linear import to_banded
+from ._kernels import frf_tridiagonal
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..model.chain import Chain
+
+__all__ = [
+    "FrequencyResponse",
+    "frequency_response",
+    "parse_masses",
+    "OUTPUTS",
+    "INPUTS",
+    "response_per_acceleration",
+]
+
+Output = Literal["angle", "offset", "position", "acceleration"]
+OUTPUTS = ("angle", "offset", "position", "acceleration")
+INPUTS = ("displacement", "acceleration")
+
+_UNITS = {
+    ("angle", "displacement"): "rad/m",
+    ("angle", "acceleration"): "rad s^2/m",
+    ("offset", "displacement"): "m/m",
+    ("offset", "acceleration"): "s^2",
+    ("position", "displacement"): "m/m",
+    ("position", "acceleration"): "s^2",
+    ("acceleration", "displacement"): "1",
+    ("acceleration", "acceleration"): "1",
+}
+
+ProgressFn = Callable[[int, int], None]
+
+
+def parse_masses(spec: Any, n: int) -> NDArray[np.int64]:
+    """Mass numbers (1-based, 1 = top) from ``"payload"``, ``"all"``, an int or a list."""
+    if isinstance(spec, str):
+        key = spec.strip().lower()
+        if key in ("payload", "end", "last"):
+            return np.array([n])
+        if key == "all":
+            return np.arange(1, n + 1)
+        try:
+            spec = [int(s) for s in key.replace(" ", "").split(",") if s]
+        except ValueError:
+            raise ParameterError(
+                "masses", "'payload', 'all', or mass numbers such as '8,10,12'", spec
+            ) from None
+    arr = np.atleast_1d(np.asarray(spec))
+    if arr.size == 0 or arr.dtype.kind not in "iu" or arr.ndim != 1:
+        raise ParameterError("masses", f"mass numbers from 1 to {n}", spec)
+    if (arr < 1).any() or (arr > n).any():
+        raise ParameterError("masses", f"mass numbers from 1 to {n} (1 = top)", spec)
+    return np.asarray(arr, dtype=np.int64)
+
+
+def _joint_system_banded(chain: Chain, damping: Damping) -> tuple[Any, Any]:
+    """Banded (2, 2) storage of A = M^-1 K and B = M^-1 C for joint (+ Rayleigh) damping."""
+    from scipy.sparse import diags
+
+    lin = chain.linear()
+    lo, di, up = lin.system_tridiagonal()
+    A = diags([lo, di, up], [-1, 0, 1], format="csr")
+    cd, co = damping.phi_damping_tridiagonal(chain)
+    B = lin.minv_sparse() @ diags([co, cd, co], [-1, 0, 1], format="csr")
+    B = B + damping.alpha * diags([np.ones(chain.n)], [0]) + damping.beta * A
+    return to_banded(A, 2, 2), to_banded(B, 2, 2)
+
+
+def response_per_acceleration(
+    chain: Chain,
+    omegas: NDArray[np.float64],
+    idx: NDArray[np.int64],
+    damping: Damping | dict[str, Any] | None = None,
+    equivalent: bool = False,
+    progress: ProgressFn | None = None,
+    chunk: int = 64,
+) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
+    """Angles and offsets per unit cart acceleration at masses ``idx`` (0-based, ascending).
+
+    Returns two complex arrays of shape (frequency, len(idx)).
+    """
+    d = as_damping(damping)
+    if equivalent and not d.is_zero:
+        raise ParameterError("damping", "None for the equivalent (large-payload) system")
+    nf = omegas.size
+    phi = np.empty((nf, idx.size), dtype=complex)
+    u = np.empty((nf, idx.size), dtype=complex)
+    lengths = chain.lengths
+    if d.zeta > 0:
+        check_memory(8.0 * chain.n * chain.n * 3, f"modal damping of {chain.n} modes")
+        m = chain.modes(shapes=True)
+        assert m.angles is not None
+        P = m.angles  # (mode, link), P M P^T = I
+        gamma = P @ chain.linear().forcing
+        Pu = np.cumsum(P * lengths, axis=1)
+        for start in range(0, nf, chunk):
+            w = omegas[start : start + chunk, None]
+            h = gamma / (m.omega**2 - w**2 + 2j * d.zeta * m.omega * w)
+            phi[start : start + chunk] = h @ P[:, idx]
+            u[start : start + chunk] = h @ Pu[:, idx]
+            if progress:
+                progress(min(start + chunk, nf), nf)
+        return phi, u
+    if d.has_joints:
+        from scipy.linalg import solve_banded
+
+        Ab, Bb = _joint_system_banded(chain, d)
+        rhs = np.zeros(chain.n, dtype=complex)
+        rhs[0] = 1.0 / lengths[0]
+        for k, w in enumerate(omegas):
+            ab = Ab + 1j * w * Bb
+            ab[2] -= w * w
+            sol = solve_banded((2, 2), ab, rhs, check_finite=False)
+            phi[k] = sol[idx]
+            u[k] = np.cumsum(lengths * sol)[idx]
+            if progress and ((k + 1) % chunk == 0 or k + 1 == nf):
+                progress(k + 1, nf)
+        return phi, u
+    lo, di, up = chain.linear().system_tridiagonal(equivalent=equivalent)
+    for start in range(0, nf, chunk):
+        sl = slice(start, start + chunk)
+        phi[sl], u[sl] = frf_tridiagonal(lo, di, up, d.alpha, d.beta, omegas[sl], lengths, idx)
+        if progress:
+            progress(min(start + chunk, nf), nf)
+    return phi, u
+
+
+@dataclass(frozen=True, repr=False)
+class FrequencyResponse(Result):
+    """A frequency response: complex ``response`` of shape (frequency, mass).
+
+    Attributes
+    ----------
+    frequencies : ndarray
+        The frequencies in ``unit``.
+    unit : str
+        ``"rad/s"``, ``"hz"`` or ``"Omega"``.
+    omega : ndarray
+        The same frequencies in rad/s.
+    response : ndarray of complex, shape (len(frequencies), len(masses))
+        Output per unit input.
+    masses : ndarray of int
+        Mass numbers (1 = top, n = payload) of the columns.
+    output, input : str
+        What is measured and what drives (see the module docstring).
+    response_unit : str
+        Unit of ``response``.
+    """
+
+    frequencies: NDArray[np.float64]
+    unit: str
+    omega: NDArray[np.float64]
+    response: NDArray[np.complex128]
+    masses: NDArray[np.int64]
+    output: str
+    input: str
+    omega0: float
+    response_unit: str
+    label: str = ""
+    gaps: tuple[tuple[float, float], ...] = field(default=())
+
+    @property
+    def magnitude(self) -> NDArray[np.float64]:
+        """``|response|``."""
+        return np.abs(self.response)
+
+    @property
+    def db(self) -> NDArray[np.float64]:
+        """``20 log10 |response|`` (dB re 1 ``response_unit``)."""
+        with np.errstate(divide="ignore"):
+            return 20 * np.log10(np.abs(self.response))
+
+    @property
+    def phase(self) -> NDArray[np.float64]:
+        """Phase in degrees."""
+        return np.degrees(np.angle(self.response))
+
+    def column(self, mass: int) -> NDArray[np.complex128]:
+        """The response of mass number ``mass`` (1-based)."""
+        hits = np.flatnonzero(self.masses == mass)
+        if hits.size == 0:
+            raise ParameterError("mass", f"one of {self.masses.tolist()}", mass)
+        return self.response[:, hits[0]]
+
+    def in_unit(self, unit: str) -> NDArray[np.float64]:
+        """The frequency axis in another unit."""
+        return from_rad_s(self.omega, unit, self.omega0)
+
+    def isolation_bands(
+        self, threshold_db: float = -20.0, mass: int | None = None
+    ) -> list[tuple[float, float]]:
+        """Frequency intervals (in ``unit``) where ``|response|`` of ``mass`` (default: the
+        last column) is below ``threshold_db``; edges are interpolated linearly in dB."""
+        col = self.db[:, -1] if mass is None else 20 * np.log10(np.abs(self.column(mass)))
+        f = self.frequencies
+        below = col < threshold_db
+        bands: list[tuple[float, float]] = []
+        i = 0
+        while i < f.size:
+            if not below[i]:
+                i += 1
+                continue
+            j = i
+            while j + 1 < f.size and below[j + 1]:
+                j += 1
+
+            def edge(a: int, b: int) -> float:
+                ya, yb = col[a] - threshold_db, col[b] - threshold_db
+                if not (np.isfinite(ya) and np.isfinite(yb)) or ya == yb:
+                    return float(f[b])
+                return float(f[a] + (f[b] - f[a]) * ya / (ya - yb))
+
+            lo = edge(i - 1, i) if i > 0 else float(f[0])
+            hi = edge(j, j + 1) if j + 1 < f.size else float(f[-1])
+            bands.append((lo, hi))
+            i = j + 1
+        return bands
+
+    def __repr__(self) -> str:
+        return (
+            f"FrequencyResponse({self.output} per cart {self.input}, masses="
+            f"{self.masses.tolist()[:6]}{'...' if self.masses.size > 6 else ''}, "
+            f"{self.frequencies.size} frequencies {self.frequencies[0]:.4g}.."
+            f"{self.frequencies[-1]:.4g} {self.unit})"
+        )
+
+    def to_xarray(self) -> Any:
+        """An :class:`xarray.Dataset` (frequency first) with the complex response, its
+        magnitude in dB and its phase."""
+        import xarray as xr
+
+        dims = ("frequency", "mass")
+        attrs = {"output": self.output, "input": self.input, "units": self.response_unit}
+        return xr.Dataset(
+            {
+                "response": (dims, self.response, attrs),
+                "magnitude_db": (dims, self.db, {"units": f"dB re 1 {self.response_unit}"}),
+                "phase": (dims, self.phase, {"units": "degree"}),
+                "omega": ("frequency", self.omega, {"units": "rad/s"}),
+            },
+            coords={
+                "frequency": ("frequency", self.frequencies, {"units": self.unit}),
+                "mass": ("mass", self.masses, {"long_name": "mass number (1 = top)"}),
+            },
+            attrs={"omega0": self.omega0, "label": self.label, "frequency_unit": self.unit},
+        )
+
+    def plot(self, ax: Any = None, *, unit: str | None = None, **kwargs: Any) -> Any:
+        """The magnitude in dB against frequency (gaps shaded when known). Returns the
+        figure."""
+        from ..plotting.frf import plot_frf
+
+        return plot_frf(self, ax=ax, unit=unit, **kwargs)
+
+
+def frequency_response(
+    chain: Chain,
+    frequencies: ArrayLike,
+    unit: str = "rad/s",
+    output: Output | str = "angle",
+    masses: Any = "payload",
+    input: str = "displacement",  # noqa: A002 - the natural name
+    damping: Damping | dict[str, Any] | None = None,
+    equivalent: bool = False,
+    progress: ProgressFn | None = None,
+) -> FrequencyResponse:
+    """Frequency response of ``chain`` from the cart's motion to ``output`` at ``masses``.
+
+    Parameters
+    ----------
+    chain : Chain
+    frequencies : array_like
+        Frequencies (>= 0) in ``unit``.
+    unit : {"rad/s", "hz", "Omega"}
+    output : {"angle", "offset", "position", "acceleration"}
+    masses : "payload", "all", int or sequence of int
+        Mass numbers, 1 = top, n = the last mass (which carries the payload).
+    input : {"displacement", "acceleration"}
+        Per unit cart displacement (m) or acceleration (m/s^2).
+    damping : Damping, dict or None
+    equivalent : bool
+        Use the paper's large-payload equivalent system (``K ~ g m_t diag(l)``, forcing
+        ``e_1 / l_1`` kept) instead of the actual chain.
+    progress : callable(done, total), optional
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pendula import Chain
+    >>> c = Chain.from_ratios(15, mu=0.25, rho=1e3)
+    >>> r = c.frequency_response([0.5, 2.2], unit="Omega", output="acceleration")
+    >>> bool(r.db[1, 0] < -60)   # inside the band gap the payload hardly moves
+    True
+    """
+    unit = check_unit(unit)
+    if output not in OUTPUTS:
+        raise ParameterError("output", f"one of {', '.join(OUTPUTS)}", output)
+    if input not in INPUTS:
+        raise ParameterError("input", f"one of {', '.join(INPUTS)}", input)
+    f = v.frequencies("frequencies", frequencies)
+    w = to_rad_s(f, unit, chain.omega0)
+    mass_ids = parse_masses(masses, chain.n)
+    order = np.argsort(mass_ids, kind="stable")
+    idx = mass_ids[order] - 1
+    check_memory(16.0 * 2 * f.size * idx.size, f"a response of {f.size} x {idx.size}")
+    phi, u = response_per_acceleration(chain, w, idx, damping, equivalent, progress)
+    inv = np.empty_like(order)
+    inv[order] = np.arange(order.size)
+    phi, u = phi[:, inv], u[:, inv]
+    w2 = (w**2)[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if output == "angle":
+            resp = phi if input == "acceleration" else -w2 * phi
+        elif output == "offset":
+            resp = u if input == "acceleration" else -w2 * u
+        elif output == "acceleration":
+            resp = 1.0 + w2 * u
+        else:
+            resp = (1.0 + w2 * u) / (-w2) if input == "acceleration" else 1.0 + w2 * u
+    return FrequencyResponse(
+        gaps=_known_gaps(chain),
+        frequencies=f,
+        unit=unit,
+        omega=w,
+        response=np.asarray(resp, dtype=complex),
+        masses=mass_ids,
+        output=output,
+        input=input,
+        omega0=chain.omega0,
+        response_unit=_UNITS[(output, input)],
+        label=("equivalent " if equivalent else "") + (chain.name or "chain"),
+    )
+
+
+def _known_gaps(chain: Chain) -> tuple[tuple[float, float], ...]:
+    """The large-payload lattice's gaps (rad/s) when the chain is periodic with a payload,
+    for shading plots; empty otherwise."""
+    from ..lattice.bands import MAX_CELL, band_gaps
+    from ..lattice.equivalent import detect_period
+
+    if chain.payload <= 0 or detect_period(chain.masses, chain.lengths) > MAX_CELL:
+        return ()
+    return tuple(band_gaps(chain))

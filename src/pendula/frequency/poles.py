@@ -1,0 +1,222 @@
+"""Poles and zeros of the transfer functions from the cart to any output.
+
+Undamped poles come from the tridiagonal eigenproblem (``+- i omega``). Damped poles and
+all zeros come from the state-space form ``x' = A x + B a`` with ``x = (phi, phi')`` and
+the cart acceleration ``a`` as input (dense, for chains of up to a few thousand links):
+the zeros are the finite eigenvalues of the Rosenbrock pencil. With the cart's
+displacement as input every transfer function gains a double zero at ``s = 0``.
+
+The end-to-end transfer function ``phi_n / x''`` has no finite zeros for any chain
+(``M^-1 K`` is tridiagonal and the input enters at the top); the zeros of ``phi_i / x''``
+are the eigenvalues of the trailing ``n - i`` block of ``M^-1 K``, and those of the absolute
+motion ``X_i / x`` are the natural frequencies of the sub-chain hanging below mass ``i``
+with mass ``i`` held still (anti-resonances).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..core.errors import ParameterError
+from ..core.results import Result
+from ..core.units import check_memory
+from ..model.damping import Damping, as_damping
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..model.chain import Chain
+
+__all__ = ["PoleZeroMap", "pole_zero_map", "state_space", "equivalent_poles"]
+
+
+def _damping_dense(chain: Chain, damping: Damping) -> NDArray[np.float64]:
+    """Dense ``M^-1 C`` (small chains), without inverting M."""
+    n = chain.n
+    C = damping.phi_damping_matrix(chain) if not damping.is_zero else np.zeros((n, n))
+    return np.asarray(chain.linear().minv_sparse() @ C)
+
+
+def state_space(
+    chain: Chain,
+    output: str = "angle",
+    mass: int | None = None,
+    damping: Damping | None = None,
+    equivalent: bool = False,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """State-space matrices ``(A, B, C, D)`` from the cart acceleration to ``output`` of
+    ``mass`` (1-based; default the last), with state ``(phi, phi')`` — plus the cart's
+    position and velocity when ``output="position"``.
+
+    Outputs: ``"angle"`` (rad), ``"offset"`` (m), ``"acceleration"`` (absolute horizontal
+    acceleration of the mass, m/s^2), ``"position"`` (absolute horizontal position, m).
+    """
+    n = chain.n
+    check_memory(8.0 * (2 * n + 2) ** 2 * 4, f"a dense state space of {2 * n} states")
+    i = n if mass is None else int(mass)
+    if not 1 <= i <= n:
+        raise ParameterError("mass", f"a mass number from 1 to {n}", mass)
+    d = as_damping(damping)
+    lo, di, up = chain.linear().system_tridiagonal(equivalent=equivalent)
+    Ak = np.diag(di) + np.diag(up, 1) + np.diag(lo, -1)
+    Bc = _damping_dense(chain, d)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Ak, -Bc]])
+    B = np.zeros((2 * n, 1))
+    B[n, 0] = 1.0 / chain.lengths[0]
+    L = np.where(np.arange(n) < i, chain.lengths, 0.0)  # u_i = L . phi
+    C = np.zeros((1, 2 * n))
+    D = np.zeros((1, 1))
+    if output == "angle":
+        C[0, i - 1] = 1.0
+    elif output == "offset":
+        C[0, :n] = L
+    elif output == "acceleration":
+        # X_i'' = a - L . phi'' = a - L.(-Ak phi - Bc phi' + e1 a / l1); L.e1/l1 = 1
+        C[0, :n] = L @ Ak
+        C[0, n:] = L @ Bc
+    elif output == "position":
+        A2 = np.zeros((2 * n + 2, 2 * n + 2))
+        A2[: 2 * n, : 2 * n] = A
+        A2[2 * n, 2 * n + 1] = 1.0
+        B2 = np.vstack([B, [[0.0], [1.0]]])
+        C2 = np.zeros((1, 2 * n + 2))
+        C2[0, :n] = -L
+        C2[0, 2 * n] = 1.0
+        return A2, B2, C2, D
+    else:
+        raise ParameterError("output", "one of angle, offset, acceleration, position", output)
+    return A, B, C, D
+
+
+def _zeros(A: Any, B: Any, C: Any, D: Any) -> NDArray[np.complex128]:
+    from scipy.linalg import eigvals
+
+    n = A.shape[0]
+    top = np.hstack([A, B])
+    bottom = np.hstack([C, D])
+    pencil_a = np.vstack([top, bottom])
+    pencil_b = np.zeros_like(pencil_a)
+    pencil_b[:n, :n] = np.eye(n)
+    z = eigvals(pencil_a, pencil_b)
+    return np.asarray(z[np.isfinite(z) & (np.abs(z) < 1e12)])
+
+
+def equivalent_poles(chain: Chain) -> NDArray[np.float64]:
+    """Natural frequencies (rad/s, ascending) of the paper's large-payload equivalent
+    system, from its symmetric tridiagonal form."""
+    from ..spectrum.eigvals import tridiagonal_eigenvalues
+
+    lo, di, up = chain.linear().system_tridiagonal(equivalent=True)
+    e = -np.sqrt(lo * up)  # similar symmetric tridiagonal (lo * up > 0)
+    w2 = tridiagonal_eigenvalues(di, e)
+    return np.sqrt(np.clip(w2, 0.0, None))
+
+
+@dataclass(frozen=True, repr=False)
+class PoleZeroMap(Result):
+    """Poles and zeros (complex, rad/s) of a transfer function from the cart's acceleration.
+
+    ``equivalent`` holds the poles of the large-payload equivalent system (or is empty).
+    """
+
+    poles: NDArray[np.complex128]
+    zeros: NDArray[np.complex128]
+    equivalent: NDArray[np.complex128]
+    omega0: float
+    output: str
+    mass: int
+
+    def __repr__(self) -> str:
+        return (
+            f"PoleZeroMap({self.poles.size} poles, {self.zeros.size} zeros, "
+            f"{self.output} of mass {self.mass})"
+        )
+
+    def to_xarray(self) -> Any:
+        import xarray as xr
+
+        def part(name: str, z: NDArray[np.complex128]) -> dict[str, Any]:
+            return {
+                f"{name}_real": (f"{name}_index", z.real, {"units": "rad/s"}),
+                f"{name}_imag": (f"{name}_index", z.imag, {"units": "rad/s"}),
+            }
+
+        data = {**part("pole", self.poles), **part("zero", self.zeros)}
+        data.update(part("equivalent_pole", self.equivalent))
+        return xr.Dataset(
+            data, attrs={"omega0": self.omega0, "output": self.output, "mass": self.mass}
+        )
+
+    def plot(self, ax: Any = None, *, normalised: bool = True) -> Any:
+        """The s-plane chart (the paper's pole panels), axes over ``omega0`` by default."""
+        from ..plotting._common import axes
+        from ..plotting.modes import plot_pole_chart
+
+        fig, ax = axes(ax, figsize=(4, 5))
+        scale = self.omega0 if normalised else 1.0
+        if self.equivalent.size:
+            plot_pole_chart(
+                ax, self.equivalent, scale, label="equivalent", marker="o", mfc="none", color="C1"
+            )
+        plot_pole_chart(ax, self.poles, scale, label="actual", color="C0")
+        if self.zeros.size:
+            plot_pole_chart(
+                ax, self.zeros, scale, label="zeros", marker="s", mfc="none", color="C2"
+            )
+        ax.set_ylim(bottom=0)
+        if normalised:
+            ax.set_xlabel(r"Re$(s)/\omega_0$")
+            ax.set_ylabel(r"Im$(s)/\omega_0$")
+        ax.legend(fontsize="small")
+        fig.tight_layout()
+        return fig
+
+
+def pole_zero_map(
+    chain: Chain,
+    damping: Damping | dict[str, Any] | None = None,
+    output: str = "angle",
+    mass: int | None = None,
+    with_equivalent: bool = True,
+    zeros: bool | None = None,
+) -> PoleZeroMap:
+    """Poles and zeros of the transfer function from the cart's acceleration to ``output``
+    of ``mass`` (default: the last mass, end-to-end).
+
+    Zeros are computed for chains of up to 2000 links unless ``zeros=False``.
+
+    Examples
+    --------
+    >>> from pendula import Chain
+    >>> pz = Chain.from_ratios(6, mu=0.5, rho=100.0).transfer_function_poles()
+    >>> pz.poles.size, pz.zeros.size      # the end-to-end function has no finite zeros
+    (12, 0)
+    """
+    d = as_damping(damping)
+    n = chain.n
+    want_zeros = (n <= 2000) if zeros is None else zeros
+    if d.is_zero:
+        w = chain.modes().omega
+        poles = np.concatenate((1j * w, -1j * w))
+    else:
+        from scipy.linalg import eigvals
+
+        A, *_ = state_space(chain, damping=d)
+        poles = eigvals(A)
+    z = np.zeros(0, dtype=complex)
+    if want_zeros:
+        z = _zeros(*state_space(chain, output, mass, d))
+    eq = np.zeros(0, dtype=complex)
+    if with_equivalent and chain.payload > 0:
+        we = equivalent_poles(chain)
+        eq = np.concatenate((1j * we, -1j * we))
+    return PoleZeroMap(
+        poles=np.asarray(poles, dtype=complex),
+        zeros=z,
+        equivalent=eq,
+        omega0=chain.omega0,
+        output=output,
+        mass=n if mass is None else int(mass),
+    )

@@ -1,0 +1,121 @@
+"""``pendula analyze``: the paper's kind of report for any chain (a recipe on the public
+API: modes, gaps, equivalent lattice, FRF to the payload, isolation bands, dispersion)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..core.atomic import save_figure
+from ..core.results import save_dataset
+from ..model.chain import Chain
+from .writer import Panel, Row, write_report
+
+__all__ = ["analyze"]
+
+
+def analyze(
+    chain: Chain, out: str | Path = "pendula-analysis", threshold_db: float = -20.0
+) -> dict[str, Any]:
+    """Analyse ``chain`` and write figures, data and ``report.md``/``report.html`` to
+    ``out``. Returns a summary (``lines`` of text and the numbers)."""
+    from ..lattice.maps import finite_gaps
+    from ..plotting._common import use_headless_backend
+
+    use_headless_backend()
+    import matplotlib.pyplot as plt
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    panels: list[Panel] = []
+    lines = [
+        f"{chain!r}",
+        f"omega0 = {chain.omega0:.6g} rad/s ({chain.omega0 / (2 * np.pi):.6g} Hz)",
+    ]
+    modes = chain.modes(k=min(chain.n, 2000))
+    fig = modes.plot()
+    panels.append(
+        Panel(
+            "modes",
+            f"natural frequencies ({len(modes)} lowest)",
+            fig,
+            modes.to_xarray(),
+            text="\n".join(
+                f"mode {i + 1}: {w:.6g} rad/s, {h:.6g} Hz, Omega {o:.5g}"
+                for i, w, h, o in zip(
+                    modes.index[:30], modes.omega[:30], modes.hz[:30], modes.Omega[:30], strict=True
+                )
+            ),
+        )
+    )
+    lines.append(f"lowest mode {modes.hz[0]:.4g} Hz; highest computed {modes.hz[-1]:.4g} Hz")
+    top = float(modes.omega[-1]) * 1.2
+    gaps_rad: list[tuple[float, float]] = []
+    from ..lattice.bands import MAX_CELL
+
+    lat = chain.equivalent_lattice() if chain.payload > 0 else None
+    if lat is not None and lat.period > MAX_CELL:
+        lines.append("no repeating cell: the chain has no Bloch band gaps to report")
+    elif lat is not None:
+        s = lat.summary()
+        gaps = chain.band_gaps()
+        gaps_rad = list(gaps)
+        fg = finite_gaps(chain)
+        lines.append(
+            f"equivalent lattice: {s['classification']} (cell of {s['period']} "
+            f"links, boundaries {s['boundary_conditions']})"
+        )
+        for (lo, hi), (a, b) in zip(gaps.hz, fg.edges, strict=True):
+            lines.append(
+                f"lattice gap {lo:.4g} - {hi:.4g} Hz; finite chain gap "
+                f"{a / (2 * np.pi):.4g} - {b / (2 * np.pi):.4g} Hz"
+            )
+        if fg.truncation_modes.size:
+            lines.append(
+                "in-gap (truncation) modes: "
+                + ", ".join(f"{w / (2 * np.pi):.4g} Hz" for w in fg.truncation_modes)
+            )
+        rows = [
+            Row("lattice", f"gap {i + 1} (Hz)", "-", f"{lo:.4g} - {hi:.4g}", kind="note")
+            for i, (lo, hi) in enumerate(gaps.hz)
+        ]
+        from ..lattice.bands import dispersion
+
+        disp = dispersion(lat)
+        fig = disp.plot(unit="hz")
+        panels.append(
+            Panel(
+                "bands",
+                "band diagram of the large-payload lattice",
+                fig,
+                disp.to_xarray(),
+                rows,
+                text=str(s),
+            )
+        )
+    freqs = np.linspace(top / 2000, top, 2000)
+    frf = chain.frequency_response(freqs, output="acceleration")
+    fig = frf.plot(unit="hz")
+    bands = frf.isolation_bands(threshold_db)
+    text = ", ".join(f"{lo / (2 * np.pi):.4g}-{hi / (2 * np.pi):.4g} Hz" for lo, hi in bands)
+    lines.append(f"payload isolated below {threshold_db:g} dB in: {text or 'nowhere'}")
+    panels.append(
+        Panel(
+            "frf",
+            "payload-to-cart acceleration ratio",
+            fig,
+            frf.to_xarray(),
+            text=f"isolated below {threshold_db:g} dB: {text or 'nowhere'}",
+        )
+    )
+    for p in panels:
+        if p.figure is not None:
+            f = p.figure
+            save_figure(f, out / f"{p.name}.png")
+            plt.close(f)
+        if p.data is not None:
+            save_dataset(p.data, out / f"{p.name}.nc")
+    write_report(out, panels, f"pendula analysis: {chain.name or 'chain'}", lines)
+    return {"lines": lines, "isolation_bands_rad_s": bands, "gaps_rad_s": gaps_rad}

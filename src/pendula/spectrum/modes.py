@@ -1,0 +1,189 @@
+"""Natural frequencies and mode shapes from the symmetric tridiagonal beaded-string form."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import eigh_tridiagonal
+
+from ..core import validate as v
+from ..core.errors import ParameterError
+from ..core.results import Result
+from ..core.units import check_memory, to_rad_s
+from ..model.linear import offsets_to_angles
+from .eigvals import ldl_eigenvalues, sturm_counts
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..model.chain import Chain
+
+__all__ = ["Modes", "compute_modes"]
+
+
+@dataclass(frozen=True, repr=False)
+class Modes(Result):
+    """Natural frequencies (ascending) and, on request, mode shapes of a chain.
+
+    Attributes
+    ----------
+    omega : ndarray, shape (k,)
+        Natural frequencies, rad/s.
+    omega0 : float
+        Reference frequency of the chain, rad/s (for the ``Omega`` view).
+    offsets : ndarray, shape (k, n) or None
+        Mode shapes as horizontal offsets ``u`` from the cart, mass-normalised
+        (``u^T m u = 1``), mode first.
+    angles : ndarray, shape (k, n) or None
+        The same shapes as link angles ``phi``.
+    index : ndarray of int
+        Position of each mode in the whole spectrum (0 = lowest).
+    """
+
+    omega: NDArray[np.float64]
+    omega0: float
+    index: NDArray[np.int64]
+    offsets: NDArray[np.float64] | None = None
+    angles: NDArray[np.float64] | None = None
+    chain: Chain | None = field(default=None, compare=False)
+
+    @property
+    def hz(self) -> NDArray[np.float64]:
+        """Natural frequencies in Hz."""
+        return self.omega / (2 * np.pi)
+
+    @property
+    def Omega(self) -> NDArray[np.float64]:  # noqa: N802 - the paper's symbol
+        """Natural frequencies over ``omega0`` (the paper's Omega)."""
+        return self.omega / self.omega0
+
+    @property
+    def poles(self) -> NDArray[np.complex128]:
+        """Undamped poles ``+- i omega`` in the s plane, rad/s (upper half first)."""
+        return np.concatenate((1j * self.omega, -1j * self.omega))
+
+    def __len__(self) -> int:
+        return int(self.omega.size)
+
+    def __repr__(self) -> str:
+        shown = ", ".join(f"{x:.4g}" for x in self.Omega[:6])
+        more = ", ..." if self.omega.size > 6 else ""
+        return f"Modes(k={self.omega.size}, Omega=[{shown}{more}], omega0={self.omega0:.4g} rad/s)"
+
+    def to_xarray(self) -> Any:
+        """An :class:`xarray.Dataset` with the frequencies (and shapes) on a ``mode`` axis."""
+        import xarray as xr
+
+        coords: dict[str, Any] = {"mode": self.index}
+        data: dict[str, Any] = {
+            "omega": ("mode", self.omega, {"units": "rad/s", "long_name": "natural frequency"}),
+            "hz": ("mode", self.hz, {"units": "Hz"}),
+            "Omega": ("mode", self.Omega, {"units": "1", "long_name": "omega / omega0"}),
+        }
+        if self.offsets is not None and self.angles is not None:
+            coords["mass"] = np.arange(1, self.offsets.shape[1] + 1)
+            data["offset_shape"] = (("mode", "mass"), self.offsets, {"units": "kg^-1/2"})
+            data["angle_shape"] = (("mode", "mass"), self.angles, {"units": "rad kg^-1/2 / m"})
+        return xr.Dataset(data, coords=coords, attrs={"omega0": self.omega0})
+
+    def plot(self, ax: Any = None, *, unit: str = "Omega", shapes: int = 0) -> Any:
+        """Pole chart (the paper's pole-distribution panels) and, optionally, the first
+        ``shapes`` mode shapes. Returns the matplotlib figure."""
+        from ..plotting.modes import plot_modes
+
+        return plot_modes(self, ax=ax, unit=unit, shapes=shapes)
+
+
+def compute_modes(
+    chain: Chain,
+    k: int | None = None,
+    band: tuple[float, float] | None = None,
+    unit: str = "rad/s",
+    shapes: bool = False,
+) -> Modes:
+    """Natural frequencies (and mode shapes) of ``chain``.
+
+    Parameters
+    ----------
+    chain : Chain
+    k : int, optional
+        Only the ``k`` lowest modes.
+    band : (low, high), optional
+        Only the modes with frequencies in ``[low, high]`` (in ``unit``).
+    unit : {"rad/s", "hz", "Omega"}
+        Unit of ``band``.
+    shapes : bool
+        Also compute the mode shapes (``O(n)`` memory per mode).
+
+    Examples
+    --------
+    >>> from pendula import Chain
+    >>> m = Chain.from_ratios(15, mu=0.25, rho=1e3).modes()
+    >>> [round(float(x), 3) for x in m.Omega[7:9]]   # the poles around the band gap
+    [1.409, 2.838]
+    """
+    if k is not None and band is not None:
+        raise ParameterError("k and band", "not both given")
+    lin = chain.linear()
+    D, dl2 = lin.ldl_factors
+    n = chain.n
+    select: dict[str, Any] = {}
+    if k is not None:
+        k = min(v.positive_int("k", k), n)
+        if k < n:
+            select["index_range"] = (0, k)
+    elif band is not None:
+        lo, hi = (float(x) for x in band)
+        if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo <= hi):
+            raise ParameterError("band", "(low, high) with 0 <= low <= high, finite", band)
+        wl, wh = to_rad_s([lo, hi], unit, chain.omega0)
+        # the band is closed: [low, high] in omega, [low^2, high^2] in omega^2
+        select["value_range"] = (float(wl) ** 2, float(np.nextafter(float(wh) ** 2, np.inf)))
+    nmodes = k if k is not None else n
+    vecs = None
+    if shapes:
+        check_memory(8.0 * 2 * nmodes * n, f"{nmodes} mode shapes of {n} masses")
+    if shapes and n > 1:
+        d, e = lin.symmetric_tridiagonal
+        w2, vecs = _with_shapes(d, e, select)
+    else:
+        # Sturm-safeguarded Laguerre iteration on the string's factored form, vectorised
+        # across the eigenvalues (O(n) per eigenvalue and iteration); see _eigvals
+        w2 = ldl_eigenvalues(D, dl2, **select)
+        if shapes:  # one link: its only shape
+            vecs = np.ones((1, w2.size))
+    w2 = np.clip(np.asarray(w2, dtype=float), 0.0, None)
+    omega = np.sqrt(w2)
+    if band is not None:
+        first = int(sturm_counts(D, dl2, [select["value_range"][0]], ldl=True)[0])
+        index = np.arange(first, first + omega.size)
+    else:
+        index = np.arange(omega.size)
+    offsets = angles = None
+    if vecs is not None:
+        u = (np.asarray(vecs).T / np.sqrt(chain.point_masses)).copy()
+        # sign convention: the payload's offset is >= 0
+        sign = np.where(u[:, -1] < 0, -1.0, 1.0)
+        u *= sign[:, None]
+        offsets = u
+        angles = offsets_to_angles(u, chain.lengths)
+    return Modes(
+        omega=omega, omega0=chain.omega0, index=index, offsets=offsets, angles=angles, chain=chain
+    )
+
+
+def _with_shapes(
+    d: NDArray[np.float64], e: NDArray[np.float64], select: dict[str, Any]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Eigenvalues and eigenvectors (columns) of the tridiagonal ``(d, e)`` (n > 1) by
+    LAPACK."""
+    kw: dict[str, Any] = {}
+    if "index_range" in select:
+        kw = {"select": "i", "select_range": (0, select["index_range"][1] - 1)}
+    elif "value_range" in select:
+        kw = {"select": "v", "select_range": select["value_range"]}
+    if kw:
+        kw["lapack_driver"] = "stebz"
+    w2, vecs = eigh_tridiagonal(d, e, eigvals_only=False, **kw)
+    return np.asarray(w2), np.asarray(vecs)

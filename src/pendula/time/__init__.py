@@ -1,0 +1,4 @@
+"""The time domain: cart excitations, linear (Newmark, adaptive) and full nonlinear
+simulation in O(n) per step, and the 2D-FFT dispersion of simulated fields."""
+
+__all__: list[str] = []

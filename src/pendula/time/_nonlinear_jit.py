@@ -1,0 +1,158 @@
+"""numba kernels of the full nonlinear equations (internal; imported on first use only).
+
+Newton's law for each mass with the tensions of the rods above and below it, and the rods'
+length constraints differentiated twice, give a tridiagonal system for the tensions; the
+angular accelerations then follow from the components normal to the rods. Joint dampers
+enter as known forces normal to the rods (a generalised torque ``Q_i`` on ``phi_i`` is a
+force ``Q_i / l_i`` on mass ``i`` along the rod's normal, reacted at mass ``i - 1``).
+"""
+
+import numpy as np
+
+from ..core._numba import load_numba
+
+nb = load_numba()
+
+__all__ = ["rhs", "rhs_alloc", "rk4"]
+
+# Top-level functions: numba's disk cache fails for jitted closures that call closures.
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def rhs(phi, dphi, xdd, im, il, l, g, c, T, sd, piv, cc, rr, P, out):
+    # Forward pass: sines/cosines of the angle differences (one sin and one cos per link),
+    # the tension equations and their elimination; backward pass: the tensions; last, the
+    # angular accelerations. im = 1/m, il = 1/l. Work arrays:
+    # T tensions, sd sin(phi[i+1] - phi[i]), piv pivots, cc super-diagonal
+    # (-cos(phi[i+1] - phi[i]) / m[i]), rr eliminated right-hand side, P damper forces.
+    n = phi.size
+    damped = False
+    for i in range(n):
+        if c[i] != 0.0:
+            damped = True
+            break
+    if damped:
+        for i in range(n):
+            q = -c[i] * (dphi[i] - (dphi[i - 1] if i > 0 else 0.0))
+            if i + 1 < n:
+                q += c[i + 1] * (dphi[i + 1] - dphi[i])
+            P[i] = q * il[i]
+    else:
+        for i in range(n):
+            P[i] = 0.0
+    s_i = np.sin(phi[0])
+    c_i = np.cos(phi[0])
+    s0, c0 = s_i, c_i
+    for i in range(n):
+        r = l[i] * dphi[i] * dphi[i]
+        if i + 1 < n:
+            s1 = np.sin(phi[i + 1])
+            c1 = np.cos(phi[i + 1])
+            sd[i] = s1 * c_i - c1 * s_i
+            cc[i] = -(c1 * c_i + s1 * s_i) * im[i]
+            s_i, c_i = s1, c1
+            r += P[i + 1] * sd[i] * im[i]
+        if i == 0:
+            r += g * c0 + xdd * s0
+            piv[0] = im[0]
+            rr[0] = r
+        else:
+            r -= P[i - 1] * sd[i - 1] * im[i - 1]
+            inv = 1.0 / piv[i - 1]
+            piv[i - 1] = inv  # keep reciprocals: the backward pass only multiplies
+            w = cc[i - 1] * inv  # sub-diagonal a_i = cc[i-1] (symmetric)
+            piv[i] = im[i] + im[i - 1] - w * cc[i - 1]
+            rr[i] = r - w * rr[i - 1]
+    piv[n - 1] = 1.0 / piv[n - 1]
+
+    T[n - 1] = rr[n - 1] * piv[n - 1]
+    for i in range(n - 2, -1, -1):
+        T[i] = (rr[i] - cc[i] * T[i + 1]) * piv[i]
+    # angular accelerations from the components normal to the rods
+    for i in range(n):
+        a = P[i] * im[i]
+        if i + 1 < n:
+            a += T[i + 1] * sd[i] * im[i] + P[i + 1] * cc[i]
+        if i == 0:
+            a += -g * s0 + xdd * c0
+        else:
+            a += (-T[i - 1] * sd[i - 1] + P[i]) * im[i - 1] + P[i - 1] * cc[i - 1]
+        out[i] = a * il[i]
+
+
+@nb.njit(cache=True)
+def rhs_alloc(phi, dphi, xdd, m, l, g, c):
+    n = phi.size
+    out = np.empty(n)
+    rhs(
+        phi,
+        dphi,
+        xdd,
+        1.0 / m,
+        1.0 / l,
+        l,
+        g,
+        c,
+        np.empty(n),
+        np.zeros(n),
+        np.empty(n),
+        np.zeros(n),
+        np.empty(n),
+        np.empty(n),
+        out,
+    )
+    return out
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def rk4(phi0, dphi0, acc, dt, substeps, nout, m, l, g, c):
+    # fixed-step RK4; acc holds the cart acceleration at every half step
+    # (2 * substeps * (nout - 1) + 1 samples); returns phi, dphi at the output times
+    n = phi0.size
+    phi_out = np.empty((nout, n))
+    dphi_out = np.empty((nout, n))
+    y = phi0.copy()
+    v = dphi0.copy()
+    phi_out[0] = y
+    dphi_out[0] = v
+    T = np.empty(n)
+    a = np.zeros(n)
+    b = np.empty(n)
+    cc = np.zeros(n)
+    rt = np.empty(n)
+    P = np.empty(n)
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    yt = np.empty(n)
+    vt = np.empty(n)
+    v2 = np.empty(n)
+    v3 = np.empty(n)
+    h = dt
+    step = 0
+    im = 1.0 / m
+    il = 1.0 / l
+    for o in range(1, nout):
+        for _ in range(substeps):
+            j = 2 * step
+            rhs(y, v, acc[j], im, il, l, g, c, T, a, b, cc, rt, P, k1)
+            for i in range(n):
+                yt[i] = y[i] + 0.5 * h * v[i]
+                v2[i] = v[i] + 0.5 * h * k1[i]
+            rhs(yt, v2, acc[j + 1], im, il, l, g, c, T, a, b, cc, rt, P, k2)
+            for i in range(n):
+                yt[i] = y[i] + 0.5 * h * v2[i]
+                v3[i] = v[i] + 0.5 * h * k2[i]
+            rhs(yt, v3, acc[j + 1], im, il, l, g, c, T, a, b, cc, rt, P, k3)
+            for i in range(n):
+                yt[i] = y[i] + h * v3[i]
+                vt[i] = v[i] + h * k3[i]
+            rhs(yt, vt, acc[j + 2], im, il, l, g, c, T, a, b, cc, rt, P, k4)
+            for i in range(n):
+                y[i] += h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + vt[i])
+                v[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
+            step += 1
+        phi_out[o] = y
+        dphi_out[o] = v
+    return phi_out, dphi_out

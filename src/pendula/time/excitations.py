@@ -1,0 +1,329 @@
+"""Cart excitations: prescribed cart motions with consistent position, velocity and
+acceleration (SI units: m, m/s, m/s^2; times in s, frequencies in Hz).
+
+Examples
+--------
+>>> import numpy as np
+>>> from pendula.time.excitations import ToneBurst
+>>> b = ToneBurst(f0=2.0, cycles=5, amplitude=0.01)
+>>> t = np.linspace(0, 3, 7)
+>>> bool(np.allclose(b.position(t)[[0, -1]], 0.0))
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..core import validate as v
+from ..core.errors import ParameterError
+
+__all__ = [
+    "Excitation",
+    "Rest",
+    "Harmonic",
+    "ToneBurst",
+    "Sweep",
+    "Pulse",
+    "PointToPoint",
+    "Sampled",
+]
+
+Array = NDArray[np.float64]
+
+
+class Excitation:
+    """Base class: a cart motion ``x(t)``. Subclasses define :meth:`_pva`."""
+
+    def _pva(self, t: Array) -> tuple[Array, Array, Array]:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def position(self, t: ArrayLike) -> Array:
+        """Cart position, m."""
+        return self._pva(np.asarray(t, dtype=float))[0]
+
+    def velocity(self, t: ArrayLike) -> Array:
+        """Cart velocity, m/s."""
+        return self._pva(np.asarray(t, dtype=float))[1]
+
+    def acceleration(self, t: ArrayLike) -> Array:
+        """Cart acceleration, m/s^2."""
+        return self._pva(np.asarray(t, dtype=float))[2]
+
+    def spectrum(
+        self, t: ArrayLike, of: str = "acceleration"
+    ) -> tuple[Array, NDArray[np.complex128]]:
+        """One-sided spectrum of ``of`` ("position", "velocity", "acceleration") sampled on
+        the uniform grid ``t``: ``(frequencies in Hz, complex amplitudes * dt)``."""
+        tt = np.asarray(t, dtype=float)
+        dt = float(tt[1] - tt[0])
+        sig = dict(zip(("position", "velocity", "acceleration"), self._pva(tt), strict=True))[of]
+        freqs = np.asarray(np.fft.rfftfreq(tt.size, dt), dtype=float)
+        return freqs, np.asarray(np.fft.rfft(sig) * dt, dtype=complex)
+
+    def __call__(self, t: ArrayLike) -> Array:
+        return self.acceleration(t)
+
+
+@dataclass(frozen=True)
+class Rest(Excitation):
+    """The cart stays at rest."""
+
+    def _pva(self, t: Array) -> tuple[Array, Array, Array]:
+        z = np.zeros_like(t)
+        return z, z.copy(), z.copy()
+
+
+@dataclass(frozen=True)
+class Harmonic(Excitation):
+    """``x = amplitude sin(2 pi f t + phase)``."""
+
+    frequency: float
+    amplitude: float = 1e-3
+    phase: float = 0.0
+
+    def __post_init__(self) -> None:
+        v.positive_scalar("frequency", self.frequency)
+
+    def _pva(self, t: Array) -> tuple[Array, Array, Array]:
+        w = 2 * np.pi * self.frequency
+        s, c = np.sin(w * t + self.phase), np.cos(w * t + self.phase)
+        a = self.amplitude
+        return a * s, a * w * c, -a * w * w * s
+
+
+@dataclass(frozen=True)
+class ToneBurst(Excitation):
+    """A Hann-windowed tone burst of ``cycles`` cycles at ``f0`` Hz starting at ``t0``:
+    ``x = amplitude sin^2(pi tau / T) sin(2 pi f0 tau)``, ``tau = t - t0``,
+    ``T = cycles / f0``. Position, velocity and acceleration are continuous."""
+
+    f0: float
+    cycles: float = 5.0
+    amplitude: float = 1e-3
+    t0: float = 0.0
+
+    def __post_init__(self) -> None:
+        v.positive_scalar("f0", self.f0)
+        v.positive_scalar("cycles", self.cycles)
+
+    @property
+    def duration(self) -> float:
+        return self.cycles / self.f0
+
+    def _pva(self, t: Array) -> tuple[Array, Array, Array]:
+        T, w = self.duration, 2 * np.pi * self.f0
+        tau = t - self.t0
+        on = (tau >= 0) & (tau <= T)
+        k = np.pi / T
+        win = np.sin(k * tau) ** 2
+        dwin = k * np.sin(2 * k * tau)
+        ddwin = 2 * k * k * np.cos(2 * k * tau)
+        s, c = np.sin(w * tau), np.cos(w * tau)
+        a = self.amplitude
+        x = a * win * s
+        xd = a * (dwin * s + win * w * c)
+        xdd = a * (ddwin * s + 2 * dwin * w * c - win * w * w * s)
+        return np.where(on, x, 0.0), np.where(on, xd, 0.0), np.where(on, xdd, 0.0)
+
+
+@dataclass(frozen=True)
+class Sweep(Excitation):
+    """A frequency sweep ``x = amplitude sin(theta(t))`` from ``f_start`` to ``f_end`` Hz
+    over ``duration`` s, ``"linear"`` or ``"log"``; zero after the sweep."""
+
+    f_start: float
+    f_end: float
+    duration: float
+    amplitude: float = 1e-3
+    kind: str = "linear"
+
+    def __post_init__(self) -> None:
+        v.positive_scalar("f_start", self.f_start)
+        v.positive_scalar("f_end", self.f_end)
+        v.positive_scalar("duration", self.duration)
+        if self.kind not in ("linear", "log"):
+            raise ParameterError("kind", "'linear' or 'log'", self.kind)
+
+    def _pva(self, t: Array) -> tuple[Array, Array, Array]:
+        f0, f1, T = self.f_start, self.f_end, self.duration
+        tc = np.clip(t, 0, T)
+        if self.kind == "linear":
+            k = (f1 - f0) / T
+            theta = 2 * np.pi * (f0 * tc + k * tc**2 / 2)
+            dtheta = 2 * np.pi * (f0 + k * tc)
+            ddtheta = np.full_like(tc, 2 * np.pi * k)
+        else:
+            r = np.log(f1 / f0) / T
+            if abs(r) < 1e-300:
+                theta, dtheta, ddtheta = (
+                    2 * np.pi * f0 * tc,
+                    np.full_like(tc, 2 * np.pi * f0),
+                    0 * tc,
+                )
+            else:
+                theta = 2 * np.pi * f0 * (np.exp(r * tc) - 1) / r
+                dtheta = 2 * np.pi * f0 * np.exp(r * tc)
+                ddtheta = r * dtheta
+        a = self.amplitude
+        s, c = np.sin(theta), np.cos(theta)
+        on = (t >= 0) & (t <= T)
+        x = a * s
+        xd = a * c * dtheta
+        xdd = a * (-s * dtheta**2 + c * ddtheta)
+        return np.where(on, x, 0.0), np.where(on, xd, 0.0), np.where(on, xdd, 0.0)
+
+
+@dataclass(frozen=True)
+class Pulse(Excitation):
+    """A broadband Gaussian pulse of the cart's position centred at ``t0``:
+    ``x = amplitude exp(-(t - t0)^2 / (2 sigma^2))`` with
+    ``sigma = sqrt(2) / (2 pi f_peak)``, so that the acceleration spectrum peaks at
+    ``f_peak`` Hz and carries energy from 0 to about twice that (the paper's "wide band
+    excitation")."""
+
+    f_peak: float
+    amplitude: float = 1e-3
+    t0: float | None = None
+
+    def __post_init__(self) -> None:
+        v.positive_scalar("f_peak", self.f_peak)
+
+    @property
+    def sigma(self) -> float:
+        return float(np.sqrt(2) / (2 * np.pi * self.f_peak))
+
+    @property
+    def center(self) -> float:
+        return 5 * self.sigma if self.t0 is None else float(self.t0)
+
+    def _pva(self, t: Array) -> tuple[Array, Array, Array]:
+        s = self.sigma
+        tau = t - self.center
+        g = self.amplitude * np.exp(-(tau**2) / (2 * s * s))
+        return g, -tau / s**2 * g, (tau**2 / s**4 - 1 / s**2) * g
+
+
+@dataclass(frozen=True)
+class PointToPoint(Excitation):
+    """A crane's point-to-point move: trapezoidal velocity profile over ``distance`` m with
+    top speed ``v_max`` (m/s) and acceleration ``a_max`` (m/s^2), starting at ``t0``;
+    triangular when the distance is too short to reach ``v_max``."""
+
+    distance: float
+    v_max: float
+    a_max: float
+    t0: float = 0.0
+
+    def __post_init__(self) -> None:
+        v.positive_scalar("distance", self.distance)
+        v.positive_scalar("v_max", self.v_max)
+        v.positive_scalar("a_max", self.a_max)
+
+    @property
+    def profile(self) -> tuple[float, float, float]:
+        """``(t_accel, t_cruise, top speed)``."""
+        ta = self.v_max / self.a_max
+        if self.a_max * ta * ta >= self.distance:  # triangular
+            ta = float(np.sqrt(self.distance / self.a_max))
+            return ta, 0.0, self.a_max * ta
+        return ta, (self.distance - self.a_max * ta * ta) / self.v_max, self.v_max
+
+    @property
+    def duration(self) -> float:
+        ta, tc, _ = self.profile
+        return 2 * ta + tc
+
+    def _pva(self, t: Array) -> tuple[Array, Array, Array]:
+        ta, tc, vt = self.profile
+        a = self.a_max
+        tau = t - self.t0
+        x = np.zeros_like(tau)
+        xd = np.zeros_like(tau)
+        xdd = np.zeros_like(tau)
+        p1 = (tau >= 0) & (tau < ta)
+        x[p1], xd[p1], xdd[p1] = a * tau[p1] ** 2 / 2, a * tau[p1], a
+        x1 = a * ta * ta / 2
+        p2 = (tau >= ta) & (tau < ta + tc)
+        x[p2], xd[p2] = x1 + vt * (tau[p2] - ta), vt
+        x2 = x1 + vt * tc
+        p3 = (tau >= ta + tc) & (tau < 2 * ta + tc)
+        r = tau[p3] - ta - tc
+        x[p3], xd[p3], xdd[p3] = x2 + vt * r - a * r * r / 2, vt - a * r, -a
+        x[tau >= 2 * ta + tc] = self.distance
+        return x, xd, xdd
+
+
+class Sampled(Excitation):
+    """A user's sampled cart motion: ``values`` of ``kind`` ("position" or "acceleration")
+    at times ``t``. Positions are interpolated by a cubic spline (velocity and acceleration
+    from its derivatives); accelerations linearly, integrated from rest."""
+
+    def __init__(self, t: ArrayLike, values: ArrayLike, kind: str = "position") -> None:
+        from scipy.interpolate import CubicSpline
+
+        tt = v.finite_array("t", t)
+        vals = v.finite_array("values", values)
+        if tt.ndim != 1 or vals.shape != tt.shape or tt.size < 4:
+            raise ParameterError("t, values", "1-D arrays of the same length >= 4")
+        if not np.all(np.diff(tt) > 0):
+            raise ParameterError("t", "strictly increasing")
+        if kind not in ("position", "acceleration"):
+            raise ParameterError("kind", "'position' or 'acceleration'", kind)
+        self.kind = kind
+        self.t = tt
+        if kind == "position":
+            self._spline = CubicSpline(tt, vals)
+        else:
+            from scipy.integrate import cumulative_trapezoid
+
+            vel = cumulative_trapezoid(vals, tt, initial=0.0)
+            pos = cumulative_trapezoid(vel, tt, initial=0.0)
+            self._acc = vals
+            self._vel = vel
+            self._pos = pos
+
+    @classmethod
+    def from_csv(cls, path: str | Path, kind: str = "position") -> Sampled:
+        """Read two columns (time in s, value) from a CSV file (a header line is skipped)."""
+        p = Path(path)
+        if not p.is_file():
+            raise ParameterError("path", "an existing CSV file", str(p))
+        try:
+            data = np.genfromtxt(p, delimiter=",", skip_header=0)
+        except ValueError as exc:
+            raise ParameterError("path", "a CSV file of two numeric columns", str(exc)) from None
+        data = data[~np.isnan(data).any(axis=1)] if data.ndim == 2 else data
+        if data.ndim != 2 or data.shape[1] < 2:
+            raise ParameterError("path", "a CSV file of two numeric columns (t, value)", str(p))
+        return cls(data[:, 0], data[:, 1], kind=kind)
+
+    def _pva(self, t: Array) -> tuple[Array, Array, Array]:
+        inside = (t >= self.t[0]) & (t <= self.t[-1])
+        if self.kind == "position":
+            tc = np.clip(t, self.t[0], self.t[-1])
+            x = self._spline(tc)
+            xd = np.where(inside, self._spline(tc, 1), 0.0)
+            xdd = np.where(inside, self._spline(tc, 2), 0.0)
+            return x, xd, xdd
+        x = np.interp(t, self.t, self._pos)
+        xd = np.where(inside, np.interp(t, self.t, self._vel), 0.0)
+        xdd = np.where(inside, np.interp(t, self.t, self._acc), 0.0)
+        return x, xd, xdd
+
+    def __repr__(self) -> str:
+        return f"Sampled({self.t.size} samples of {self.kind}, {self.t[0]:g}..{self.t[-1]:g} s)"
+
+
+def as_excitation(obj: Any) -> Excitation:
+    """``None`` -> :class:`Rest`; an :class:`Excitation` as is."""
+    if obj is None:
+        return Rest()
+    if isinstance(obj, Excitation):
+        return obj
+    raise ParameterError("excitation", "an Excitation (see pendula.time.excitations) or None", obj)
