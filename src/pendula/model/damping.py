@@ -1,11 +1,17 @@
-"""Damping models: joint dampers, Rayleigh damping and modal damping.
+"""Damping models: joint dampers, air drag, Rayleigh damping and modal damping.
 
-All three act on the linear model ``M phi'' + C phi' + K phi = f x''``:
+They act on the linear model ``M phi'' + C phi' + K phi = f x''`` (plus, for drag, a forcing
+by the cart's velocity):
 
 ``joints``
     viscous rotational dampers at the joints, N m s/rad. Joint 1 is between the cart (which
     does not rotate) and link 1, joint ``i`` between links ``i-1`` and ``i``; the
     dissipation is ``R = 1/2 sum_i c_i (phi_i' - phi_{i-1}')^2``, so ``C`` is tridiagonal.
+``drag``
+    viscous dampers from each mass to the fixed ground (air drag, linearised), N s/m per
+    mass: ``m_i X_i'' = ... - c_i X_i'`` on the mass's *absolute* horizontal velocity
+    ``X_i' = x' - u_i'``. In the offsets ``u`` it is the diagonal ``diag(c)`` and a forcing
+    ``c_i x'`` by the cart's velocity.
 ``alpha``, ``beta``
     Rayleigh damping ``C = alpha M + beta K`` (alpha in 1/s, beta in s).
 ``zeta``
@@ -47,10 +53,12 @@ class Damping:
     stands alone."""
 
     joints: NDArray[np.float64] | float = 0.0
+    drag: NDArray[np.float64] | float = 0.0
     alpha: float = 0.0
     beta: float = 0.0
     zeta: float = 0.0
     _joint_array: NDArray[np.float64] | None = field(default=None, repr=False, compare=False)
+    _drag_array: NDArray[np.float64] | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "alpha", v.nonnegative_scalar("alpha", self.alpha))
@@ -62,8 +70,14 @@ class Damping:
         if not np.isfinite(j).all() or (j < 0).any():
             raise ParameterError("joints", "finite and >= 0 (N m s/rad)", self.joints)
         object.__setattr__(self, "_joint_array", j)
-        if self.zeta > 0 and (self.alpha or self.beta or (j > 0).any()):
-            raise ParameterError("zeta", "used alone (not with joints, alpha or beta)", self.zeta)
+        c = np.atleast_1d(np.asarray(self.drag, dtype=float))
+        if c.ndim != 1 or not np.isfinite(c).all() or (c < 0).any():
+            raise ParameterError("drag", "finite and >= 0 (N s/m per mass)", self.drag)
+        object.__setattr__(self, "_drag_array", c)
+        if self.zeta > 0 and (self.alpha or self.beta or (j > 0).any() or (c > 0).any()):
+            raise ParameterError(
+                "zeta", "used alone (not with joints, drag, alpha or beta)", self.zeta
+            )
 
     # ---------------------------------------------------------------- constructors
     @classmethod
@@ -75,6 +89,12 @@ class Damping:
     def joint(cls, c: ArrayLike) -> Damping:
         """Rotational dampers of ``c`` N m s/rad at every joint (or one value per joint)."""
         return cls(joints=np.asarray(c, dtype=float))
+
+    @classmethod
+    def air_drag(cls, c: ArrayLike) -> Damping:
+        """Viscous drag of ``c`` N s/m on every mass's absolute horizontal velocity (or one
+        value per mass, from the top; the last includes the payload)."""
+        return cls(drag=np.asarray(c, dtype=float))
 
     @classmethod
     def rayleigh(cls, alpha: float = 0.0, beta: float = 0.0) -> Damping:
@@ -93,17 +113,35 @@ class Damping:
         return self._joint_array
 
     @property
+    def drag_values(self) -> NDArray[np.float64]:
+        assert self._drag_array is not None
+        return self._drag_array
+
+    @property
     def is_zero(self) -> bool:
-        return not (self.alpha or self.beta or self.zeta or (self.joint_values > 0).any())
+        return not (self.alpha or self.beta or self.zeta or self.has_joints or self.has_drag)
 
     @property
     def has_joints(self) -> bool:
         return bool((self.joint_values > 0).any())
 
     @property
+    def has_drag(self) -> bool:
+        return bool((self.drag_values > 0).any())
+
+    @property
     def is_tridiagonal(self) -> bool:
-        """True when ``M^-1 C`` is tridiagonal (no joint dampers, no modal damping)."""
-        return not self.has_joints and self.zeta == 0
+        """True when ``M^-1 C`` is tridiagonal (no joint dampers, drag or modal damping)."""
+        return not self.has_joints and not self.has_drag and self.zeta == 0
+
+    def drag_coefficients(self, n: int) -> NDArray[np.float64]:
+        """Drag coefficient of each of the ``n`` masses, N s/m."""
+        c = self.drag_values
+        if c.size == 1:
+            return np.full(n, float(c[0]))
+        if c.size != n:
+            raise ParameterError("drag", f"a scalar or {n} values (one per mass)", c.size)
+        return c
 
     def joint_coefficients(self, n: int) -> NDArray[np.float64]:
         """Damper coefficient at each of the ``n`` joints."""
@@ -123,7 +161,10 @@ class Damping:
         return c + nxt, -c[1:]
 
     def phi_damping_matrix(self, chain: Chain) -> NDArray[np.float64]:
-        """Dense ``C`` in the angle coordinates (small chains, tests, export)."""
+        """Dense ``C`` in the angle coordinates (small chains, tests, export).
+
+        Drag also forces the chain through the cart's velocity (``L^T c x'`` in these
+        coordinates), which this matrix does not hold."""
         lin = chain.linear()
         d, o = self.phi_damping_tridiagonal(chain)
         C = np.diag(d) + np.diag(o, 1) + np.diag(o, -1)
@@ -131,6 +172,9 @@ class Damping:
             C = C + self.alpha * lin.mass_matrix()
         if self.beta:
             C = C + self.beta * np.diag(lin.stiffness)
+        if self.has_drag:
+            L = np.tril(np.broadcast_to(chain.lengths, (chain.n, chain.n)))  # u = L phi
+            C = C + L.T @ (self.drag_coefficients(chain.n)[:, None] * L)
         if self.zeta:
             C = C + _modal_phi_damping(chain, self.zeta)
         return C
@@ -156,6 +200,6 @@ def as_damping(damping: Any) -> Damping:
             return Damping(**damping)
         except TypeError:
             raise ParameterError(
-                "damping", "a Damping or a dict with keys joints, alpha, beta, zeta", damping
+                "damping", "a Damping or a dict with keys joints, drag, alpha, beta, zeta", damping
             ) from None
     raise ParameterError("damping", "None, a Damping or a dict", damping)
