@@ -1,21 +1,69 @@
-"""Helpers shared by the CLI commands (internal)."""
+"""Helpers shared by the CLI commands (internal): one-line errors, strict number options,
+input files and the output-file policy.
+
+Output policy (one place: :func:`check_outputs`, :func:`output_folder`), checked before
+any work is done:
+
+* a command writes only the files its options name (``--png``, ``--data``, ``--animate``,
+  ``--plot``) or, for ``--out`` folders, the files it lists in its help;
+* it never writes over one of its inputs (the chain file, ``--csv``, ``--measured``), not
+  even with ``--force``, and never writes two outputs to one file;
+* it refuses to replace an existing file unless ``--force`` is given;
+* the format of every output is checked (by its suffix) before anything is computed or
+  written.
+"""
 
 from __future__ import annotations
 
 import json
+import math
+import os
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Mapping
 from functools import wraps
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Annotated, Any, TypeVar
 
+import numpy as np
 import typer
 
-from ..core.errors import PendulaError
+from ..core.errors import ParameterError, PendulaError
 
-__all__ = ["fail", "handles_errors", "load", "print_json", "console"]
+__all__ = [
+    "fail",
+    "handles_errors",
+    "load",
+    "print_json",
+    "console",
+    "ForceOpt",
+    "FIGURE",
+    "DATA",
+    "ANIMATION",
+    "number",
+    "positive",
+    "nonnegative",
+    "finite",
+    "input_file",
+    "output_path",
+    "check_outputs",
+    "output_folder",
+    "names_list",
+    "frequency_option",
+]
 
 F = TypeVar("F", bound=Callable[..., Any])
+
+#: Output kinds and the suffixes they accept.
+FIGURE = "figure"
+DATA = "data"
+ANIMATION = "animation"
+DATA_SUFFIXES = (".nc", ".csv")
+ANIMATION_SUFFIXES = (".gif", ".mp4")
+
+ForceOpt = Annotated[
+    bool,
+    typer.Option("--force", help="Replace existing output files (inputs are never replaced)."),
+]
 
 
 def console() -> Any:
@@ -26,7 +74,8 @@ def console() -> Any:
 
 def fail(message: str) -> None:
     """Print a one-line error and exit with code 2."""
-    print(f"pendula: error: {message}", file=sys.stderr)
+    line = " ".join(str(message).split())  # one line, whatever the message holds
+    print(f"pendula: error: {line}", file=sys.stderr)
     raise typer.Exit(code=2)
 
 
@@ -40,7 +89,10 @@ def handles_errors(func: F) -> F:
         except PendulaError as exc:
             fail(str(exc))
         except OSError as exc:
-            fail(f"{exc.strerror or exc}: {getattr(exc, 'filename', '')}")
+            where = " -> ".join(
+                os.fsdecode(f) for f in (exc.filename, exc.filename2) if f is not None
+            )
+            fail(f"{exc.strerror or exc}: {where}" if where else str(exc.strerror or exc))
 
     return wrapper  # type: ignore[return-value]
 
@@ -53,3 +105,213 @@ def load(path: Path) -> Any:
 
 def print_json(data: Any) -> None:
     print(json.dumps(data, indent=2, default=float))
+
+
+# ---------------------------------------------------------------------- numbers
+def number(
+    name: str,
+    value: float | None,
+    *,
+    low: float | None = None,
+    high: float | None = None,
+    low_open: bool = False,
+    high_open: bool = False,
+) -> float:
+    """Check a number option: finite and within ``[low, high]`` (open ends if asked).
+
+    Click parses ``nan``, ``inf`` and ``1e999`` as floats; this refuses them, naming the
+    option.
+
+    >>> number("--zeta", 0.5, low=0, high=1, high_open=True)
+    0.5
+    """
+    lo = "" if low is None else (f"> {low:g}" if low_open else f">= {low:g}")
+    hi = "" if high is None else (f"< {high:g}" if high_open else f"<= {high:g}")
+    allowed = "a finite number" + (" " + " and ".join(x for x in (lo, hi) if x) if lo or hi else "")
+    if value is None or isinstance(value, bool):
+        raise ParameterError(name, allowed, value)
+    x = float(value)
+    if not math.isfinite(x):
+        raise ParameterError(name, allowed, value)
+    if low is not None and (x < low or (low_open and x == low)):
+        raise ParameterError(name, allowed, value)
+    if high is not None and (x > high or (high_open and x == high)):
+        raise ParameterError(name, allowed, value)
+    return x
+
+
+def positive(name: str, value: float | None) -> float:
+    """A finite number > 0."""
+    return number(name, value, low=0.0, low_open=True)
+
+
+def nonnegative(name: str, value: float | None) -> float:
+    """A finite number >= 0."""
+    return number(name, value, low=0.0)
+
+
+def finite(name: str, value: float | None) -> float:
+    """A finite number."""
+    return number(name, value)
+
+
+def names_list(name: str, text: str | None, allowed: Iterable[str]) -> list[str] | None:
+    """A comma-separated list of names (``None`` if the option was not given).
+
+    An empty list (``--only ,``) or an unknown name is an error naming the option.
+    """
+    if text is None:
+        return None
+    known = list(allowed)
+    names = [s.strip() for s in text.split(",") if s.strip()]
+    if not names:
+        raise ParameterError(name, f"a comma-separated list of names from {', '.join(known)}", text)
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise ParameterError(name, f"names from {', '.join(known)}", ",".join(unknown))
+    return names
+
+
+# ---------------------------------------------------------------------- files
+def input_file(path: Path | None, name: str, what: str = "file") -> Path | None:
+    """Check that an input file exists and is a regular file (``None`` passes)."""
+    if path is None:
+        return None
+    p = Path(path)
+    if not p.exists():
+        raise ParameterError(name, f"an existing {what}", str(p), detail="no such file")
+    if not p.is_file():
+        raise ParameterError(name, f"a regular {what}", str(p), detail="not a regular file")
+    return p
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        if a.resolve() == b.resolve():
+            return True
+        return a.exists() and b.exists() and os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def _check_kind(path: Path, name: str, kind: str) -> None:
+    suffix = path.suffix.lower()
+    if kind == FIGURE:
+        from ..core.atomic import figure_format
+
+        figure_format(path, name)
+    elif kind == DATA:
+        if suffix not in DATA_SUFFIXES:
+            raise ParameterError(name, "a data file ending in .nc (netCDF) or .csv", str(path))
+    elif kind == ANIMATION:
+        if suffix not in ANIMATION_SUFFIXES:
+            raise ParameterError(name, "an animation file ending in .gif or .mp4", str(path))
+        if suffix == ".mp4":
+            from matplotlib.animation import FFMpegWriter
+
+            if not FFMpegWriter.isAvailable():
+                raise ParameterError(
+                    name, "a .gif file (MP4 needs ffmpeg, which is not installed)", str(path)
+                )
+    else:  # pragma: no cover - a programming error
+        raise ValueError(f"unknown output kind {kind!r}")
+
+
+def output_path(
+    path: Path,
+    name: str,
+    force: bool,
+    inputs: Iterable[Path | None] = (),
+    kind: str = FIGURE,
+) -> Path:
+    """Check one output file before any work (see the module's policy)."""
+    p = Path(path)
+    _check_kind(p, name, kind)
+    for src in inputs:
+        if src is not None and _same_file(p, Path(src)):
+            raise ParameterError(
+                name, "a file other than the command's inputs", str(p), detail="it is an input"
+            )
+    if p.is_dir():
+        raise ParameterError(name, "a file name, not a folder", str(p))
+    if p.exists() and not force:
+        raise ParameterError(
+            name, "a new file", str(p), detail="it exists; pass --force to replace it"
+        )
+    return p
+
+
+def check_outputs(
+    outputs: Mapping[str, tuple[Path | None, str]],
+    *,
+    force: bool,
+    inputs: Iterable[Path | None] = (),
+) -> None:
+    """Check every output of a command before any work: ``{option: (path, kind)}``.
+
+    Each must have a format its kind writes, none may be an input or exist (unless
+    ``force``), and no two may be the same file.
+    """
+    ins = [Path(p) for p in inputs if p is not None]
+    seen: list[tuple[str, Path]] = []
+    for name, (path, kind) in outputs.items():
+        if path is None:
+            continue
+        p = output_path(path, name, force, ins, kind)
+        for other_name, other in seen:
+            if _same_file(p, other):
+                raise ParameterError(
+                    name, f"a file other than {other_name}", str(p), detail="both name one file"
+                )
+        seen.append((name, p))
+
+
+def output_folder(
+    path: Path,
+    name: str,
+    force: bool,
+    files: Iterable[str],
+    inputs: Iterable[Path | None] = (),
+) -> Path:
+    """Check an output folder before any work: it is a folder (or does not exist yet),
+    and none of the ``files`` the command writes in it is an input or exists (unless
+    ``force``)."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise ParameterError(name, "a folder", str(p), detail="it is a file")
+    ins = [Path(x) for x in inputs if x is not None]
+    existing = []
+    for f in files:
+        target = p / f
+        for src in ins:
+            if _same_file(target, src):
+                raise ParameterError(
+                    name,
+                    "a folder where no input would be replaced",
+                    str(p),
+                    detail=f"it would write over the input {src}",
+                )
+        if target.exists():
+            existing.append(f)
+    if existing and not force:
+        shown = ", ".join(existing[:3]) + (", ..." if len(existing) > 3 else "")
+        raise ParameterError(
+            name,
+            "a folder without earlier output",
+            str(p),
+            detail=f"it holds {shown}; pass --force to replace them",
+        )
+    return p
+
+
+def frequency_option(name: str, value: float, unit: str, omega0: float) -> float:
+    """A frequency option in ``unit``: finite, >= 0, and small enough that its square in
+    rad/s is a finite float (``--to 1e308`` in Hz is not)."""
+    from ..core.units import check_unit, to_rad_s
+
+    x = nonnegative(name, value)
+    with np.errstate(over="ignore"):
+        w = float(to_rad_s(x, check_unit(unit), omega0))
+    if not math.isfinite(w * w):
+        raise ParameterError(name, f"a frequency below 1e150 rad/s (in {unit})", value)
+    return x

@@ -10,7 +10,18 @@ import typer
 
 from ..core.atomic import save_figure
 from ._options import AlphaOpt, BetaOpt, JointOpt, ZetaOpt, make_damping, progress_bar
-from ._util import console, handles_errors, load, print_json
+from ._util import (
+    DATA,
+    FIGURE,
+    ForceOpt,
+    check_outputs,
+    console,
+    finite,
+    frequency_option,
+    handles_errors,
+    load,
+    print_json,
+)
 from .app import ChainArg, app
 
 __all__ = ["frf"]
@@ -45,14 +56,23 @@ def frf(
     png: Annotated[Path, typer.Option(help="Figure to write.")] = Path("frf.png"),
     data: Annotated[Path, typer.Option(help="Data file to write (.nc or .csv).")] = Path("frf.nc"),
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON summary.")] = False,
+    force: ForceOpt = False,
 ) -> None:
     """Frequency response from the cart to masses of a chain: a PNG, a data file, and the
     frequency bands the chain isolates."""
     from ..core.errors import ParameterError
+    from ..core.units import MEMORY_LIMIT_BYTES
 
+    check_outputs(
+        {"--png": (png, FIGURE), "--data": (data, DATA)}, force=force, inputs=[chain_file]
+    )
+    threshold_db = finite("--threshold-db", threshold_db)
     chain = load(chain_file)
-    if points < 2:
-        raise ParameterError("--points", "an integer >= 2", points)
+    f_from = frequency_option("--from", f_from, unit, chain.omega0)
+    f_to = frequency_option("--to", f_to, unit, chain.omega0)
+    max_points = MEMORY_LIMIT_BYTES // 64
+    if not 2 <= points <= max_points:
+        raise ParameterError("--points", f"an integer from 2 to {max_points}", points)
     if not (0 <= f_from < f_to):
         raise ParameterError("--from/--to", "0 <= from < to", (f_from, f_to))
     if log:

@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 
 from .. import __version__
-from ._util import console, handles_errors, load, print_json
+from ._util import FIGURE, ForceOpt, check_outputs, console, handles_errors, load, print_json
 
 __all__ = ["app", "main"]
 
@@ -45,8 +45,10 @@ def modes(
     k: Annotated[int | None, typer.Option("--k", help="Only the k lowest modes.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
     plot: Annotated[Path | None, typer.Option(help="Write the pole chart to this PNG.")] = None,
+    force: ForceOpt = False,
 ) -> None:
     """Natural frequencies of a chain in rad/s, Hz and Omega."""
+    check_outputs({"--plot": (plot, FIGURE)}, force=force, inputs=[chain_file])
     chain = load(chain_file)
     m = chain.modes(k=k)
     if as_json:

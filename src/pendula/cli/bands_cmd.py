@@ -9,7 +9,7 @@ import numpy as np
 import typer
 
 from ..core.atomic import save_figure
-from ._util import console, handles_errors, load, print_json
+from ._util import FIGURE, ForceOpt, check_outputs, console, handles_errors, load, print_json
 from .app import ChainArg, app
 
 __all__ = ["bands"]
@@ -35,12 +35,14 @@ def bands(
     chain_file: ChainArg,
     png: Annotated[Path, typer.Option(help="Band diagram to write.")] = Path("bands.png"),
     as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+    force: ForceOpt = False,
 ) -> None:
     """The repeating cell, its equivalent lattice (the paper's Table 1), the band gaps of the
     large-payload lattice and of the finite chain, and the band diagram."""
     from ..lattice.bands import dispersion
     from ..lattice.maps import finite_gaps
 
+    check_outputs({"--png": (png, FIGURE)}, force=force, inputs=[chain_file])
     chain = load(chain_file)
     lat = chain.equivalent_lattice()
     disp = dispersion(lat)

@@ -7,10 +7,27 @@ from typing import Annotated
 
 import typer
 
-from ._util import console, handles_errors, load, print_json
+from ._util import (
+    FIGURE,
+    ForceOpt,
+    check_outputs,
+    console,
+    handles_errors,
+    input_file,
+    load,
+    names_list,
+    number,
+    output_folder,
+    positive,
+    print_json,
+)
 from .app import ChainArg, app
 
 __all__ = ["reproduce", "experiment", "analyze"]
+
+
+#: The figures (and data files) ``analyze`` writes besides report.md and report.html.
+ANALYZE_PANELS = ("modes", "bands", "frf")
 
 
 def _fmt(x: object) -> str:
@@ -32,6 +49,7 @@ def reproduce(
     zeta: Annotated[float, typer.Option(help="Experiment modal damping ratio.")] = 0.03,
     no_pdf: Annotated[bool, typer.Option("--no-pdf", help="PNG figures only.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+    force: ForceOpt = False,
 ) -> None:
     """Regenerate the paper's figures (2a-c, 3c-e, 4c-e, 5b-c) and Table 1 with a report."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -40,7 +58,15 @@ def reproduce(
     from ..paper.reproduce import FIGURES
     from ..paper.reproduce import reproduce as run
 
-    names = [s.strip() for s in only.split(",") if s.strip()] if only else None
+    names = names_list("--only", only, FIGURES)
+    files = ["report.md", "report.html"]
+    for n in names or FIGURES:
+        files += [f"{n}.png", f"{n}.nc"] + ([] if no_pdf else [f"{n}.pdf"])
+    output_folder(out, "--out", force, files, inputs=[measured])
+    input_file(measured, "--measured", "CSV file")
+    zeta = number("--zeta", zeta, low=0.0, high=1.0, high_open=True)
+    if length is not None:
+        length = positive("--length", length)
     model = (
         ExperimentModel(zeta=zeta) if length is None else ExperimentModel(length=length, zeta=zeta)
     )
@@ -90,6 +116,7 @@ def experiment(
     zeta: Annotated[float, typer.Option(help="Modal damping ratio.")] = 0.03,
     measured: Annotated[Path | None, typer.Option(help="Measured FRF CSV to overlay.")] = None,
     png: Annotated[Path, typer.Option(help="Figure to write.")] = Path("experiment.png"),
+    force: ForceOpt = False,
 ) -> None:
     """The paper's experiment model: gap in Hz (lattice bounds and finite chain), its
     dependence on the link length, and the FRF of the even masses (measured data overlaid)."""
@@ -99,6 +126,12 @@ def experiment(
     from ..paper.experiment import ExperimentModel, load_measured_frf
     from ..paper.figures_experiment import experiment_panel
 
+    check_outputs({"--png": (png, FIGURE)}, force=force, inputs=[measured])
+    input_file(measured, "--measured", "CSV file")
+    mass = positive("--mass", mass)
+    zeta = number("--zeta", zeta, low=0.0, high=1.0, high_open=True)
+    if length is not None:
+        length = positive("--length", length)
     model = ExperimentModel(mass=mass, zeta=zeta)
     if length is not None:
         model = ExperimentModel(mass=mass, zeta=zeta, length=length)
@@ -125,11 +158,16 @@ def analyze(
     chain_file: ChainArg,
     out: Annotated[Path, typer.Option(help="Output folder.")] = Path("pendula-analysis"),
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
+    force: ForceOpt = False,
 ) -> None:
     """A report for a user's chain: modes, gaps, equivalent lattice, FRF to the payload,
     isolation bands and the dispersion diagram."""
     from ..report.analyze import analyze as run
 
+    files = ["report.md", "report.html"] + [
+        f"{p}.{x}" for p in ANALYZE_PANELS for x in ("png", "nc")
+    ]
+    output_folder(out, "--out", force, files, inputs=[chain_file])
     chain = load(chain_file)
     summary = run(chain, out)
     if as_json:

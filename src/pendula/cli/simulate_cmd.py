@@ -10,7 +10,19 @@ import typer
 
 from ..core.atomic import save_figure
 from ._options import AlphaOpt, BetaOpt, JointOpt, make_damping, progress_bar
-from ._util import console, handles_errors, load
+from ._util import (
+    ANIMATION,
+    DATA,
+    FIGURE,
+    ForceOpt,
+    check_outputs,
+    console,
+    finite,
+    handles_errors,
+    input_file,
+    load,
+    positive,
+)
 from .app import ChainArg, app
 
 __all__ = ["simulate"]
@@ -41,18 +53,30 @@ def simulate(
     png: Annotated[Path, typer.Option(help="Time history figure.")] = Path("simulation.png"),
     data: Annotated[Path, typer.Option(help="Data file (.nc or .csv).")] = Path("simulation.nc"),
     animate: Annotated[Path | None, typer.Option(help="Write an animation (GIF/MP4).")] = None,
+    force: ForceOpt = False,
 ) -> None:
     """Simulate a chain driven by the cart; write a figure, the data and optionally an
     animation."""
     from ..core.errors import ParameterError
-    from ..core.units import to_rad_s
+    from ..core.units import MEMORY_LIMIT_BYTES, to_rad_s
     from ..time import excitations as ex
 
-    chain = load(chain_file)
+    check_outputs(
+        {"--png": (png, FIGURE), "--data": (data, DATA), "--animate": (animate, ANIMATION)},
+        force=force,
+        inputs=[chain_file, csv],
+    )
     if excitation not in EXCITATIONS:
         raise ParameterError("--excitation", f"one of {', '.join(EXCITATIONS)}", excitation)
-    if t_end <= 0:
-        raise ParameterError("--t-end", "> 0", t_end)
+    t_end = positive("--t-end", t_end)
+    if dt is not None and positive("--dt", dt) > t_end:
+        raise ParameterError("--dt", f"<= --t-end ({t_end:g} s)", dt)
+    for opt, val in (("--f0", f0), ("--f1", f1), ("--cycles", cycles), ("--v-max", v_max)):
+        positive(opt, val)
+    for opt, val in (("--amplitude", amplitude), ("--a-max", a_max), ("--phi0", phi0)):
+        finite(opt, val)
+    input_file(csv, "--csv", "CSV file")
+    chain = load(chain_file)
     hz0 = float(to_rad_s(f0, unit, chain.omega0)) / (2 * np.pi)
     hz1 = float(to_rad_s(f1, unit, chain.omega0)) / (2 * np.pi)
     exc: ex.Excitation
@@ -74,8 +98,10 @@ def simulate(
         exc = ex.Rest()
     wmax = float(chain.modes(k=chain.n).omega[-1]) if chain.n <= 5000 else chain.omega0 * 4
     step = dt if dt is not None else min(2 * np.pi / wmax / 30, t_end / 200)
-    if step <= 0:
-        raise ParameterError("--dt", "> 0", step)
+    samples = t_end / step + 1
+    max_samples = MEMORY_LIMIT_BYTES // (8 * 8 * (chain.n + 1))  # ~8 arrays of (samples, n)
+    if samples > max_samples:
+        raise ParameterError("--t-end / --dt", f"at most {max_samples} samples", f"{samples:.3g}")
     t = np.arange(int(np.ceil(t_end / step)) + 1) * step
     damping = make_damping(joint_damping, alpha, beta, 0.0)
     with progress_bar("simulating", t.size - 1) as update:

@@ -23,7 +23,13 @@ A chain file gives the chain in one of three forms (exactly one):
     mu = 0.25
     rho = 1000.0
 
-Unknown or misspelt keys are errors (:class:`pendula.core.errors.ChainFileError`).
+Unknown or misspelt keys are errors (:class:`pendula.core.errors.ChainFileError`), and so
+are values of the wrong type: numbers are strict (``n = true`` or ``mu = "0.25"`` are
+refused, not converted), every error names the key. Files are UTF-8 text.
+
+:func:`save_chain` writes the explicit form; its TOML is valid for any name (quotes,
+backslashes, control characters and characters outside the Basic Multilingual Plane are
+escaped or written as UTF-8), so that ``load_chain(save_chain(c, p)) == c`` always.
 """
 
 from __future__ import annotations
@@ -36,16 +42,18 @@ from typing import TYPE_CHECKING, Any
 from pydantic import BaseModel, ConfigDict, ValidationError
 
 from ..core.atomic import write_text_atomic
-from ..core.errors import ChainFileError, PendulaError
+from ..core.errors import ChainFileError, ParameterError, PendulaError
+from ..core.validate import MAX_TEXT_BYTES, decode_text
 
 if TYPE_CHECKING:  # pragma: no cover
     from .chain import Chain
 
-__all__ = ["load_chain", "save_chain", "chain_from_dict", "chain_to_dict"]
+__all__ = ["load_chain", "save_chain", "chain_from_dict", "chain_to_dict", "toml_string"]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=False)
+    # strict: no conversion of text to numbers, of booleans to integers, of 3.0 to 3
+    model_config = ConfigDict(extra="forbid", strict=True)
 
 
 class _Pattern(_Strict):
@@ -75,15 +83,62 @@ class _ChainFile(_Strict):
     ratios: _Ratios | None = None
 
 
+_EXPECTED = {
+    "int_type": "an integer",
+    "float_type": "a number",
+    "list_type": "a list",
+    "string_type": "text",
+    "model_type": "a table of keys",
+    "model_attributes_type": "a table of keys",
+    "dict_type": "a table of keys",
+}
+
+
+def _key(parts: list[Any]) -> str:
+    out = ""
+    for p in parts:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out
+
+
+def _brief(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) < 40 else text[:37] + "..."
+
+
 def _first_error(exc: ValidationError, source: str) -> ChainFileError:
-    err = exc.errors()[0]
-    loc = ".".join(str(p) for p in err["loc"])
-    kind = err["type"]
-    if kind == "extra_forbidden":
-        msg = f"{source}: unknown key '{loc}'"
+    errors = exc.errors()
+
+    def clean(loc: tuple[Any, ...]) -> list[Any]:
+        # drop pydantic's union tags ('list[float]', 'float') from the location
+        return [p for p in loc if isinstance(p, int) or ("[" not in p and p != "float")]
+
+    first = errors[0]
+    field = [p for p in clean(first["loc"]) if not isinstance(p, int)]
+    if first["type"] == "extra_forbidden":
+        return ChainFileError(f"{source}: unknown key '{_key(clean(first['loc']))}'")
+    if first["type"] == "missing":
+        return ChainFileError(f"{source}: key '{_key(field)}' is required")
+    group = [e for e in errors if [p for p in clean(e["loc"]) if not isinstance(p, int)] == field]
+    element = [e for e in group if any(isinstance(p, int) for p in clean(e["loc"]))]
+    if element:  # a bad entry of a list: name it
+        e = element[0]
+        want = _EXPECTED.get(e["type"], e["msg"])
+        key = _key(clean(e["loc"]))
     else:
-        msg = f"{source}: key '{loc}': {err['msg']}"
-    return ChainFileError(msg)
+        kinds = {e["type"] for e in group}
+        if kinds >= {"list_type", "float_type"}:
+            want = "a number or a list of numbers"
+        elif "list_type" in kinds:
+            want = "a list of numbers"
+        else:
+            want = _EXPECTED.get(first["type"], first["msg"])
+        key, e = _key(field), first
+    return ChainFileError(f"{source}: key '{key}' must be {want} (got {_brief(e['input'])})")
+
+
+def _has_lone_surrogate(text: str) -> bool:
+    return any(0xD800 <= ord(ch) <= 0xDFFF for ch in text)
 
 
 def chain_from_dict(data: dict[str, Any], source: str = "chain") -> Chain:
@@ -94,6 +149,8 @@ def chain_from_dict(data: dict[str, Any], source: str = "chain") -> Chain:
         spec = _ChainFile.model_validate(data)
     except ValidationError as exc:
         raise _first_error(exc, source) from None
+    if _has_lone_surrogate(spec.name):
+        raise ChainFileError(f"{source}: key 'name' must be text without unpaired surrogates")
     forms = [spec.masses is not None, spec.pattern is not None, spec.ratios is not None]
     if sum(forms) != 1:
         raise ChainFileError(
@@ -104,9 +161,13 @@ def chain_from_dict(data: dict[str, Any], source: str = "chain") -> Chain:
             p = spec.pattern
             if spec.payload is not None:
                 raise ChainFileError(f"{source}: put 'payload' inside [pattern]")
+            if spec.lengths is not None:
+                raise ChainFileError(f"{source}: put 'lengths' inside [pattern]")
             chain = Chain.periodic(p.n, p.masses, p.lengths, payload=p.payload, g=spec.g)
         elif spec.ratios is not None:
             r = spec.ratios
+            if spec.payload is not None or spec.lengths is not None:
+                raise ChainFileError(f"{source}: [ratios] takes no 'payload' or 'lengths' key")
             chain = Chain.from_ratios(
                 r.n, mu=r.mu, kappa=r.kappa, rho=r.rho, mass=r.mass, length=r.length, g=spec.g
             )
@@ -134,12 +195,47 @@ def chain_to_dict(chain: Chain) -> dict[str, Any]:
     return d
 
 
+_TOML_ESCAPES = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f"}
+_TOML_ESCAPES["\r"] = "\\r"
+
+
+def toml_string(text: str) -> str:
+    """``text`` as a TOML basic string (quoted), valid for any text without unpaired
+    surrogates: quotes, backslashes and control characters are escaped, everything else
+    (accents, emoji, any plane) is written as is, in UTF-8.
+
+    >>> toml_string('a "b"\\n\\u00e9\\U0001F600')
+    '"a \\\\"b\\\\"\\\\n\u00e9\U0001f600"'
+    """
+    if _has_lone_surrogate(text):
+        raise ParameterError("name", "text without unpaired surrogates (U+D800..U+DFFF)", text)
+    out = []
+    for ch in text:
+        code = ord(ch)
+        if ch in _TOML_ESCAPES:
+            out.append(_TOML_ESCAPES[ch])
+        elif code < 0x20 or code == 0x7F:
+            out.append(f"\\u{code:04X}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
 def _toml_value(value: Any) -> str:
     if isinstance(value, str):
-        return json.dumps(value)
+        return toml_string(value)
     if isinstance(value, list):
         return "[" + ", ".join(_toml_value(x) for x in value) + "]"
     return repr(float(value))
+
+
+def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, val in pairs:
+        if k in out:
+            raise ValueError(f"duplicate key '{k}'")
+        out[k] = val
+    return out
 
 
 def load_chain(path: str | Path) -> Chain:
@@ -148,30 +244,48 @@ def load_chain(path: str | Path) -> Chain:
     Raises
     ------
     ChainFileError
-        If the file is missing, is not valid TOML/JSON, or describes no valid chain.
+        If the file is missing, is not UTF-8 text, is not valid TOML/JSON, or describes no
+        valid chain; the message names the file and the key.
     """
     p = Path(path)
     if not p.is_file():
+        if p.is_dir():
+            raise ChainFileError(f"chain file is a folder: {p}")
         raise ChainFileError(f"chain file not found: {p}")
-    text = p.read_text(encoding="utf-8")
+    if p.stat().st_size > MAX_TEXT_BYTES:
+        raise ChainFileError(f"{p}: too large for a chain file (over {MAX_TEXT_BYTES} bytes)")
+    text, problem = decode_text(p.read_bytes())
+    if text is None:
+        raise ChainFileError(f"{p}: not a UTF-8 text file: {problem}")
+    kind = "JSON" if p.suffix.lower() == ".json" else "TOML"
     try:
-        if p.suffix.lower() == ".json":
-            data = json.loads(text)
+        if kind == "JSON":
+            data = json.loads(text, object_pairs_hook=_no_duplicates)
         else:
             data = tomllib.loads(text)
-    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
-        raise ChainFileError(f"{p}: not valid {p.suffix.lstrip('.').upper()}: {exc}") from None
+    except (tomllib.TOMLDecodeError, ValueError) as exc:  # JSONDecodeError is a ValueError
+        raise ChainFileError(f"{p}: not valid {kind}: {exc}") from None
+    except RecursionError:
+        raise ChainFileError(f"{p}: not a chain file: nested too deeply") from None
     if not isinstance(data, dict):
         raise ChainFileError(f"{p}: the top level must be a table of keys")
     return chain_from_dict(data, source=str(p))
 
 
 def save_chain(chain: Chain, path: str | Path) -> Path:
-    """Write ``chain`` to ``path`` (TOML unless the suffix is ``.json``), atomically."""
+    """Write ``chain`` to ``path`` (TOML unless the suffix is ``.json``), atomically.
+
+    Raises ``ParameterError`` if the name has unpaired surrogates (no UTF-8 file can hold
+    them).
+    """
     p = Path(path)
     d = chain_to_dict(chain)
+    if _has_lone_surrogate(chain.name):
+        raise ParameterError(
+            "name", "text without unpaired surrogates (U+D800..U+DFFF)", chain.name
+        )
     if p.suffix.lower() == ".json":
-        text = json.dumps(d, indent=2) + "\n"
+        text = json.dumps(d, indent=2, ensure_ascii=False) + "\n"
     else:
         lines = ["# pendula chain file (SI units: kg, m, m/s^2)"]
         lines += [f"{k} = {_toml_value(val)}" for k, val in d.items()]

@@ -108,20 +108,19 @@ class MeasuredFRF:
 def load_measured_frf(path: str | Path) -> MeasuredFRF:
     """Read measured FRF data from CSV: ``frequency_hz, magnitude`` (linear, or dB if the
     header names ``db``) or ``frequency_hz, real, imag``. A header line is optional."""
-    p = Path(path)
-    if not p.is_file():
-        raise ParameterError("measured", "an existing CSV file", str(p))
-    first = p.read_text(encoding="utf-8").splitlines()[0] if p.stat().st_size else ""
-    has_header = any(ch.isalpha() for ch in first.replace("e", "").replace("E", ""))
-    try:
-        data = np.loadtxt(p, delimiter=",", skiprows=1 if has_header else 0, ndmin=2)
-    except ValueError as exc:
-        raise ParameterError("measured", "a CSV of numeric columns", str(exc)) from None
-    if data.shape[1] < 2 or data.shape[0] < 2:
-        raise ParameterError("measured", "at least two rows of (frequency, magnitude)", str(p))
+    from ..core.validate import numeric_csv
+
+    # every cell a finite number: an empty, text or NaN cell is an error naming its line
+    header, data = numeric_csv("measured", path, min_columns=2, min_rows=2)
+    first = header or ""
     f = data[:, 0]
+    if (f < 0).any():
+        row = int(np.flatnonzero(f < 0)[0])
+        raise ParameterError("measured", "frequencies >= 0", str(path), f"data row {row + 1}")
     if data.shape[1] >= 3:
         resp = data[:, 1] + 1j * data[:, 2]
+        if (resp == 0).any():
+            raise ParameterError("measured", "non-zero responses (real, imag)", str(path))
         return MeasuredFRF(f, 20 * np.log10(np.abs(resp)), resp, "measured")
     mag = data[:, 1]
     if "db" in first.lower():

@@ -291,16 +291,8 @@ class Sampled(Excitation):
     @classmethod
     def from_csv(cls, path: str | Path, kind: str = "position") -> Sampled:
         """Read two columns (time in s, value) from a CSV file (a header line is skipped)."""
-        p = Path(path)
-        if not p.is_file():
-            raise ParameterError("path", "an existing CSV file", str(p))
-        try:
-            data = np.genfromtxt(p, delimiter=",", skip_header=0)
-        except ValueError as exc:
-            raise ParameterError("path", "a CSV file of two numeric columns", str(exc)) from None
-        data = data[~np.isnan(data).any(axis=1)] if data.ndim == 2 else data
-        if data.ndim != 2 or data.shape[1] < 2:
-            raise ParameterError("path", "a CSV file of two numeric columns (t, value)", str(p))
+        # every cell a finite number: an empty, text or NaN cell is an error naming its line
+        _, data = v.numeric_csv("path", path, min_columns=2, min_rows=4)
         return cls(data[:, 0], data[:, 1], kind=kind)
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
