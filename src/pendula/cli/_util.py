@@ -179,9 +179,9 @@ def input_file(path: Path | None, name: str, what: str = "file") -> Path | None:
         return None
     p = Path(path)
     if not p.exists():
-        raise ParameterError(name, f"an existing {what}", str(p), detail="no such file")
+        raise ParameterError(name, f"an existing {what}", detail=f"no such file: {p}")
     if not p.is_file():
-        raise ParameterError(name, f"a regular {what}", str(p), detail="not a regular file")
+        raise ParameterError(name, f"a regular {what}", detail=f"not a regular file: {p}")
     return p
 
 
@@ -202,19 +202,36 @@ def _check_kind(path: Path, name: str, kind: str) -> None:
         figure_format(path, name)
     elif kind == DATA:
         if suffix not in DATA_SUFFIXES:
-            raise ParameterError(name, "a data file ending in .nc (netCDF) or .csv", str(path))
+            raise ParameterError(
+                name, "a data file ending in .nc (netCDF) or .csv", detail=f"got {path}"
+            )
     elif kind == ANIMATION:
         if suffix not in ANIMATION_SUFFIXES:
-            raise ParameterError(name, "an animation file ending in .gif or .mp4", str(path))
+            raise ParameterError(
+                name, "an animation file ending in .gif or .mp4", detail=f"got {path}"
+            )
         if suffix == ".mp4":
             from matplotlib.animation import FFMpegWriter
 
             if not FFMpegWriter.isAvailable():
                 raise ParameterError(
-                    name, "a .gif file (MP4 needs ffmpeg, which is not installed)", str(path)
+                    name,
+                    "a .gif file (MP4 needs ffmpeg, which is not installed)",
+                    detail=f"got {path}",
                 )
     else:  # pragma: no cover - a programming error
         raise ValueError(f"unknown output kind {kind!r}")
+
+
+def _check_parents(p: Path, name: str) -> None:
+    """The nearest existing ancestor of ``p`` must be a folder (it is created below)."""
+    for parent in p.absolute().parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise ParameterError(
+                    name, "a path inside a folder", detail=f"{parent} is a file (got {p})"
+                )
+            return
 
 
 def output_path(
@@ -230,14 +247,13 @@ def output_path(
     for src in inputs:
         if src is not None and _same_file(p, Path(src)):
             raise ParameterError(
-                name, "a file other than the command's inputs", str(p), detail="it is an input"
+                name, "a file other than the command's inputs", detail=f"{p} is an input"
             )
     if p.is_dir():
-        raise ParameterError(name, "a file name, not a folder", str(p))
+        raise ParameterError(name, "a file name, not a folder", detail=f"got {p}")
+    _check_parents(p, name)
     if p.exists() and not force:
-        raise ParameterError(
-            name, "a new file", str(p), detail="it exists; pass --force to replace it"
-        )
+        raise ParameterError(name, "a new file", detail=f"{p} exists; pass --force to replace it")
     return p
 
 
@@ -261,7 +277,7 @@ def check_outputs(
         for other_name, other in seen:
             if _same_file(p, other):
                 raise ParameterError(
-                    name, f"a file other than {other_name}", str(p), detail="both name one file"
+                    name, f"a file other than {other_name}", detail=f"both name {p}"
                 )
         seen.append((name, p))
 
@@ -278,7 +294,8 @@ def output_folder(
     ``force``)."""
     p = Path(path)
     if p.exists() and not p.is_dir():
-        raise ParameterError(name, "a folder", str(p), detail="it is a file")
+        raise ParameterError(name, "a folder", detail=f"{p} is a file")
+    _check_parents(p, name)
     ins = [Path(x) for x in inputs if x is not None]
     existing = []
     for f in files:
@@ -288,8 +305,7 @@ def output_folder(
                 raise ParameterError(
                     name,
                     "a folder where no input would be replaced",
-                    str(p),
-                    detail=f"it would write over the input {src}",
+                    detail=f"{target} is the input {src}",
                 )
         if target.exists():
             existing.append(f)
@@ -298,8 +314,7 @@ def output_folder(
         raise ParameterError(
             name,
             "a folder without earlier output",
-            str(p),
-            detail=f"it holds {shown}; pass --force to replace them",
+            detail=f"{p} holds {shown}; pass --force to replace them",
         )
     return p
 

@@ -135,6 +135,7 @@ def experiment(
     model = ExperimentModel(mass=mass, zeta=zeta)
     if length is not None:
         model = ExperimentModel(mass=mass, zeta=zeta, length=length)
+    meas = load_measured_frf(measured) if measured is not None else None
     gaps = model.gaps_hz()
     con = console()
     con.print(
@@ -146,7 +147,6 @@ def experiment(
     sens = model.sensitivity(model.length * np.array([0.5, 1.0, 2.0]), [model.mass])
     for ell, _, _, lo, hi in sens["length"]:
         con.print(f"  l = {ell * 100:.3g} cm: finite chain gap {lo:.2f} - {hi:.2f} Hz")
-    meas = load_measured_frf(measured) if measured is not None else None
     panel = experiment_panel("experiment", model, meas)
     save_figure(panel.figure, png)
     con.print(f"wrote {png}")

@@ -184,7 +184,7 @@ def figure_format(path: str | Path, name: str = "path") -> str:
     formats = figure_formats()
     if fmt not in formats:
         raise ParameterError(
-            name, f"a figure file ending in one of .{', .'.join(formats)}", str(path)
+            name, f"a figure file ending in one of .{', .'.join(formats)}", detail=f"got {path}"
         )
     return fmt
 

@@ -182,14 +182,16 @@ def read_text(name: str, path: str | Path, what: str = "file") -> str:
     """
     p = Path(path)
     if not p.exists():
-        raise ParameterError(name, f"an existing {what}", str(p), detail="no such file")
+        raise ParameterError(name, f"an existing {what}", detail=f"no such file: {p}")
     if not p.is_file():
-        raise ParameterError(name, f"a regular {what}", str(p), detail="not a regular file")
+        raise ParameterError(name, f"a regular {what}", detail=f"not a regular file: {p}")
     if p.stat().st_size > MAX_TEXT_BYTES:
-        raise ParameterError(name, f"a {what} of at most {MAX_TEXT_BYTES // 1024**2} MiB", str(p))
+        raise ParameterError(
+            name, f"a {what} of at most {MAX_TEXT_BYTES // 1024**2} MiB", detail=f"{p} is larger"
+        )
     text, problem = decode_text(p.read_bytes())
     if text is None:
-        raise ParameterError(name, f"a UTF-8 text {what}", str(p), detail=problem)
+        raise ParameterError(name, f"a UTF-8 text {what}", detail=f"{p}: {problem}")
     return text
 
 
@@ -240,8 +242,7 @@ def numeric_csv(
             raise ParameterError(
                 name,
                 f"rows of {ncol} columns",
-                str(p),
-                detail=f"line {lineno} has {len(cells)}",
+                detail=f"{p}: line {lineno} has {len(cells)}",
             )
         row = []
         for j, cell in enumerate(cells, start=1):
@@ -250,16 +251,20 @@ def numeric_csv(
             except ValueError:
                 what = "empty" if not cell else f"{cell[:20]!r}, not a number"
                 raise ParameterError(
-                    name, allowed, str(p), detail=f"line {lineno}, column {j} is {what}"
+                    name, allowed, detail=f"{p}: line {lineno}, column {j} is {what}"
                 ) from None
             if not np.isfinite(x):
                 raise ParameterError(
-                    name, allowed, str(p), detail=f"line {lineno}, column {j} is {cell}"
+                    name, allowed, detail=f"{p}: line {lineno}, column {j} is {cell}"
                 )
             row.append(x)
         rows.append(row)
     if ncol is None or len(rows) < min_rows:
-        raise ParameterError(name, f"a CSV file of at least {min_rows} rows of numbers", str(p))
+        raise ParameterError(
+            name, f"a CSV file of at least {min_rows} rows of numbers", detail=f"got {p}"
+        )
     if ncol < min_columns:
-        raise ParameterError(name, f"a CSV file of at least {min_columns} columns", str(p))
+        raise ParameterError(
+            name, f"a CSV file of at least {min_columns} columns", detail=f"got {p}"
+        )
     return header, np.asarray(rows, dtype=float)

@@ -116,11 +116,11 @@ def load_measured_frf(path: str | Path) -> MeasuredFRF:
     f = data[:, 0]
     if (f < 0).any():
         row = int(np.flatnonzero(f < 0)[0])
-        raise ParameterError("measured", "frequencies >= 0", str(path), f"data row {row + 1}")
+        raise ParameterError("measured", "frequencies >= 0", detail=f"{path}: data row {row + 1}")
     if data.shape[1] >= 3:
         resp = data[:, 1] + 1j * data[:, 2]
         if (resp == 0).any():
-            raise ParameterError("measured", "non-zero responses (real, imag)", str(path))
+            raise ParameterError("measured", "non-zero responses (real, imag)", detail=str(path))
         return MeasuredFRF(f, 20 * np.log10(np.abs(resp)), resp, "measured")
     mag = data[:, 1]
     if "db" in first.lower():
