@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pendula import Chain, ChainFileError, ParameterError, TooLargeError
 
@@ -189,3 +192,58 @@ def test_damping_validation(kwargs: dict, name: str) -> None:
     with pytest.raises(ParameterError) as info:
         Damping(**kwargs)
     assert str(info.value).startswith(name)
+
+
+# ---------------------------------------------------------------------- save/load round trips
+_positive = st.floats(min_value=1e-300, max_value=1e300, allow_nan=False, allow_infinity=False)
+
+
+@st.composite
+def _chains(draw: st.DrawFn) -> Chain:
+    n = draw(st.integers(1, 6))
+    masses = draw(st.lists(_positive, min_size=n, max_size=n))
+    lengths = draw(st.one_of(_positive, st.lists(_positive, min_size=n, max_size=n)))
+    payload = draw(st.one_of(st.just(0.0), _positive))
+    g = draw(_positive)
+    name = draw(st.text(max_size=40))  # any text: controls, quotes, newlines, emoji, any plane
+    return Chain(masses, lengths, payload=payload, g=g, name=name)
+
+
+@settings(max_examples=150, derandomize=True, deadline=None, database=None)
+@given(chain=_chains(), suffix=st.sampled_from([".toml", ".json"]))
+def test_save_load_round_trip_for_any_chain_and_name(chain: Chain, suffix: str) -> None:
+    import tempfile
+    import tomllib
+
+    with tempfile.TemporaryDirectory() as d:
+        path = chain.save(Path(d) / f"c{suffix}")
+        text = path.read_text(encoding="utf-8")
+        if suffix == ".toml":  # valid TOML by the standard library's own parser
+            assert tomllib.loads(text).get("name", "") == chain.name
+        back = Chain.load(path)
+    assert back == chain and back.name == chain.name
+    assert back.masses.tolist() == chain.masses.tolist()  # bit for bit
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "\U0001f600 emoji",  # outside the Basic Multilingual Plane (was written as \ud83d\ude00)
+        'quote " and backslash \\ and \\u0041',
+        "new\nline\r\ttab\x00nul\x1b[31mescape\x7f",
+        "\u2028line separator\ufeffbom",
+        "\U0010fffd last plane",
+    ],
+)
+def test_save_load_hard_names(tmp_path, name: str) -> None:  # type: ignore[no-untyped-def]
+    c = Chain.uniform(2, payload=1.0).with_(name=name)
+    for suffix in (".toml", ".json"):
+        assert Chain.load(c.save(tmp_path / f"c{suffix}")).name == name
+
+
+def test_unpaired_surrogate_name_is_refused_and_nothing_written(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    c = Chain.uniform(2).with_(name="half \ud83d of an emoji")
+    for suffix in (".toml", ".json"):
+        with pytest.raises(ParameterError, match="^name must be text without unpaired"):
+            c.save(tmp_path / f"c{suffix}")
+    assert list(tmp_path.iterdir()) == []
