@@ -219,7 +219,7 @@ def numeric_csv(
     >>> try:
     ...     numeric_csv("csv", p)
     ... except ValueError as exc:
-    ...     print(str(exc).split("; ")[-1])
+    ...     print(str(exc).split(": ")[-1])
     line 3, column 2 is nan
     """
     p = Path(path)
