@@ -112,6 +112,8 @@ API: list[Any] = [
     pytest.param(_kw(masses="abc", lengths=1.0), ParameterError, "masses", id="masses-text"),
     pytest.param(_kw(masses=["1", "2"], lengths=1.0), ParameterError, "masses", id="m-strings"),
     pytest.param(_kw(masses=[True, True], lengths=1.0), ParameterError, "masses", id="m-bools"),
+    pytest.param(_kw(masses=[1.0, True], lengths=1.0), ParameterError, "masses", id="m-1-bool"),
+    pytest.param(_kw(masses=[1.0, None], lengths=1.0), ParameterError, "masses", id="m-None"),
     pytest.param(_kw(masses=[[1.0, 2.0]], lengths=1.0), ParameterError, "masses", id="m-2d"),
     pytest.param(_kw(masses=[1.0, 1j], lengths=1.0), ParameterError, "masses", id="m-complex"),
     pytest.param(_kw(masses=None, lengths=1.0), ParameterError, "masses", id="masses-None"),

@@ -39,25 +39,31 @@ __all__ = [
 ]
 
 
-def _is_real_number(value: Any) -> bool:
-    return (
-        isinstance(value, numbers.Real | np.integer | np.floating)
-        and not isinstance(value, bool | np.bool_)
-    ) or (isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf")
+def _not_a_number(value: Any) -> bool:
+    """Values pendula never takes as a real number: booleans, text, complex numbers."""
+    if isinstance(value, bool | np.bool_ | str | bytes):
+        return True
+    return isinstance(value, complex | np.complexfloating) or (
+        isinstance(value, numbers.Complex) and not isinstance(value, numbers.Real)
+    )
 
 
 def _as_float_array(name: str, value: Any, allowed: str) -> NDArray[np.float64]:
-    if isinstance(value, str | bytes | bool | np.bool_):
+    if _not_a_number(value) or value is None:
         raise ParameterError(name, allowed, value)
     try:
         raw = np.asarray(value)
     except (TypeError, ValueError):
         raise ParameterError(name, allowed, value) from None
     kind = raw.dtype.kind
-    if kind == "O":
-        if not all(_is_real_number(x) for x in raw.ravel()):
+    if isinstance(value, list | tuple) and kind in "iuf":
+        # numpy turns [1.0, True] into [1.0, 1.0]: look at the entries themselves
+        if any(isinstance(x, bool | np.bool_ | str | bytes) for x in value):
             raise ParameterError(name, allowed, value)
-    elif kind not in "iuf":
+    if kind == "O":
+        if any(x is None or _not_a_number(x) for x in raw.ravel()):
+            raise ParameterError(name, allowed, value)
+    elif kind not in "iuf":  # booleans, text, complex, dates
         raise ParameterError(name, allowed, value)
     try:
         arr = np.asarray(raw, dtype=float)
@@ -70,7 +76,7 @@ def real_scalar(name: str, value: Any, allowed: str = "a real number") -> float:
     """Return ``value`` as a float; ``bool``, text and complex values are refused."""
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value[()]
-    if not _is_real_number(value):
+    if value is None or _not_a_number(value) or isinstance(value, np.ndarray):
         raise ParameterError(name, allowed, value)
     try:
         return float(value)
