@@ -430,7 +430,10 @@ CLI: list[Any] = [
     (["simulate", "CH", "--dt", "1e-300"], "--t-end / --dt must be at most"),
     (["simulate", "CH", "--excitation", "kick"], "--excitation must be"),
     (["simulate", "CH", "--excitation", "csv"], "--csv must be"),
-    (["simulate", "CH", "--excitation", "csv", "--csv", "nan_rows.csv"], "line 4, column 2"),
+    (
+        ["simulate", "CH", "--excitation", "csv", "--csv", "nan_rows.csv"],
+        "--csv must be finite numbers in every cell; nan_rows.csv: line 4, column 2 is nan",
+    ),
     (["simulate", "CH", "--excitation", "csv", "--csv", "empty_cell.csv"], "column 2 is empty"),
     (["simulate", "CH", "--excitation", "csv", "--csv", "latin1.csv"], "not UTF-8"),
     (["simulate", "CH", "--excitation", "csv", "--csv", "missing.csv"], "--csv must be an"),

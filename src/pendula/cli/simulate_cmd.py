@@ -93,7 +93,10 @@ def simulate(
     elif excitation == "csv":
         if csv is None:
             raise ParameterError("--csv", "a CSV file of (t, cart position) with --excitation csv")
-        exc = ex.Sampled.from_csv(csv)
+        from ..core.validate import numeric_csv
+
+        _, rows = numeric_csv("--csv", csv, min_columns=2, min_rows=4)  # as Sampled.from_csv
+        exc = ex.Sampled(rows[:, 0], rows[:, 1])
     else:
         exc = ex.Rest()
     wmax = float(chain.modes(k=chain.n).omega[-1]) if chain.n <= 5000 else chain.omega0 * 4
