@@ -611,3 +611,22 @@ def test_a_failed_write_through_the_cli_names_the_users_path(
     r = CliRunner().invoke(app, ["modes", "chain.toml", "--k", "2", "--plot", "m.png"])
     assert r.exit_code == 2, r.stderr
     assert r.stderr.strip() == "pendula: error: Permission denied: m.png"
+
+
+def test_cli_reads_a_good_csv_excitation(
+    files: dict[str, Path], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(files["chain.toml"].parent)
+    args = ["simulate", "chain.toml", "--excitation", "csv", "--csv", "good_motion.csv"]
+    r = CliRunner().invoke(app, [*args, "--t-end", "0.4", "--png", "s.png", "--data", "s.nc"])
+    assert r.exit_code == 0, r.stderr
+    import xarray as xr
+
+    with xr.open_dataset("s.nc") as ds:
+        t, x = ds["time"].values, ds["cart_position"].values
+    from scipy.interpolate import CubicSpline
+
+    # the cart follows the cubic spline through the file's rows (every row read, none lost)
+    spline = CubicSpline([0.0, 0.1, 0.2, 0.3, 0.4], [0.0, 0.001, 0.002, 0.001, 0.0])
+    inside = t <= 0.4
+    np.testing.assert_allclose(x[inside], spline(t[inside]), rtol=0, atol=1e-15)
