@@ -1,4 +1,4 @@
-"""CLI commands for frequency responses (``frf``)."""
+"""CLI command ``frf``: frequency responses."""
 
 from __future__ import annotations
 
@@ -9,47 +9,78 @@ import numpy as np
 import typer
 
 from ..core.atomic import save_figure
-from ._options import AlphaOpt, BetaOpt, JointOpt, ZetaOpt, make_damping, progress_bar
-from ._util import console, handles_errors, load, print_json
-from .app import ChainArg, app
+from ..frequency.frf import frequency_response
+from ._options import (
+    DATA_SUFFIXES,
+    FIGURE_SUFFIXES,
+    AlphaOpt,
+    BetaOpt,
+    DragOpt,
+    InputOpt,
+    JointOpt,
+    MassesOpt,
+    ZetaOpt,
+    api_default,
+    check_outputs,
+    make_damping,
+    out_console,
+    progress_bar,
+    require_drag_support,
+)
+from ._util import handles_errors, load, print_json
+from .app import ChainArg, command
 
 __all__ = ["frf"]
 
+#: The API's defaults (``frequency_response``), so that the options default the same.
+_API = {k: api_default(frequency_response, k) for k in ("output", "masses", "input")}
 
-@app.command()
+
+@command()
 @handles_errors
 def frf(
     chain_file: ChainArg,
     output: Annotated[
-        str, typer.Option(help="Masses: 'payload', 'all' or numbers such as '8,10,12'.")
-    ] = "payload",
-    quantity: Annotated[
-        str, typer.Option(help="angle, offset, position or acceleration (ratio to the cart's).")
-    ] = "acceleration",
-    input_: Annotated[
-        str, typer.Option("--input", help="Cart displacement or acceleration.")
-    ] = "displacement",
+        str,
+        typer.Option(
+            help="What is measured: angle (rad), offset (m, behind the cart), position "
+            "(absolute, m) or acceleration (ratio to the cart's)."
+        ),
+    ] = _API["output"],
+    masses: MassesOpt = _API["masses"],
+    input_: InputOpt = _API["input"],
     f_from: Annotated[float, typer.Option("--from", help="Lowest frequency.")] = 0.1,
     f_to: Annotated[float, typer.Option("--to", help="Highest frequency.")] = 40.0,
     unit: Annotated[str, typer.Option(help="Frequency unit: hz, rad/s or Omega.")] = "hz",
     points: Annotated[int, typer.Option(help="Number of frequencies.")] = 2000,
-    log: Annotated[bool, typer.Option(help="Logarithmic frequency spacing.")] = False,
+    log: Annotated[bool, typer.Option("--log", help="Logarithmic frequency spacing.")] = False,
     joint_damping: JointOpt = 0.0,
+    drag: DragOpt = "0",
     alpha: AlphaOpt = 0.0,
     beta: BetaOpt = 0.0,
     zeta: ZetaOpt = 0.0,
-    equivalent: Annotated[bool, typer.Option(help="The large-payload equivalent system.")] = False,
+    equivalent: Annotated[
+        bool, typer.Option("--equivalent", help="The large-payload equivalent system.")
+    ] = False,
     threshold_db: Annotated[
         float, typer.Option(help="Report bands isolated below this level (dB).")
     ] = -20.0,
-    png: Annotated[Path, typer.Option(help="Figure to write.")] = Path("frf.png"),
+    png: Annotated[Path, typer.Option(help="Figure to write (.png, .pdf, .svg).")] = Path(
+        "frf.png"
+    ),
     data: Annotated[Path, typer.Option(help="Data file to write (.nc or .csv).")] = Path("frf.nc"),
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON summary.")] = False,
 ) -> None:
-    """Frequency response from the cart to masses of a chain: a PNG, a data file, and the
-    frequency bands the chain isolates."""
+    """Frequency response from the cart to masses of a chain.
+
+    Writes a figure and a data file and lists the frequency bands where the last mass asked
+    for stays below --threshold-db.
+    """
     from ..core.errors import ParameterError
 
+    check_outputs(
+        [("--png", png, FIGURE_SUFFIXES), ("--data", data, DATA_SUFFIXES)], inputs=[chain_file]
+    )
     chain = load(chain_file)
     if points < 2:
         raise ParameterError("--points", "an integer >= 2", points)
@@ -61,26 +92,29 @@ def frf(
         freqs = np.geomspace(f_from, f_to, points)
     else:
         freqs = np.linspace(f_from, f_to, points)
-    damping = make_damping(joint_damping, alpha, beta, zeta)
+    damping = make_damping(joint_damping, alpha, beta, zeta, drag)
+    require_drag_support(damping, "frf")
     with progress_bar("frequency response", points, enabled=not as_json) as update:
         res = chain.frequency_response(
             freqs,
             unit=unit,
-            output=quantity,
-            masses=output,
+            output=output,
+            masses=masses,
             input=input_,
             damping=damping,
             equivalent=equivalent,
             progress=update,
         )
     res.save(data)
-    fig = res.plot()
-    save_figure(fig, png)
+    save_figure(res.plot(), png)
     bands = res.isolation_bands(threshold_db)
     if as_json:
         print_json(
             {
                 "chain": chain.to_dict(),
+                "output": res.output,
+                "input": res.input,
+                "response_unit": res.response_unit,
                 "unit": res.unit,
                 "masses": res.masses.tolist(),
                 "isolation_bands": bands,
@@ -90,12 +124,13 @@ def frf(
             }
         )
         return
-    con = console()
+    con = out_console()
     con.print(f"{res!r}")
     con.print(f"wrote {png} and {data}")
     label = f"mass {res.masses[-1]}"
+    level = f"{threshold_db:g} dB re 1 {res.response_unit}"
     if bands:
         text = ", ".join(f"{lo:.4g}-{hi:.4g}" for lo, hi in bands)
-        con.print(f"{label} is below {threshold_db:g} dB in: {text} {res.unit}")
+        con.print(f"{label} is below {level} in: {text} {res.unit}")
     else:
-        con.print(f"{label} is nowhere below {threshold_db:g} dB in this range")
+        con.print(f"{label} is nowhere below {level} in this range")

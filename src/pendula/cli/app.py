@@ -3,14 +3,37 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
 from .. import __version__
-from ._util import console, handles_errors, load, print_json
+from ._options import FIGURE_SUFFIXES, check_outputs, out_console
+from ._util import handles_errors, load, print_json
 
-__all__ = ["app", "main"]
+__all__ = ["app", "main", "command", "unwrap_help"]
+
+
+def _hide_flag_types() -> None:
+    """typer's help shows a type column; for on/off flags (``--json``, ``--help``) it would
+    read ``<bool>``, which takes no value. Show nothing there for flags."""
+    from typer import core
+
+    option = getattr(core, "TyperOption", None)
+    original = getattr(option, "display_type_rich", None)
+    if option is None or original is None or getattr(original, "_pendula", False):
+        return
+
+    def display_type_rich(self: Any, ctx: Any) -> Any:
+        if getattr(self, "is_flag", False):
+            return None
+        return original(self, ctx)
+
+    display_type_rich._pendula = True  # type: ignore[attr-defined]
+    option.display_type_rich = display_type_rich
+
+
+_hide_flag_types()
 
 app = typer.Typer(
     name="pendula",
@@ -19,6 +42,29 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
+
+
+def unwrap_help(doc: str | None) -> str:
+    r"""A docstring as help text: paragraphs kept, the line breaks inside them removed (rich
+    would otherwise print them as they are in the source, inside its boxes).
+
+    >>> unwrap_help("First line.\n\n    Second paragraph\n    continues.\n    ")
+    'First line.\n\nSecond paragraph continues.'
+    """
+    import inspect
+
+    paragraphs = inspect.cleandoc(doc or "").split("\n\n")
+    return "\n\n".join(" ".join(line.strip() for line in p.splitlines()) for p in paragraphs)
+
+
+def command(**kwargs: Any) -> Any:
+    """``app.command`` with the help text taken from the docstring, unwrapped."""
+
+    def register(func: Any) -> Any:
+        return app.command(help=unwrap_help(func.__doc__), **kwargs)(func)
+
+    return register
+
 
 ChainArg = Annotated[Path, typer.Argument(help="Chain file (TOML or JSON).")]
 
@@ -38,15 +84,18 @@ def _root(
     """pendula: chains of pendulums, their modes, responses and band gaps."""
 
 
-@app.command()
+@command()
 @handles_errors
 def modes(
     chain_file: ChainArg,
     k: Annotated[int | None, typer.Option("--k", help="Only the k lowest modes.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
-    plot: Annotated[Path | None, typer.Option(help="Write the pole chart to this PNG.")] = None,
+    plot: Annotated[
+        Path | None, typer.Option(help="Write the pole chart to this file (.png, .pdf, .svg).")
+    ] = None,
 ) -> None:
-    """Natural frequencies of a chain in rad/s, Hz and Omega."""
+    """Natural frequencies of a chain in rad/s, Hz and Omega (modes numbered from 1)."""
+    check_outputs([("--plot", plot, FIGURE_SUFFIXES)], inputs=[chain_file])
     chain = load(chain_file)
     m = chain.modes(k=k)
     if as_json:
@@ -55,7 +104,7 @@ def modes(
                 "chain": chain.to_dict(),
                 "omega0": chain.omega0,
                 "modes": [
-                    {"index": int(i), "omega": float(w), "hz": float(h), "Omega": float(o)}
+                    {"mode": int(i) + 1, "omega": float(w), "hz": float(h), "Omega": float(o)}
                     for i, w, h, o in zip(m.index, m.omega, m.hz, m.Omega, strict=True)
                 ],
             }
@@ -71,7 +120,7 @@ def modes(
             table.add_column(col, justify="right")
         for i, w, h, o in zip(m.index, m.omega, m.hz, m.Omega, strict=True):
             table.add_row(str(i + 1), f"{w:.6g}", f"{h:.6g}", f"{o:.6g}")
-        console().print(table)
+        out_console().print(table)
     if plot is not None:
         from ..core.atomic import save_figure
 

@@ -9,8 +9,10 @@ import numpy as np
 import typer
 
 from ..core.atomic import save_figure
-from ._util import console, handles_errors, load, print_json
-from .app import ChainArg, app
+from ..report.format import clean, fmt_list
+from ._options import FIGURE_SUFFIXES, check_outputs, out_console
+from ._util import handles_errors, load, print_json
+from .app import ChainArg, command
 
 __all__ = ["bands"]
 
@@ -29,37 +31,62 @@ def _gap_rows(pairs: Any, omega0: float) -> list[dict[str, float]]:
     ]
 
 
-@app.command()
+@command()
 @handles_errors
 def bands(
     chain_file: ChainArg,
-    png: Annotated[Path, typer.Option(help="Band diagram to write.")] = Path("bands.png"),
-    as_json: Annotated[bool, typer.Option("--json", help="Machine-readable output.")] = False,
+    png: Annotated[
+        Path | None,
+        typer.Option(
+            help="Band diagram to write (.png, .pdf, .svg); default bands.png, or none with --json."
+        ),
+    ] = None,
+    unit: Annotated[
+        str, typer.Option(help="Frequency unit of the diagram: Omega, hz or rad/s.")
+    ] = "Omega",
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print JSON only (and write --png if given).")
+    ] = False,
 ) -> None:
-    """The repeating cell, its equivalent lattice (the paper's Table 1), the band gaps of the
-    large-payload lattice and of the finite chain, and the band diagram."""
+    """The repeating cell, its equivalent lattice, its band gaps and the band diagram.
+
+    Prints the cell's equivalent lattice (the paper's Table 1), the gaps of the large-payload
+    lattice and of the finite chain in rad/s, Hz and Omega, and writes the band diagram.
+    With --json nothing but the JSON is written unless --png is given.
+    """
+    from ..core.units import check_unit
     from ..lattice.bands import dispersion
     from ..lattice.maps import finite_gaps
 
+    if png is None and not as_json:
+        png = Path("bands.png")
+    check_outputs([("--png", png, FIGURE_SUFFIXES)], inputs=[chain_file])
+    unit = check_unit(unit)
     chain = load(chain_file)
     lat = chain.equivalent_lattice()
     disp = dispersion(lat)
     fg = finite_gaps(chain)
-    fig = disp.plot()
-    ax = fig.axes[0]
-    for i, (lo, hi) in enumerate(fg.edges):
-        label = f"finite chain (n = {chain.n}) gap edges" if i == 0 else None
-        ax.axhline(lo / chain.omega0, color="C3", ls=":", lw=1, label=label)
-        ax.axhline(hi / chain.omega0, color="C3", ls=":", lw=1)
-    for i, w in enumerate(fg.truncation_modes):
-        label = "truncation mode" if i == 0 else None
-        ax.axhline(w / chain.omega0, color="C2", ls="-.", lw=1, label=label)
-    ax.legend(fontsize="small", loc="lower right")
-    save_figure(fig, png)
+    if png is not None:
+        fig = disp.plot(unit=unit)
+        ax = fig.axes[0]
+        scale = {"Omega": chain.omega0, "hz": 2 * np.pi, "rad/s": 1.0}[unit]
+        for i, (lo, hi) in enumerate(fg.edges):
+            label = f"finite chain (n = {chain.n}) gap edges" if i == 0 else None
+            ax.axhline(lo / scale, color="C3", ls=":", lw=1, label=label)
+            ax.axhline(hi / scale, color="C3", ls=":", lw=1)
+        for i, w in enumerate(fg.truncation_modes):
+            label = "truncation mode" if i == 0 else None
+            ax.axhline(w / scale, color="C2", ls="-.", lw=1, label=label)
+        ax.legend(fontsize="small", loc="lower right")
+        save_figure(fig, png)
     summary = lat.summary()
     lattice_gaps = _gap_rows(disp.gaps, chain.omega0)
     chain_gaps = _gap_rows(fg.edges, chain.omega0)
     trunc = [float(x) for x in fg.truncation_modes]
+    if as_json:
+        kscale = max((abs(float(k)) for k in summary["cell_springs"]), default=1.0) or 1.0
+        for key in ("cell_foundation", "boundary_springs"):
+            summary[key] = clean(summary[key], kscale)
     if as_json:
         print_json(
             {
@@ -69,13 +96,13 @@ def bands(
                 "lattice_gaps": lattice_gaps,
                 "finite_chain_gaps": chain_gaps,
                 "truncation_modes_rad_s": trunc,
-                "png": str(png),
+                "png": None if png is None else str(png),
             }
         )
         return
     from rich.table import Table
 
-    con = console()
+    con = out_console()
     con.print(
         f"[bold]{chain.name or 'chain'}[/bold]: {chain.n} links, cell of {lat.period} "
         f"link(s), omega0 = {chain.omega0:.6g} rad/s"
@@ -84,23 +111,16 @@ def bands(
         f"equivalent lattice: {summary['classification']}, "
         f"boundaries {summary['boundary_conditions']}"
     )
-    con.print(
-        "  cell masses / m:          " + ", ".join(f"{x:.4g}" for x in summary["cell_masses"])
-    )
-    con.print(
-        "  cell springs / m w0^2:    " + ", ".join(f"{x:.4g}" for x in summary["cell_springs"])
-    )
-    con.print(
-        "  cell foundation / m w0^2: " + ", ".join(f"{x:.4g}" for x in summary["cell_foundation"])
-    )
-    con.print(
-        "  boundary springs / m w0^2: " + ", ".join(f"{x:.4g}" for x in summary["boundary_springs"])
-    )
+    kscale = max((abs(float(k)) for k in summary["cell_springs"]), default=1.0) or 1.0
+    con.print("  cell masses / m:           " + fmt_list(summary["cell_masses"]))
+    con.print("  cell springs / m w0^2:     " + fmt_list(summary["cell_springs"]))
+    con.print("  cell foundation / m w0^2:  " + fmt_list(summary["cell_foundation"], kscale))
+    con.print("  boundary springs / m w0^2: " + fmt_list(summary["boundary_springs"], kscale))
     con.print(
         "beaded-string picture (same frequencies): bead masses / m: "
-        + ", ".join(f"{x:.4g}" for x in summary["string_cell_masses"])
+        + fmt_list(summary["string_cell_masses"])
         + "; springs / m w0^2: "
-        + ", ".join(f"{x:.4g}" for x in summary["string_cell_springs"])
+        + fmt_list(summary["string_cell_springs"])
     )
     for title, rows in (
         ("large-payload lattice gaps", lattice_gaps),
@@ -121,4 +141,5 @@ def bands(
             "truncation (in-gap) modes, Omega: "
             + ", ".join(f"{x / chain.omega0:.5g}" for x in trunc)
         )
-    con.print(f"wrote {png}")
+    if png is not None:
+        con.print(f"wrote {png}")

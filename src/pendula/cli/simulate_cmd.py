@@ -3,22 +3,56 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import numpy as np
 import typer
 
 from ..core.atomic import save_figure
-from ._options import AlphaOpt, BetaOpt, JointOpt, make_damping, progress_bar
-from ._util import console, handles_errors, load
-from .app import ChainArg, app
+from ..core.results import save_dataset
+from ..frequency.frf import parse_masses
+from ..plotting.time import SIM_OUTPUTS, plot_simulation
+from ._options import (
+    ANIMATION_SUFFIXES,
+    DATA_SUFFIXES,
+    FIGURE_SUFFIXES,
+    AlphaOpt,
+    BetaOpt,
+    DragOpt,
+    JointOpt,
+    MassesOpt,
+    api_default,
+    check_input,
+    check_outputs,
+    make_damping,
+    out_console,
+    progress_bar,
+    require_drag_support,
+)
+from ._util import handles_errors, load
+from .app import ChainArg, command
 
-__all__ = ["simulate"]
+__all__ = ["simulate", "reduced_dataset"]
+
+#: The API's defaults (``Simulation.plot`` / ``plot_simulation``).
+_API = {k: api_default(plot_simulation, k) for k in ("output", "masses")}
 
 EXCITATIONS = ("burst", "harmonic", "sweep", "pulse", "move", "csv", "rest")
 
 
-@app.command()
+def reduced_dataset(sim: Any, mass_ids: Any, max_samples: int) -> Any:
+    """The simulation's dataset with only the masses ``mass_ids`` (1-based) and at most
+    ``max_samples`` evenly spaced times (0: all), the first and the stride kept."""
+    ds = sim.to_xarray().sel(mass=list(mass_ids))
+    nt = sim.t.size
+    stride = 1 if max_samples == 0 or nt <= max_samples else -(-nt // max_samples)
+    if stride > 1:
+        ds = ds.isel(time=slice(None, None, stride))
+        ds.attrs["decimated_every"] = stride
+    return ds
+
+
+@command()
 @handles_errors
 def simulate(
     chain_file: ChainArg,
@@ -34,25 +68,73 @@ def simulate(
     t_end: Annotated[float, typer.Option(help="End time, s.")] = 20.0,
     dt: Annotated[float | None, typer.Option(help="Output step, s (default: auto).")] = None,
     phi0: Annotated[float, typer.Option(help="Initial angle of every link, rad.")] = 0.0,
-    nonlinear: Annotated[bool, typer.Option(help="Full nonlinear equations.")] = False,
+    nonlinear: Annotated[
+        bool, typer.Option("--nonlinear", help="Full nonlinear equations.")
+    ] = False,
     joint_damping: JointOpt = 0.0,
+    drag: DragOpt = "0",
     alpha: AlphaOpt = 0.0,
     beta: BetaOpt = 0.0,
-    png: Annotated[Path, typer.Option(help="Time history figure.")] = Path("simulation.png"),
-    data: Annotated[Path, typer.Option(help="Data file (.nc or .csv).")] = Path("simulation.nc"),
-    animate: Annotated[Path | None, typer.Option(help="Write an animation (GIF/MP4).")] = None,
+    output: Annotated[
+        str,
+        typer.Option(
+            help="What the figure shows: angle (rad), offset (m), position (m) or "
+            "acceleration (absolute, m/s^2)."
+        ),
+    ] = _API["output"],
+    masses: MassesOpt = _API["masses"],
+    max_samples: Annotated[
+        int,
+        typer.Option(
+            help="Keep at most this many time samples in the data file (evenly decimated; "
+            "0 keeps every sample)."
+        ),
+    ] = 2000,
+    png: Annotated[Path, typer.Option(help="Time history figure (.png, .pdf, .svg).")] = Path(
+        "simulation.png"
+    ),
+    data: Annotated[
+        Path,
+        typer.Option(
+            help="Data file (.nc or .csv): the masses of --masses, at most --max-samples times."
+        ),
+    ] = Path("simulation.nc"),
+    animate: Annotated[Path | None, typer.Option(help="Write an animation (.gif, .mp4).")] = None,
 ) -> None:
-    """Simulate a chain driven by the cart; write a figure, the data and optionally an
-    animation."""
+    """Simulate a chain driven by the cart.
+
+    Writes a figure of --output of --masses against time, a data file (those masses only,
+    decimated to at most --max-samples times; --masses all --max-samples 0 keeps
+    everything) and optionally an animation.
+    """
     from ..core.errors import ParameterError
     from ..core.units import to_rad_s
     from ..time import excitations as ex
 
-    chain = load(chain_file)
     if excitation not in EXCITATIONS:
         raise ParameterError("--excitation", f"one of {', '.join(EXCITATIONS)}", excitation)
+    check_outputs(
+        [
+            ("--png", png, FIGURE_SUFFIXES),
+            ("--data", data, DATA_SUFFIXES),
+            ("--animate", animate, ANIMATION_SUFFIXES),
+        ],
+        inputs=[chain_file, csv],
+    )
+    if excitation == "csv":
+        if csv is None:
+            raise ParameterError("--csv", "a CSV file of (t, cart position) with --excitation csv")
+        check_input(csv, "--csv")
+    if output not in SIM_OUTPUTS:
+        raise ParameterError("--output", f"one of {', '.join(SIM_OUTPUTS)}", output)
+    if max_samples < 0 or max_samples == 1:
+        raise ParameterError("--max-samples", "0 (keep all) or an integer >= 2", max_samples)
     if t_end <= 0:
         raise ParameterError("--t-end", "> 0", t_end)
+    if dt is not None and not dt > 0:
+        raise ParameterError("--dt", "> 0", dt)
+    chain = load(chain_file)
+    mass_ids = parse_masses(masses, chain.n)
     hz0 = float(to_rad_s(f0, unit, chain.omega0)) / (2 * np.pi)
     hz1 = float(to_rad_s(f1, unit, chain.omega0)) / (2 * np.pi)
     exc: ex.Excitation
@@ -67,8 +149,7 @@ def simulate(
     elif excitation == "move":
         exc = ex.PointToPoint(distance=amplitude, v_max=v_max, a_max=a_max)
     elif excitation == "csv":
-        if csv is None:
-            raise ParameterError("--csv", "a CSV file of (t, cart position) with --excitation csv")
+        assert csv is not None
         exc = ex.Sampled.from_csv(csv)
     else:
         exc = ex.Rest()
@@ -77,7 +158,8 @@ def simulate(
     if step <= 0:
         raise ParameterError("--dt", "> 0", step)
     t = np.arange(int(np.ceil(t_end / step)) + 1) * step
-    damping = make_damping(joint_damping, alpha, beta, 0.0)
+    damping = make_damping(joint_damping, alpha, beta, 0.0, drag)
+    require_drag_support(damping, "simulate")
     with progress_bar("simulating", t.size - 1) as update:
         sim = chain.simulate(
             t,
@@ -87,14 +169,19 @@ def simulate(
             phi0=phi0,
             progress=None if nonlinear else update,
         )
-    sim.save(data)
-    fig = sim.plot(masses="payload")
+    stored = reduced_dataset(sim, mass_ids, max_samples)
+    save_dataset(stored, data)
+    fig = plot_simulation(sim, masses=mass_ids.tolist(), output=output)
     save_figure(fig, png)
-    con = console()
+    con = out_console()
     con.print(repr(sim))
     con.print(
         f"max |angle| {np.abs(sim.angles).max():.4g} rad; payload sway "
-        f"{np.abs(sim.offsets[:, -1]).max():.4g} m; wrote {png} and {data}"
+        f"{np.abs(sim.offsets[:, -1]).max():.4g} m"
+    )
+    con.print(
+        f"wrote {png} and {data} ({stored.sizes['time']} of {sim.t.size} samples, "
+        f"{stored.sizes['mass']} of {chain.n} masses)"
     )
     if sim.nonlinear:
         con.print(f"rod length error {sim.constraint_error():.1e} (relative)")

@@ -117,6 +117,34 @@ class FiniteGaps(Result):
     inside: tuple[NDArray[np.float64], ...]
     omega0: float
 
+    def __repr__(self) -> str:
+        """The gaps in rad/s, Hz and Omega, one per line.
+
+        >>> from pendula import Chain
+        >>> print(finite_gaps(Chain.from_ratios(15, mu=0.25, rho=1e3)))  # doctest: +ELLIPSIS
+        FiniteGaps(1 gap, omega0 = 99.05 rad/s)
+          gap 1: ... rad/s, ... Hz, Omega 1.409 - 2.838 (lattice 1.414 - 2.828)
+        """
+        w0 = self.omega0
+        lines = [
+            f"FiniteGaps({len(self.edges)} gap{'s' * (len(self.edges) != 1)}, "
+            f"omega0 = {w0:.4g} rad/s)"
+        ]
+        for j, ((lo, hi), (plo, phi)) in enumerate(zip(self.edges, self.predicted, strict=True)):
+            tpi = 2 * np.pi
+            line = (
+                f"  gap {j + 1}: {lo:.4g} - {hi:.4g} rad/s, {lo / tpi:.4g} - {hi / tpi:.4g} Hz, "
+                f"Omega {lo / w0:.4g} - {hi / w0:.4g} (lattice {plo / w0:.4g} - {phi / w0:.4g})"
+            )
+            if self.inside[j].size:
+                line += "; in-gap modes, Omega: " + ", ".join(
+                    f"{x / w0:.4g}" for x in self.inside[j]
+                )
+            lines.append(line)
+        return "\n".join(lines)
+
+    __str__ = __repr__
+
     @property
     def truncation_modes(self) -> NDArray[np.float64]:
         """All in-gap poles, rad/s."""

@@ -69,8 +69,14 @@ class ExperimentModel:
         )
 
     def gaps_hz(self) -> dict[str, tuple[float, float]]:
-        """The gap in Hz three ways: the large-payload lattice bounds, the undamped finite
-        chain's poles around it, and where the damped payload-side response is lowest."""
+        """The gap in Hz two ways, as ``(low, high)`` pairs: ``"lattice"``, the large-payload
+        lattice's bounds ``sqrt(2) omega0 .. sqrt(2 / mu) omega0``, and ``"finite_chain"``,
+        the undamped finite chain's poles on either side of it (rho = 16.6).
+
+        >>> g = ExperimentModel().gaps_hz()
+        >>> [round(x, 1) for x in g["lattice"]], [round(x, 1) for x in g["finite_chain"]]
+        ([13.1, 24.4], [16.6, 25.8])
+        """
         from .. import finite_gaps
 
         c = self.chain()

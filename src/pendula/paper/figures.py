@@ -103,14 +103,16 @@ def frf_panel(case: PaperCase, name: str, rho: float | None = None, points: int 
     rows = []
     dev = float(np.max(np.abs(w_act[1:] - w_eq[1:]) / w_eq[1:]))
     closed = float(np.max(np.abs(equiv.response[:, 0] / paper - 1)))
+    eq = {CASE_I: "Eq. 21"}.get(case, "Eqs. 27-28" if case.mu != 1.0 else "Eq. 33")
     rows.append(
         Row(
             name,
-            "equivalent system (numerical) equals the closed-form transfer function",
-            0.0,
+            "equivalent system (numerical, max relative difference) equals the paper's "
+            "closed-form transfer function",
+            f"closed form ({eq})",
             closed,
-            1e-8,
-            "abs",
+            "max",
+            reference=1e-8,
         )
     )
     if case is CASE_I:
@@ -119,22 +121,22 @@ def frf_panel(case: PaperCase, name: str, rho: float | None = None, points: int 
                 Row(
                     name,
                     "rho = 1e2: equivalent poles deviate slightly from the actual "
-                    "(max relative deviation, > 0.1 %)",
-                    1e-3,
+                    "(max relative deviation)",
+                    "slight deviation",
                     dev,
-                    0,
                     "min",
+                    reference=1e-3,
                 )
             )
         else:
             rows.append(
                 Row(
                     name,
-                    "rho = 1e3: excellent agreement of poles (max relative deviation, < 1 %)",
-                    1e-2,
+                    "rho = 1e3: agreement of actual and equivalent poles (max relative deviation)",
+                    "excellent agreement",
                     dev,
-                    0,
                     "max",
+                    reference=1e-2,
                 )
             )
             theta = np.arange(chain.n) * np.pi / chain.n
@@ -142,47 +144,56 @@ def frf_panel(case: PaperCase, name: str, rho: float | None = None, points: int 
             rows.append(
                 Row(
                     name,
-                    "poles near 2 sin(theta_i / 2), theta_i = (i-1) pi / n",
-                    0.0,
+                    "poles near 2 sin(theta_i / 2), theta_i = (i-1) pi / n "
+                    "(max absolute deviation, Omega)",
+                    "2 sin(theta_i / 2)",
                     err,
-                    0.02,
-                    "abs",
+                    "max",
+                    reference=0.02,
                 )
             )
     else:
         ((lo, hi),) = gaps.Omega
         fg = finite_gaps(chain)
         edge_lo, edge_hi = (x / chain.omega0 for x in fg.edges[0])
-        rows.append(Row(name, "lattice gap lower bound sqrt(2)", float(np.sqrt(2)), lo, 1e-9))
+        sym = "mu" if case.mu != 1 else "kappa"
+        upper = float(np.sqrt(2 / case.ratio))
+        rows.append(
+            Row(name, "lattice gap lower bound (Omega)", "sqrt(2)", lo, "abs", np.sqrt(2), 1e-9)
+        )
+        rows.append(
+            Row(name, "lattice gap upper bound (Omega)", f"sqrt(2 / {sym})", hi, "abs", upper, 1e-9)
+        )
         rows.append(
             Row(
                 name,
-                f"lattice gap upper bound sqrt(2 / {'mu' if case.mu != 1 else 'kappa'})",
-                float(np.sqrt(2 / case.ratio)),
-                hi,
-                1e-9,
+                "FRF gap: last pole below (Omega)",
+                "sqrt(2)",
+                edge_lo,
+                "abs",
+                np.sqrt(2),
+                3e-2,
             )
         )
         rows.append(
-            Row(name, "FRF gap: last pole below (paper: sqrt(2))", float(np.sqrt(2)), edge_lo, 0.03)
-        )
-        rows.append(
             Row(
                 name,
-                "FRF gap: first pole above (paper: sqrt(2 / ratio))",
-                float(np.sqrt(2 / case.ratio)),
+                "FRF gap: first pole above (Omega)",
+                f"sqrt(2 / {sym})",
                 edge_hi,
+                "abs",
+                upper,
                 0.03,
             )
         )
         rows.append(
             Row(
                 name,
-                "actual vs equivalent poles: excellent agreement (max relative deviation, < 2 %)",
-                2e-2,
+                "agreement of actual and equivalent poles (max relative deviation)",
+                "excellent agreement",
                 dev,
-                0,
                 "max",
+                reference=2e-2,
             )
         )
     return Panel(name, f"FRF and poles, {case.label}, rho = {chain.rho:g}", fig, data, rows)
@@ -208,22 +219,22 @@ def field_panel(case: PaperCase, name: str) -> Panel:
             rows.append(
                 Row(
                     name,
-                    f"Omega = {Om:g} (gap): payload angle nearly zero, |phi_n / phi_1|",
-                    1e-2,
+                    f"Omega = {Om:g} (gap): payload angle |phi_n / phi_1|",
+                    "nearly zero",
                     ratio,
-                    0,
                     "max",
+                    reference=1e-2,
                 )
             )
         else:
             rows.append(
                 Row(
                     name,
-                    f"Omega = {Om:g} (pass band): a wave reaches the payload, |phi_n / phi_1|",
-                    0.1,
+                    f"Omega = {Om:g} (pass band): payload angle |phi_n / phi_1|",
+                    "the wave reaches the payload",
                     ratio,
-                    0,
                     "min",
+                    reference=0.1,
                 )
             )
         if j > 0:
@@ -238,11 +249,12 @@ def field_panel(case: PaperCase, name: str) -> Panel:
     return Panel(name, f"steady-state fields, {case.label}", fig, data, rows)
 
 
-def dispersion_panel(case: PaperCase, name: str, quick: bool = False) -> Panel:
-    """Dispersion contours from the 2D FFT of a pulse response (Figures 2c, 3e, 4e)."""
+def dispersion_panel(case: PaperCase, name: str, periods: float = 150.0) -> Panel:
+    """Dispersion contours from the 2D FFT of a pulse response (Figures 2c, 3e, 4e), the
+    response ``periods`` periods of ``omega0`` long."""
     plt = _plt()
     chain = case.chain(n=case.n_dispersion)
-    sim = simulate_for_dispersion(chain, periods=80 if quick else 150)
+    sim = simulate_for_dispersion(chain, periods=periods)
     sd = spectral_dispersion(chain, sim)
     fig, ax = plt.subplots(figsize=(4.8, 4))
     sd.plot(ax=ax, omega_max=case.omega_max)
@@ -252,11 +264,12 @@ def dispersion_panel(case: PaperCase, name: str, quick: bool = False) -> Panel:
     rows = [
         Row(
             name,
-            "spectral energy within +-0.1 of the analytic branches (fraction)",
-            0.6,
+            "2D FFT of a pulse response: fraction of the spectral energy within +-0.1 "
+            "(Omega) of the analytic branches",
+            "contours follow the analytic dispersion",
             fom,
-            0,
             "min",
+            reference=0.6,
         )
     ]
     return Panel(name, f"dispersion contours, {case.label}", fig, sd.to_xarray(), rows)

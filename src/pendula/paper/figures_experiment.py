@@ -14,15 +14,27 @@ from .figures import _plt
 __all__ = ["pole_evolution_panel", "experiment_panel", "table1_panel"]
 
 
-def pole_evolution_panel(name: str = "fig5b", quick: bool = False) -> Panel:
-    """Poles of the experiment's chain against rho, and a close-up at rho = 16.6."""
+def pole_evolution_panel(name: str = "fig5b", rhos: int = 200) -> Panel:
+    """Poles of the experiment's chain against rho (``rhos`` values from 0.5 to 1e4), and
+    a close-up at rho = 16.6."""
     plt = _plt()
     base = Chain.from_ratios(19, mu=EXPERIMENT_MU, rho=1.0)
-    rhos = np.geomspace(0.5, 1e4, 60 if quick else 200)
-    pe = pole_evolution(base, rhos)
+    rhos_ = np.geomspace(0.5, 1e4, rhos)
+    pe = pole_evolution(base, rhos_)
     fig, (ax, axz) = plt.subplots(1, 2, figsize=(8.5, 3.8), gridspec_kw={"width_ratios": [2.2, 1]})
     pe.plot(ax=ax)
     ax.axvline(EXPERIMENT_RHO, color="C3", lw=0.8, ls=":")
+    from matplotlib.lines import Line2D
+
+    ax.legend(
+        handles=[
+            Line2D([], [], color="C0", lw=0.8, label="poles of the finite chain"),
+            Line2D([], [], color="k", ls="--", lw=0.8, label=r"large-payload gap bounds"),
+            Line2D([], [], color="C3", ls=":", lw=0.8, label=r"$\varrho$ = 16.6 (experiment)"),
+        ],
+        loc="center right",
+        fontsize=7,
+    )
     ax.set_title(r"poles of the experiment's chain (n = 19, $\mu$ = 1/3.46)")
     ax.set_ylim(0, 4)
     exp = base.with_(payload=EXPERIMENT_RHO)
@@ -31,8 +43,9 @@ def pole_evolution_panel(name: str = "fig5b", quick: bool = False) -> Panel:
     lo, hi = (x / exp.omega0 for x in fg.edges[0])
     axz.plot(np.zeros_like(Om), Om, "x", color="C0")
     axz.axhspan(lo, hi, color="0.88", lw=0, label="gap (finite chain)")
-    for y in fg.predicted[0]:
-        axz.axhline(y / exp.omega0, color="k", ls="--", lw=0.8)
+    for j, y in enumerate(fg.predicted[0]):
+        label = "large-payload bounds" if j == 0 else None
+        axz.axhline(y / exp.omega0, color="k", ls="--", lw=0.8, label=label)
     axz.set_xticks([])
     axz.set_ylim(1.0, 3.4)
     axz.set_ylabel(r"$\Omega$")
@@ -44,39 +57,39 @@ def pole_evolution_panel(name: str = "fig5b", quick: bool = False) -> Panel:
     rows = [
         Row(
             name,
-            "rho -> infinity: finite chain approaches Eq. 28 (last pole below the gap, "
-            "rho = 1e4, vs sqrt(2))",
-            float(np.sqrt(2)),
+            "rho -> infinity: the finite chain approaches Eq. 28 (last pole below the gap "
+            "at rho = 1e4, Omega)",
+            "sqrt(2)",
             float(below),
+            "abs",
+            np.sqrt(2),
             0.01,
         ),
         Row(
             name,
             "rho = 16.6: gap of the finite chain, lower edge (Omega)",
-            "see note",
+            "-",
             lo,
-            kind="note",
-            note="narrower than the large-payload bounds sqrt(2) .. 2.631",
+            "note",
+            note="the paper shows the close-up but no value; narrower than the "
+            "large-payload bounds sqrt(2) .. 2.631",
         ),
-        Row(
-            name,
-            "rho = 16.6: gap of the finite chain, upper edge (Omega)",
-            "see note",
-            hi,
-            kind="note",
-        ),
+        Row(name, "rho = 16.6: gap of the finite chain, upper edge (Omega)", "-", hi, "note"),
     ]
     return Panel(name, "pole evolution with the payload ratio", fig, pe.to_xarray(), rows)
 
 
 def experiment_panel(
-    name: str = "fig5c", model: ExperimentModel | None = None, measured: MeasuredFRF | None = None
+    name: str = "fig5c",
+    model: ExperimentModel | None = None,
+    measured: MeasuredFRF | None = None,
+    points: int = 2500,
 ) -> Panel:
     """Transfer functions from the cart to the even masses 8..18 (accelerations), damped,
     1-40 Hz, with the paper's gap ranges marked and measured data overlaid when given."""
     plt = _plt()
     model = model or ExperimentModel()
-    f = np.linspace(1.0, 40.0, 2500)
+    f = np.linspace(1.0, 40.0, points)
     frf = model.frf(f)
     gaps = model.gaps_hz()
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -103,38 +116,53 @@ def experiment_panel(
     rows = [
         Row(
             name,
-            "ratio of the simulated gap edges (paper 24.5 / 13.1) vs the large-payload "
-            "bounds sqrt(2/mu) / sqrt(2)",
+            "ratio of the simulated gap edges (24.5 / 13.1) vs the large-payload bounds "
+            "sqrt(2/mu) / sqrt(2) (independent of the link length)",
             ratio_paper,
             lat[1] / lat[0],
-            0.01,
             "rel",
+            tolerance=0.01,
         ),
         Row(
             name,
-            "simulated gap upper edge (Hz), large-payload bound at the default length "
-            "(lower edge fixes the length)",
+            "simulated gap lower edge: large-payload bound sqrt(2) omega0 at the default "
+            "link length",
+            PAPER_SIMULATED_HZ[0],
+            lat[0],
+            "abs",
+            tolerance=0.05,
+            fitted=True,
+            unit="Hz",
+            note="the default link length is chosen to put this edge at 13.1 Hz",
+        ),
+        Row(
+            name,
+            "simulated gap upper edge: large-payload bound sqrt(2/mu) omega0 at the default "
+            "link length",
             PAPER_SIMULATED_HZ[1],
             lat[1],
-            0.25,
             "abs",
-            "Hz",
+            tolerance=0.25,
+            fitted=True,
+            unit="Hz",
+            note="follows from the fitted length and the ratio row above",
         ),
         Row(
             name,
-            "finite chain (exact model, rho = 16.6) gap at the default length (Hz)",
+            "finite chain (exact model, rho = 16.6) gap at the default length",
             "13.1 - 24.5",
             f"{fin[0]:.1f} - {fin[1]:.1f}",
-            kind="note",
+            "note",
             unit="Hz",
             note="the exact finite chain's gap is narrower and higher than the paper's range",
         ),
         Row(
             name,
-            "measured gap (Hz)",
+            "measured gap",
             "14.7 - 26.5",
             "not modelled",
-            kind="note",
+            "note",
+            unit="Hz",
             note="measured data can be overlaid with --measured",
         ),
     ]
@@ -193,51 +221,76 @@ def table1_panel(name: str = "table1") -> Panel:
         lines.append(f"| {case.label} | {config} | {detail} | {s['boundary_conditions']} |")
     s2, s3 = cells[CASE_II.label], cells[CASE_III.label]
     c3 = case3_lattice_springs(CASE_III.kappa)
+    s1 = cells[CASE_I.label]
+    k1k2 = s3["cell_foundation"][0] * s3["cell_foundation"][1]
     rows += [
         Row(
             name,
-            "case I: monatomic lattice, free-free",
-            1.0,
-            float(
-                cells[CASE_I.label]["classification"] == "monatomic lattice"
-                and cells[CASE_I.label]["boundary_conditions"] == "free-free"
-            ),
-            0,
+            "case I: equivalent lattice and boundaries",
+            "monatomic, free-free",
+            f"{s1['classification']}, {s1['boundary_conditions']}",
+            "check",
+            holds=s1["classification"] == "monatomic lattice"
+            and s1["boundary_conditions"] == "free-free",
+            criterion="same classification and boundaries",
         ),
-        Row(name, "case II: stiffness ratio k2/k1 = mu", CASE_II.mu, s2["stiffness_ratio"], 1e-12),
-        Row(name, "case II: mass ratio m2/m1 = 1", 1.0, s2["mass_ratio"], 1e-12),
-        Row(name, "case II: free-free", 1.0, float(s2["boundary_conditions"] == "free-free"), 0),
+        Row(
+            name,
+            "case II: stiffness ratio k2/k1 = mu",
+            CASE_II.mu,
+            s2["stiffness_ratio"],
+            "abs",
+            tolerance=1e-12,
+        ),
+        Row(name, "case II: mass ratio m2/m1", 1.0, s2["mass_ratio"], "abs", tolerance=1e-12),
+        Row(
+            name,
+            "case II: boundaries",
+            "free-free",
+            s2["boundary_conditions"],
+            "check",
+            holds=s2["boundary_conditions"] == "free-free",
+            criterion="same boundaries",
+        ),
         Row(
             name,
             "case III: foundation ratio k2/k1 = -1/kappa",
             -1 / CASE_III.kappa,
             s3["foundation_ratio"],
-            1e-9,
+            "abs",
+            tolerance=1e-9,
         ),
         Row(
-            name, "case III: mass ratio m2/m1 = 1/kappa", 1 / CASE_III.kappa, s3["mass_ratio"], 1e-9
+            name,
+            "case III: mass ratio m2/m1 = 1/kappa",
+            1 / CASE_III.kappa,
+            s3["mass_ratio"],
+            "abs",
+            tolerance=1e-9,
         ),
         Row(
             name,
             "case III: k1 = (2m/kappa) w0^2 (kappa - 1), in m w0^2",
             c3["k1"],
             s3["cell_foundation"][0],
-            1e-9,
+            "abs",
+            tolerance=1e-9,
         ),
         Row(
             name,
-            "case III: k1 k2 < 0",
-            0.0,
-            s3["cell_foundation"][0] * s3["cell_foundation"][1],
-            0,
-            "max",
+            "case III: product of the foundation springs k1 k2 (in (m w0^2)^2)",
+            "k1 k2 < 0",
+            k1k2,
+            "check",
+            holds=bool(k1k2 < 0),
+            criterion="< 0",
         ),
         Row(
             name,
-            "case III boundary conditions (paper: fixed-fixed)",
+            "case III boundary conditions",
             "fixed-fixed",
             s3["boundary_conditions"],
-            kind="note",
+            "note",
             note="the ends carry grounded springs k_eta, k_xi; the lattice keeps a "
             "zero-frequency mode, so it is not fixed-fixed in the usual sense",
         ),

@@ -10,13 +10,19 @@ from typing import Any
 from .. import ParameterError
 from ..core.atomic import save_figure
 from ..core.results import save_dataset
-from ..report.writer import Panel, write_report
+from ..report.writer import Panel, counts, headline, write_report
 from .cases import CASE_I, CASE_II, CASE_III
 from .experiment import ExperimentModel, MeasuredFRF
 from .figures import dispersion_panel, field_panel, frf_panel
 from .figures_experiment import experiment_panel, pole_evolution_panel, table1_panel
 
-__all__ = ["FIGURES", "reproduce", "NOTES"]
+__all__ = ["FIGURES", "reproduce", "NOTES", "QUICK", "FULL"]
+
+#: Grid sizes of the full run and of ``--quick`` (which also writes no PDFs and saves the
+#: PNGs at 100 dpi): FRF frequencies, fig5c frequencies, pulse-response length (periods of
+#: omega0) behind the 2D FFTs, payload ratios of fig5b.
+FULL = {"frf_points": 3000, "fig5c_points": 2500, "periods": 150, "rhos": 200, "dpi": 150}
+QUICK = {"frf_points": 600, "fig5c_points": 600, "periods": 60, "rhos": 40, "dpi": 100}
 
 FIGURES: dict[str, str] = {
     "fig2a": "case I FRF and poles, rho = 1e2",
@@ -53,24 +59,25 @@ NOTES = [
 def _build(
     name: str, quick: bool, model: ExperimentModel | None, measured: MeasuredFRF | None
 ) -> Panel:
+    grid = QUICK if quick else FULL
     if name == "fig2a":
-        return frf_panel(CASE_I, name, rho=1e2)
+        return frf_panel(CASE_I, name, rho=1e2, points=grid["frf_points"])
     if name == "fig2b":
-        return frf_panel(CASE_I, name, rho=1e3)
+        return frf_panel(CASE_I, name, rho=1e3, points=grid["frf_points"])
     if name == "fig2c":
-        return dispersion_panel(CASE_I, name, quick)
+        return dispersion_panel(CASE_I, name, periods=grid["periods"])
     case = {"3": CASE_II, "4": CASE_III}.get(name[3])
     if case is not None:
         kind = name[4]
         if kind == "c":
-            return frf_panel(case, name)
+            return frf_panel(case, name, points=grid["frf_points"])
         if kind == "d":
             return field_panel(case, name)
-        return dispersion_panel(case, name, quick)
+        return dispersion_panel(case, name, periods=grid["periods"])
     if name == "fig5b":
-        return pole_evolution_panel(name, quick)
+        return pole_evolution_panel(name, rhos=grid["rhos"])
     if name == "fig5c":
-        return experiment_panel(name, model, measured)
+        return experiment_panel(name, model, measured, points=grid["fig5c_points"])
     return table1_panel(name)
 
 
@@ -81,17 +88,23 @@ def reproduce(
     model: ExperimentModel | None = None,
     measured: MeasuredFRF | None = None,
     progress: Callable[[str, int, int], None] | None = None,
-    pdf: bool = True,
+    pdf: bool | None = None,
 ) -> dict[str, Any]:
     """Regenerate the paper's figures into ``out``: PNG (and PDF) figures, a netCDF file of
-    the data behind each, ``report.md`` and ``report.html``. Returns a summary dict with
-    the rows."""
+    the data behind each, ``report.md`` and ``report.html``.
+
+    Returns a summary dict: the ``rows``, ``agree`` of ``judged`` independent statements,
+    ``fitted`` (agree by construction, not counted), ``differ`` (any row, fitted or not,
+    outside its criterion), ``notes``, the ``headline`` and the seconds per figure.
+    ``quick=True`` uses coarser grids and shorter simulations (see :data:`QUICK`)."""
     names = list(FIGURES) if not only else only
     unknown = [n for n in names if n not in FIGURES]
     if unknown:
         raise ParameterError("--only", f"names from {', '.join(FIGURES)}", ",".join(unknown))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    pdf = not quick if pdf is None else pdf
+    dpi = (QUICK if quick else FULL)["dpi"]
     import matplotlib.pyplot as plt
 
     panels: list[Panel] = []
@@ -103,7 +116,7 @@ def reproduce(
         panel = _build(name, quick, model, measured)
         if panel.figure is not None:
             fig = panel.figure
-            save_figure(fig, out / f"{name}.png")
+            save_figure(fig, out / f"{name}.png", dpi=dpi)
             if pdf:
                 save_figure(fig, out / f"{name}.pdf")
             plt.close(fig)
@@ -114,14 +127,24 @@ def reproduce(
     if progress:
         progress("report", len(names), len(names))
     header = "pendula: reproduction of Al Ba'ba'a, Callanan & Nouh (2019)"
-    md, html = write_report(out, panels, header, NOTES)
+    notes = list(NOTES)
+    if quick:
+        notes.insert(
+            0,
+            "Quick run (--quick): coarser grids and shorter simulations than the full run "
+            f"({QUICK['frf_points']} instead of {FULL['frf_points']} FRF frequencies, "
+            f"{QUICK['periods']} instead of {FULL['periods']} periods of omega0 behind the "
+            f"2D FFTs, {QUICK['rhos']} instead of {FULL['rhos']} payload ratios in fig5b), "
+            "PNG figures at 100 dpi and no PDFs. The criteria are the same.",
+        )
+    md, html = write_report(out, panels, header, notes)
     rows = [r for p in panels for r in p.rows]
     return {
         "out": str(out),
         "figures": [p.name for p in panels],
         "rows": [r.as_dict() for r in rows],
-        "agree": sum(r.ok is True for r in rows),
-        "judged": sum(r.ok is not None for r in rows),
+        **counts(rows),
+        "headline": headline(rows),
         "report": [str(md), str(html)],
         "seconds": timings,
     }

@@ -4,7 +4,18 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["axes", "freq_label", "shade_gaps", "use_headless_backend"]
+__all__ = [
+    "axes",
+    "freq_label",
+    "shade_gaps",
+    "use_headless_backend",
+    "line_colors",
+    "place_legend",
+    "MANY",
+]
+
+#: Above this many lines, colours come from a colormap and the legend goes outside.
+MANY = 10
 
 _LABELS = {
     "rad/s": r"$\omega$ (rad/s)",
@@ -50,3 +61,31 @@ def shade_gaps(
             ax.axvspan(lo, hi, **kw)
         else:
             ax.axhspan(lo, hi, **kw)
+
+
+def line_colors(count: int) -> list[Any]:
+    """Distinct colours for ``count`` lines: the default cycle up to :data:`MANY`, beyond
+    that evenly spaced along the viridis colormap."""
+    if count <= MANY:
+        return [f"C{j}" for j in range(count)]
+    from matplotlib import colormaps
+
+    cmap = colormaps["viridis"]
+    return [cmap(x) for x in [j / (count - 1) for j in range(count)]]
+
+
+def place_legend(ax: Any, count: int, **kw: Any) -> None:
+    """A legend inside the axes for a few entries; outside on the right (in columns of at
+    most 25) for more than :data:`MANY`."""
+    if count > MANY:
+        ncol = -(-count // 25)
+        ax.legend(
+            loc="upper left",
+            bbox_to_anchor=(1.01, 1.0),
+            fontsize="x-small",
+            ncol=ncol,
+            borderaxespad=0.0,
+            **kw,
+        )
+    else:
+        ax.legend(fontsize="small", **kw)

@@ -18,8 +18,9 @@ def plot_field(
     field: SteadyState, ax: Any = None, scale: float | None = None, title: str | None = None
 ) -> Any:
     """Deflected shape: absolute horizontal amplitude (real part, in phase with the cart)
-    against depth, the rest shape dashed. The amplitude is scaled so the largest is
-    ``scale`` times the chain's length (default 0.15)."""
+    against depth, the rest shape dashed. The amplitude is drawn scaled so the largest is
+    ``scale`` times the chain's length (default 0.15); the horizontal axis is labelled in
+    the true amplitude ``Re X_i / x`` (per unit cart displacement)."""
     fig, ax = axes(ax, figsize=(2.6, 5))
     X = np.concatenate(([1.0 + 0j], field.positions))
     depth = np.concatenate(([0.0], np.cumsum(field.lengths)))
@@ -30,7 +31,12 @@ def plot_field(
     ax.plot(s * amp[1:], -depth[1:], "o", color="C0", ms=3.5)
     ax.plot([s * amp[0]], [0.0], "s", color="k", ms=7)
     ax.plot([s * amp[-1]], [-depth[-1]], "o", color="C3", ms=8)
-    ax.set_xticks([])
+    from matplotlib.ticker import FuncFormatter, MaxNLocator
+
+    # drawn scaled to the chain's length; the ticks read the true amplitude X_i / x
+    ax.xaxis.set_major_locator(MaxNLocator(3, symmetric=True))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda val, _pos: f"{val / s:.2g}"))
+    ax.set_xlabel(r"Re $X_i/x$ (absolute)")
     ax.set_ylabel("height (m)")
     unit = freq_label(field.unit)
     ax.set_title(title or f"{unit.split('(')[0].strip()} = {field.frequency:.3g}", fontsize=10)

@@ -6,13 +6,33 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..core.units import from_rad_s
-from ._common import axes, freq_label, shade_gaps
+from ..core.units import check_unit, from_rad_s
+from ._common import MANY, axes, freq_label, line_colors, place_legend, shade_gaps
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..frequency.frf import FrequencyResponse
 
-__all__ = ["plot_frf"]
+__all__ = ["plot_frf", "masked_db", "FLOOR"]
+
+#: Magnitudes below this fraction of the largest (300 dB down) are round-off, not response:
+#: they are left out of the plots instead of drawing a jagged floor.
+FLOOR = 1e-15
+
+
+def masked_db(magnitude: Any, floor: float = FLOOR) -> np.ndarray:
+    """``20 log10 |h|`` with NaN (a gap in the line) where ``|h|`` is below ``floor`` times
+    the largest finite magnitude of the array, or is zero.
+
+    >>> masked_db(np.array([1.0, 1e-3, 1e-17])).tolist()
+    [0.0, -60.0, nan]
+    """
+    mag = np.abs(np.asarray(magnitude))
+    finite = mag[np.isfinite(mag)]
+    top = float(finite.max()) if finite.size else 0.0
+    out = np.full(mag.shape, np.nan)
+    keep = np.isfinite(mag) & (mag > floor * top) & (mag > 0)
+    out[keep] = 20 * np.log10(mag[keep])
+    return out
 
 
 def plot_frf(
@@ -21,18 +41,24 @@ def plot_frf(
     unit: str | None = None,
     gaps: Any = None,
     label: str | None = None,
+    floor: float = FLOOR,
     **line_kw: Any,
 ) -> Any:
-    """Magnitude (dB) against frequency; ``gaps`` (rad/s pairs) shaded. Returns the figure."""
-    fig, ax = axes(ax, figsize=(6, 3.8))
-    unit = unit or frf.unit
+    """Magnitude (dB) against frequency in ``unit`` ("hz", "rad/s" or "Omega"; default the
+    response's own); ``gaps`` (rad/s pairs) shaded. Values more than ``floor`` below the
+    peak (numerical round-off) are not drawn. More than 10 masses get colours from a
+    colormap and a legend outside the axes. Returns the figure."""
+    count = frf.masses.size
+    fig, ax = axes(ax, figsize=(7.5, 3.8) if count > MANY else (6, 3.8))
+    unit = check_unit(unit or frf.unit)
     x = frf.in_unit(unit)
-    db = frf.db
+    db = masked_db(frf.response, floor)
+    colors = line_colors(count) if "color" not in line_kw else [line_kw.pop("color")] * count
     for j, mass in enumerate(frf.masses):
         lab = label if label is not None else frf.label
-        if frf.masses.size > 1:
-            lab = f"{lab} mass {mass}" if lab else f"mass {mass}"
-        ax.plot(x, db[:, j], label=lab, **line_kw)
+        if count > 1:
+            lab = f"{lab} mass {mass}" if lab and count <= MANY else f"mass {mass}"
+        ax.plot(x, db[:, j], label=lab, color=colors[j], **line_kw)
     gap_list = gaps if gaps is not None else frf.gaps
     if gap_list:
         shade_gaps(
@@ -53,6 +79,6 @@ def plot_frf(
         ax.set_ylabel(f"|{what}| per cart {frf.input} (dB re {frf.response_unit})")
     ax.set_xlim(x[0], x[-1])
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small")
+    place_legend(ax, count + (1 if gap_list else 0))
     fig.tight_layout()
     return fig

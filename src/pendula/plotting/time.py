@@ -7,28 +7,48 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._common import axes, use_headless_backend
+from ..core.errors import ParameterError
+from ._common import MANY, axes, line_colors, place_legend, use_headless_backend
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..time.simulate import Simulation
 
-__all__ = ["plot_simulation", "plot_snapshots", "animate"]
+__all__ = ["plot_simulation", "plot_snapshots", "animate", "SIM_OUTPUTS"]
+
+#: What a time history shows (the frequency responses' vocabulary; ``acceleration`` is the
+#: absolute horizontal acceleration, m/s^2).
+SIM_OUTPUTS = ("angle", "offset", "position", "acceleration")
 
 
 def plot_simulation(
-    sim: Simulation, ax: Any = None, masses: Any = "payload", quantity: str = "angle"
+    sim: Simulation,
+    ax: Any = None,
+    masses: Any = "payload",
+    output: str = "angle",
+    quantity: str | None = None,
 ) -> Any:
-    """Time histories of the chosen masses."""
+    """Time histories of ``output`` ("angle", "offset", "position" or "acceleration") of
+    ``masses`` ("payload", "all" or mass numbers, 1 = top). ``quantity`` is the former
+    name of ``output``."""
     from ..frequency.frf import parse_masses
 
-    fig, ax = axes(ax, figsize=(6, 3.5))
-    data = {"angle": sim.angles, "offset": sim.offsets, "position": sim.positions}[quantity]
-    unit = {"angle": "rad", "offset": "m", "position": "m"}[quantity]
-    for i in parse_masses(masses, data.shape[1]):
-        ax.plot(sim.t, data[:, i - 1], lw=1, label=f"mass {i}")
+    output = quantity if quantity is not None else output
+    if output not in SIM_OUTPUTS:
+        raise ParameterError("output", f"one of {', '.join(SIM_OUTPUTS)}", output)
+    ids = parse_masses(masses, sim.angles.shape[1])
+    fig, ax = axes(ax, figsize=(7.5, 3.5) if ids.size > MANY else (6, 3.5))
+    data = {
+        "angle": lambda: sim.angles,
+        "offset": lambda: sim.offsets,
+        "position": lambda: sim.positions,
+        "acceleration": lambda: sim.accelerations,
+    }[output]()
+    unit = {"angle": "rad", "offset": "m", "position": "m", "acceleration": "m/s$^2$"}[output]
+    for color, i in zip(line_colors(ids.size), ids, strict=True):
+        ax.plot(sim.t, data[:, i - 1], lw=1, label=f"mass {i}", color=color)
     ax.set_xlabel("time (s)")
-    ax.set_ylabel(f"{quantity} ({unit})")
-    ax.legend(fontsize="small")
+    ax.set_ylabel(f"{output} ({unit})")
+    place_legend(ax, ids.size)
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     return fig
@@ -78,15 +98,29 @@ def animate(
         dt = float(np.median(np.diff(sim.t))) if sim.t.size > 1 else 1.0
         every = max(round(1.0 / (fps * dt)), -(-sim.t.size // max_frames), 1)
     frames = range(0, sim.t.size, max(1, int(every)))
-    fig, ax = plt.subplots(figsize=(4, 5))
     length = float(np.sum(sim.lengths))
-    span = max(float(np.abs(sim.positions).max()) * scale, 0.2 * length)
-    ax.set_xlim(-span * 1.2 + sim.cart_position.min(), span * 1.2 + sim.cart_position.max())
-    ax.set_ylim(-1.1 * length, 0.1 * length)
+    x_all = sim.cart_position[:, None] + scale * (sim.positions - sim.cart_position[:, None])
+    x_lo = min(float(x_all.min()), float(sim.cart_position.min()))
+    x_hi = max(float(x_all.max()), float(sim.cart_position.max()))
+    y_lo = min(float(sim.heights.min()), -length)
+    margin = 0.05 * length
+    # crop to the chain's reach, but keep the box at least a fifth as wide as it is tall
+    width = max(x_hi - x_lo, 0.2 * (0.05 * length - y_lo))
+    mid = 0.5 * (x_lo + x_hi)
+    x0, x1 = mid - width / 2 - margin, mid + width / 2 + margin
+    y0, y1 = y_lo - margin, margin
+    ratio = (x1 - x0) / (y1 - y0)
+    height_in = 5.0
+    fig, ax = plt.subplots(figsize=(min(max(height_in * ratio + 1.2, 3.0), 10.0), height_in))
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
     ax.set_aspect("equal")
+    ax.set_xlabel("horizontal position (m)" + (f", offsets x{scale:g}" if scale != 1 else ""))
+    ax.set_ylabel("height (m)")
+    fig.tight_layout()
     (line,) = ax.plot([], [], "o-", ms=4, lw=1.2, color="C0", animated=True)
     (cart,) = ax.plot([], [], "s", ms=10, color="k", animated=True)
-    clock = ax.text(0.5, 1.02, "", transform=ax.transAxes, ha="center", animated=True)
+    clock = ax.text(0.02, 0.02, "", transform=ax.transAxes, ha="left", animated=True)
 
     def draw(k: int) -> tuple[Any, ...]:
         xs, ys = _shape(sim, k, scale)

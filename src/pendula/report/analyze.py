@@ -11,16 +11,27 @@ import numpy as np
 from ..core.atomic import save_figure
 from ..core.results import save_dataset
 from ..model.chain import Chain
-from .writer import Panel, Row, write_report
+from .format import format_summary
+from .writer import Panel, write_report
 
 __all__ = ["analyze"]
 
 
 def analyze(
-    chain: Chain, out: str | Path = "pendula-analysis", threshold_db: float = -20.0
+    chain: Chain,
+    out: str | Path = "pendula-analysis",
+    threshold_db: float = -20.0,
+    output: str = "acceleration",
+    masses: Any = "payload",
+    input: str = "displacement",  # noqa: A002 - the API's name
 ) -> dict[str, Any]:
     """Analyse ``chain`` and write figures, data and ``report.md``/``report.html`` to
-    ``out``. Returns a summary (``lines`` of text and the numbers)."""
+    ``out``.
+
+    The frequency response is of ``output`` at ``masses`` per unit cart ``input`` (as in
+    :func:`pendula.frequency_response`); the isolation bands are where the last of those
+    masses stays below ``threshold_db``. Returns a summary (``lines`` of text and the
+    numbers, in rad/s)."""
     from ..lattice.maps import finite_gaps
     from ..plotting._common import use_headless_backend
 
@@ -77,10 +88,6 @@ def analyze(
                 "in-gap (truncation) modes: "
                 + ", ".join(f"{w / (2 * np.pi):.4g} Hz" for w in fg.truncation_modes)
             )
-        rows = [
-            Row("lattice", f"gap {i + 1} (Hz)", "-", f"{lo:.4g} - {hi:.4g}", kind="note")
-            for i, (lo, hi) in enumerate(gaps.hz)
-        ]
         from ..lattice.bands import dispersion
 
         disp = dispersion(lat)
@@ -91,23 +98,29 @@ def analyze(
                 "band diagram of the large-payload lattice",
                 fig,
                 disp.to_xarray(),
-                rows,
-                text=str(s),
+                text=format_summary(s)
+                + "\n"
+                + "\n".join(
+                    f"lattice gap {i + 1}: {lo:.4g} - {hi:.4g} Hz"
+                    for i, (lo, hi) in enumerate(gaps.hz)
+                ),
             )
         )
     freqs = np.linspace(top / 2000, top, 2000)
-    frf = chain.frequency_response(freqs, output="acceleration")
+    frf = chain.frequency_response(freqs, output=output, masses=masses, input=input)
     fig = frf.plot(unit="hz")
     bands = frf.isolation_bands(threshold_db)
     text = ", ".join(f"{lo / (2 * np.pi):.4g}-{hi / (2 * np.pi):.4g} Hz" for lo, hi in bands)
-    lines.append(f"payload isolated below {threshold_db:g} dB in: {text or 'nowhere'}")
+    who = "payload" if frf.masses[-1] == chain.n else f"mass {frf.masses[-1]}"
+    level = f"{threshold_db:g} dB re 1 {frf.response_unit}"
+    lines.append(f"{who} isolated below {level} in: {text or 'nowhere'}")
     panels.append(
         Panel(
             "frf",
-            "payload-to-cart acceleration ratio",
+            f"{frf.output} per cart {frf.input}, masses {', '.join(map(str, frf.masses))}",
             fig,
             frf.to_xarray(),
-            text=f"isolated below {threshold_db:g} dB: {text or 'nowhere'}",
+            text=f"{who} isolated below {level}: {text or 'nowhere'}",
         )
     )
     for p in panels:
@@ -117,5 +130,7 @@ def analyze(
             plt.close(f)
         if p.data is not None:
             save_dataset(p.data, out / f"{p.name}.nc")
-    write_report(out, panels, f"pendula analysis: {chain.name or 'chain'}", lines)
+    write_report(
+        out, panels, f"pendula analysis: {chain.name or 'chain'}", lines, notes_title="Summary"
+    )
     return {"lines": lines, "isolation_bands_rad_s": bands, "gaps_rad_s": gaps_rad}
