@@ -45,7 +45,7 @@ def test_reproduce_quick(tmp_path) -> None:  # type: ignore[no-untyped-def]
     figures_with_rows = {r["figure"] for r in rows}
     assert figures_with_rows == set(FIGURES)
     for r in rows:
-        assert r["statement"] in md and "<table>" in html
+        assert r["statement"].replace("|", "\\|") in md and "<table>" in html
         assert r["ok"] in (True, None), r  # every judged statement within its tolerance
     assert summary["agree"] == summary["judged"] and summary["differ"] == 0
     # the experiment's link length is fitted to the 13.1 Hz edge: those rows are not counted
@@ -57,7 +57,7 @@ def test_reproduce_quick(tmp_path) -> None:  # type: ignore[no-untyped-def]
     )
     assert f"{QUICK['frf_points']} instead of" in md  # the report says the run was quick
     # every table row has exactly six cells: any '|' inside a cell is escaped
-    table = [line for line in md.splitlines() if line.startswith("| fig") or "| table1" in line]
+    table = [line for line in md.splitlines() if re.match(r"\| (fig\d\w|table1) \|", line)]
     assert len(table) == len(rows)
     for line in table:
         assert len(re.findall(r"(?<!\\)\|", line)) == 7, line
