@@ -342,6 +342,7 @@ def test_help_is_not_hard_wrapped_and_flags_show_no_type() -> None:
             assert "\n" not in para, cmd.name
     r = run("frf", "--help")
     assert "<bool>" not in r.stdout and "--json" in r.stdout
+    assert r.stdout.splitlines()[0].strip().startswith("Usage:")
     assert "<bool>" not in run("--help").stdout
 
 

@@ -33,7 +33,26 @@ def _hide_flag_types() -> None:
     option.display_type_rich = display_type_rich
 
 
+def _no_leading_blank_line() -> None:
+    """typer pads the usage line of ``--help`` with a blank line above; keep the padding
+    below and at the sides only, so that the help's first line is the usage."""
+    from typer import rich_utils
+
+    padding = getattr(rich_utils, "Padding", None)
+    if padding is None or getattr(padding, "_pendula", False):
+        return
+
+    class _Padding(padding):  # type: ignore[misc, valid-type]
+        _pendula = True
+
+        def __init__(self, renderable: Any, pad: Any = (0, 0, 0, 0), **kw: Any) -> None:
+            super().__init__(renderable, (0, 1, 1, 1) if pad == 1 else pad, **kw)
+
+    rich_utils.Padding = _Padding  # type: ignore[misc]
+
+
 _hide_flag_types()
+_no_leading_blank_line()
 
 app = typer.Typer(
     name="pendula",

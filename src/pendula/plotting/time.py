@@ -111,7 +111,8 @@ def animate(
     y0, y1 = y_lo - margin, margin
     ratio = (x1 - x0) / (y1 - y0)
     height_in = 5.0
-    fig, ax = plt.subplots(figsize=(min(max(height_in * ratio + 1.2, 3.0), 10.0), height_in))
+    width_in = (height_in - 0.9) * ratio + 1.0  # the axes are about 0.9 in shorter
+    fig, ax = plt.subplots(figsize=(min(max(width_in, 3.0), 12.0), height_in))
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal")
