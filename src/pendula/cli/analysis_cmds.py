@@ -10,6 +10,7 @@ import typer
 
 from ..core.atomic import save_figure
 from ..frequency.frf import frequency_response
+from ..report.format import db_level
 from ._options import (
     DATA_SUFFIXES,
     FIGURE_SUFFIXES,
@@ -128,7 +129,7 @@ def frf(
     con.print(f"{res!r}")
     con.print(f"wrote {png} and {data}")
     label = f"mass {res.masses[-1]}"
-    level = f"{threshold_db:g} dB re 1 {res.response_unit}"
+    level = db_level(threshold_db, res.response_unit)
     if bands:
         text = ", ".join(f"{lo:.4g}-{hi:.4g}" for lo, hi in bands)
         con.print(f"{label} is below {level} in: {text} {res.unit}")

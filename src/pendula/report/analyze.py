@@ -11,7 +11,7 @@ import numpy as np
 from ..core.atomic import save_figure
 from ..core.results import save_dataset
 from ..model.chain import Chain
-from .format import format_summary
+from .format import db_level, format_summary
 from .writer import Panel, write_report
 
 __all__ = ["analyze"]
@@ -112,12 +112,13 @@ def analyze(
     bands = frf.isolation_bands(threshold_db)
     text = ", ".join(f"{lo / (2 * np.pi):.4g}-{hi / (2 * np.pi):.4g} Hz" for lo, hi in bands)
     who = "payload" if frf.masses[-1] == chain.n else f"mass {frf.masses[-1]}"
-    level = f"{threshold_db:g} dB re 1 {frf.response_unit}"
+    level = db_level(threshold_db, frf.response_unit)
     lines.append(f"{who} isolated below {level} in: {text or 'nowhere'}")
     panels.append(
         Panel(
             "frf",
-            f"{frf.output} per cart {frf.input}, masses {', '.join(map(str, frf.masses))}",
+            f"{frf.output} per cart {frf.input}, mass{'es' * (frf.masses.size > 1)} "
+            + ", ".join(map(str, frf.masses)),
             fig,
             frf.to_xarray(),
             text=f"{who} isolated below {level}: {text or 'nowhere'}",
@@ -131,6 +132,11 @@ def analyze(
         if p.data is not None:
             save_dataset(p.data, out / f"{p.name}.nc")
     write_report(
-        out, panels, f"pendula analysis: {chain.name or 'chain'}", lines, notes_title="Summary"
+        out,
+        panels,
+        f"pendula analysis: {chain.name or 'chain'}",
+        lines,
+        notes_title="Summary",
+        notes_first=True,
     )
     return {"lines": lines, "isolation_bands_rad_s": bands, "gaps_rad_s": gaps_rad}

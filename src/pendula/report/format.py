@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["fmt", "clean", "fmt_list", "format_summary", "ROUNDOFF"]
+__all__ = ["fmt", "clean", "fmt_list", "format_summary", "db_level", "ROUNDOFF"]
 
 #: Relative size below which a value prints as 0.
 ROUNDOFF = 1e-12
@@ -86,3 +86,13 @@ def format_summary(summary: dict[str, Any]) -> str:
         if key in summary:
             lines.append(f"{label}: {fmt(summary[key])}")
     return "\n".join(lines)
+
+
+def db_level(threshold_db: float, response_unit: str) -> str:
+    """``"-20 dB"`` for a ratio, ``"-20 dB re 1 rad/m"`` otherwise.
+
+    >>> db_level(-20, "1"), db_level(-40.5, "rad/m")
+    ('-20 dB', '-40.5 dB re 1 rad/m')
+    """
+    unit = "" if response_unit in ("", "1") else f" re 1 {response_unit}"
+    return f"{threshold_db:g} dB{unit}"

@@ -183,10 +183,12 @@ def write_report(
     header: str,
     notes: list[str],
     notes_title: str = "Notes",
+    notes_first: bool = False,
 ) -> tuple[Path, Path]:
     """Write ``report.md`` and ``report.html`` in ``out``; returns both paths.
 
-    The table of rows (and the headline) is left out when no panel has rows."""
+    The table of rows (and the headline) is left out when no panel has rows; the notes
+    come last, or right after the header with ``notes_first``."""
     rows = [r for p in panels for r in p.rows]
     cols = ("figure", "statement", "paper", "pendula", "criterion", "status")
 
@@ -201,6 +203,9 @@ def write_report(
         ]
 
     md = [f"# {header}", ""]
+    md_notes = [f"## {notes_title}", ""] + [f"- {n}" for n in notes] + [""] if notes else []
+    if notes_first:
+        md += md_notes
     if rows:
         md += [headline(rows), ""]
         md += [
@@ -219,8 +224,8 @@ def write_report(
             md += [f"### {p.name}: {p.title}", ""]
         if p.text:
             md += [p.text, ""]
-    if notes:
-        md += [f"## {notes_title}", ""] + [f"- {n}" for n in notes] + [""]
+    if not notes_first:
+        md += md_notes
     md_path = write_text_atomic(out / "report.md", "\n".join(md))
 
     e = html.escape
@@ -233,6 +238,13 @@ def write_report(
         "</head><body>",
         f"<h1>{e(header)}</h1>",
     ]
+    h_notes = (
+        [f"<h2>{e(notes_title)}</h2><ul>" + "".join(f"<li>{e(n)}</li>" for n in notes) + "</ul>"]
+        if notes
+        else []
+    )
+    if notes_first:
+        h += h_notes
     if rows:
         h.append(f"<p>{e(headline(rows))}</p>")
         h.append(
@@ -253,10 +265,8 @@ def write_report(
             h.append(f"<img src='{e(p.name)}.png' style='max-width:100%'>")
         if p.text:
             h.append(f"<pre>{e(p.text)}</pre>")
-    if notes:
-        h.append(
-            f"<h2>{e(notes_title)}</h2><ul>" + "".join(f"<li>{e(n)}</li>" for n in notes) + "</ul>"
-        )
+    if not notes_first:
+        h += h_notes
     h.append("</body></html>")
     html_path = write_text_atomic(out / "report.html", "\n".join(h))
     return md_path, html_path
