@@ -350,3 +350,28 @@ def test_output_starts_with_content(tmp_path) -> None:  # type: ignore[no-untype
     proc = pendula("frf", str(EXAMPLES / "crane.toml"), "--points", "50", cwd=tmp_path)
     assert proc.returncode == 0 and proc.stdout.splitlines()[0].strip()
     assert all(len(line) for line in proc.stdout.splitlines())  # no hard wrapping at 80
+
+
+@pytest.mark.parametrize("command", ["experiment", "reproduce"])
+def test_measured_format_in_help(command: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """The help's format description is the one the reader accepts: write a file of each
+    documented kind and read it back."""
+    from pendula.cli.paper_cmds import MEASURED_FORMAT
+    from pendula.paper.experiment import load_measured_frf
+
+    text = " ".join(run(command, "--help").stdout.replace("│", " ").split())
+    assert "frequency_hz, real, imag" in text and "frequency_hz, magnitude_db" in text
+    assert "Measured FRF CSV" in MEASURED_FORMAT
+    f = np.array([1.0, 2.0, 3.0])
+    h = np.array([0.5, 0.1, 2.0])
+    files = {
+        "lin.csv": "frequency_hz,magnitude\n"
+        + "".join(f"{a},{b}\n" for a, b in zip(f, h, strict=True)),
+        "db.csv": "frequency_hz,magnitude_db\n"
+        + "".join(f"{a},{20 * np.log10(b)}\n" for a, b in zip(f, h, strict=True)),
+        "cplx.csv": "".join(f"{a},{b},0\n" for a, b in zip(f, h, strict=True)),
+    }
+    for name, body in files.items():
+        p = tmp_path / name
+        p.write_text(body)
+        np.testing.assert_allclose(load_measured_frf(p).db, 20 * np.log10(h), err_msg=name)
