@@ -196,5 +196,7 @@ def require_drag_support(damping: Damping, analysis: str) -> None:
         b = c.simulate(t, exc).angles
     if np.allclose(a, b, rtol=1e-12, atol=0.0):
         raise ParameterError(
-            "--drag", f"0 (drag damping is not supported by {analysis} yet)", damping.drag
+            "--drag",
+            f"0 (drag damping is not supported by {analysis} yet)",
+            ",".join(f"{x:g}" for x in damping.drag_values),
         )
