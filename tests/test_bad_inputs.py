@@ -90,6 +90,7 @@ def files(tmp_path: Path) -> dict[str, Path]:
         (tmp_path / name).write_bytes(good)
         out[name] = tmp_path / name
     (tmp_path / "folder.toml").mkdir()
+    (tmp_path / "alias.gif").symlink_to(tmp_path / "s.png")  # one file under two names
     out["folder.toml"] = tmp_path / "folder.toml"
     return out
 
@@ -400,12 +401,12 @@ CLI: list[Any] = [
     (["bands", "unknown.toml"], "unknown key 'colour'"),
     (["analyze", "nan_mass.toml", "--out", "a"], "masses[1] must be finite"),
     (["modes", "CH", "--k", "0"], "k must be"),
-    (["modes", "CH", "--plot", "x.jpeg2"], "--plot must be a figure file"),
+    (["modes", "CH", "--plot", "x.jpeg2"], "--plot must be a file name ending in .png"),
     # frf: outputs checked first, never over an input
-    (["frf", "CH", "--data", "chain.toml"], "--data must be a data file ending in .nc"),
+    (["frf", "CH", "--data", "chain.toml"], "--data must be a file name ending in .nc"),
     (["frf", "chain.nc", "--data", "chain.nc"], "--data must be a file other than the"),
-    (["frf", "CH", "--png", "out.jpeg2"], "--png must be a figure file"),
-    (["frf", "CH", "--png", "chain.toml"], "--png must be a figure file"),
+    (["frf", "CH", "--png", "out.jpeg2"], "--png must be a file name ending in .png"),
+    (["frf", "CH", "--png", "chain.toml"], "--png must be a file name ending in"),
     (["frf", "CH", "--png", "chain.toml/x.png"], "--png must be a path inside a folder"),
     (["analyze", "CH", "--out", "chain.toml/a"], "--out must be a path inside a folder"),
     (["frf", "CH", "--to", "1e308"], "--to must be a frequency below"),
@@ -413,8 +414,8 @@ CLI: list[Any] = [
     (["frf", "CH", "--from", "nan"], "--from must be a finite number"),
     (["frf", "CH", "--from", "5", "--to", "1"], "--from/--to"),
     (["frf", "CH", "--unit", "kHz"], "unit must be"),
-    (["frf", "CH", "--output", "99"], "masses must be"),
-    (["frf", "CH", "--quantity", "speed"], "output must be"),
+    (["frf", "CH", "--masses", "99"], "masses must be"),
+    (["frf", "CH", "--output", "speed"], "output must be"),
     (["frf", "CH", "--points", "1"], "--points must be"),
     (["frf", "CH", "--points", "1000000000"], "--points must be"),
     (["frf", "CH", "--threshold-db", "nan"], "--threshold-db must be a finite number"),
@@ -437,19 +438,21 @@ CLI: list[Any] = [
     (["simulate", "CH", "--excitation", "csv", "--csv", "empty_cell.csv"], "column 2 is empty"),
     (["simulate", "CH", "--excitation", "csv", "--csv", "latin1.csv"], "not UTF-8"),
     (["simulate", "CH", "--excitation", "csv", "--csv", "missing.csv"], "--csv must be an"),
+    (["simulate", "CH", "--output", "speed"], "--output must be"),
+    (["simulate", "CH", "--max-samples", "1"], "--max-samples must be"),
     (
         ["simulate", "CH", "--excitation", "csv", "--csv", "good_motion.csv"]
         + ["--data", "good_motion.csv"],
         "--data must be a file other than the command's inputs",
     ),
-    (["simulate", "CH", "--animate", "a.avi"], "--animate must be an animation file"),
-    (["simulate", "CH", "--png", "s.gif", "--animate", "s.gif"], "--animate must be a file"),
+    (["simulate", "CH", "--animate", "a.avi"], "--animate must be a file name ending in .gif"),
+    (["simulate", "CH", "--png", "s.png", "--animate", "alias.gif"], "--animate must be a file"),
     (["simulate", "CH", "--amplitude", "nan"], "--amplitude must be a finite number"),
     (["simulate", "CH", "--f0", "0"], "--f0 must be a finite number > 0"),
     (["simulate", "CH", "--phi0", "inf"], "--phi0 must be a finite number"),
     # bands, reproduce, experiment, analyze
-    (["bands", "CH", "--png", "b.jpeg2"], "--png must be a figure file"),
-    (["reproduce", "--only", ","], "--only must be a comma-separated list"),
+    (["bands", "CH", "--png", "b.jpeg2"], "--png must be a file name ending in"),
+    (["reproduce", "--only", ","], "--only must be names from"),
     (["reproduce", "--only", "fig2a,fig9"], "--only must be names from"),
     (["reproduce", "--zeta", "nan"], "--zeta must be a finite number"),
     (["reproduce", "--measured", "latin1.csv"], "measured must be a UTF-8 text"),
@@ -459,7 +462,8 @@ CLI: list[Any] = [
     (["experiment", "--measured", "inf_db.csv"], "line 3, column 2 is inf"),
     (["experiment", "--length", "-1"], "--length must be a finite number > 0"),
     (["experiment", "--mass", "nan"], "--mass must be a finite number > 0"),
-    (["experiment", "--png", "e.jpeg2"], "--png must be a figure file"),
+    (["experiment", "--png", "e.jpeg2"], "--png must be a file name ending in"),
+    (["analyze", "CH", "--threshold-db", "nan"], "--threshold-db must be a finite number"),
     (["analyze", "CH", "--out", "chain.toml"], "--out must be a folder"),
 ]
 

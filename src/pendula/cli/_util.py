@@ -19,7 +19,7 @@ import json
 import math
 import os
 import sys
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Sequence
 from functools import wraps
 from pathlib import Path
 from typing import Annotated, Any, TypeVar
@@ -36,9 +36,6 @@ __all__ = [
     "print_json",
     "console",
     "ForceOpt",
-    "FIGURE",
-    "DATA",
-    "ANIMATION",
     "number",
     "positive",
     "nonnegative",
@@ -52,13 +49,6 @@ __all__ = [
 ]
 
 F = TypeVar("F", bound=Callable[..., Any])
-
-#: Output kinds and the suffixes they accept.
-FIGURE = "figure"
-DATA = "data"
-ANIMATION = "animation"
-DATA_SUFFIXES = (".nc", ".csv")
-ANIMATION_SUFFIXES = (".gif", ".mp4")
 
 ForceOpt = Annotated[
     bool,
@@ -194,33 +184,19 @@ def _same_file(a: Path, b: Path) -> bool:
         return False
 
 
-def _check_kind(path: Path, name: str, kind: str) -> None:
-    suffix = path.suffix.lower()
-    if kind == FIGURE:
-        from ..core.atomic import figure_format
+def _check_suffix(path: Path, name: str, suffixes: Sequence[str]) -> None:
+    p = Path(path)
+    if p.suffix.lower() not in suffixes:
+        raise ParameterError(
+            name, f"a file name ending in {', '.join(suffixes)}", detail=f"got {p}"
+        )
+    if p.suffix.lower() == ".mp4":
+        from matplotlib.animation import FFMpegWriter
 
-        figure_format(path, name)
-    elif kind == DATA:
-        if suffix not in DATA_SUFFIXES:
+        if not FFMpegWriter.isAvailable():
             raise ParameterError(
-                name, "a data file ending in .nc (netCDF) or .csv", detail=f"got {path}"
+                name, "a .gif file (MP4 needs ffmpeg, which is not installed)", detail=f"got {p}"
             )
-    elif kind == ANIMATION:
-        if suffix not in ANIMATION_SUFFIXES:
-            raise ParameterError(
-                name, "an animation file ending in .gif or .mp4", detail=f"got {path}"
-            )
-        if suffix == ".mp4":
-            from matplotlib.animation import FFMpegWriter
-
-            if not FFMpegWriter.isAvailable():
-                raise ParameterError(
-                    name,
-                    "a .gif file (MP4 needs ffmpeg, which is not installed)",
-                    detail=f"got {path}",
-                )
-    else:  # pragma: no cover - a programming error
-        raise ValueError(f"unknown output kind {kind!r}")
 
 
 def _check_parents(p: Path, name: str) -> None:
@@ -239,11 +215,12 @@ def output_path(
     name: str,
     force: bool,
     inputs: Iterable[Path | None] = (),
-    kind: str = FIGURE,
+    suffixes: Sequence[str] | None = None,
 ) -> Path:
     """Check one output file before any work (see the module's policy)."""
     p = Path(path)
-    _check_kind(p, name, kind)
+    if suffixes is not None:
+        _check_suffix(p, name, suffixes)
     for src in inputs:
         if src is not None and _same_file(p, Path(src)):
             raise ParameterError(
@@ -258,22 +235,21 @@ def output_path(
 
 
 def check_outputs(
-    outputs: Mapping[str, tuple[Path | None, str]],
-    *,
-    force: bool,
-    inputs: Iterable[Path | None] = (),
+    outputs: Sequence[tuple[str, Path | None, Sequence[str]]],
+    inputs: Sequence[Path | None] = (),
+    force: bool = False,
 ) -> None:
-    """Check every output of a command before any work: ``{option: (path, kind)}``.
+    """Check every output of a command before any work: ``(option, path, suffixes)``.
 
-    Each must have a format its kind writes, none may be an input or exist (unless
-    ``force``), and no two may be the same file.
+    Each must end in one of its suffixes, none may be an input, a folder or an existing
+    file (unless ``force``), and no two may be the same file.
     """
     ins = [Path(p) for p in inputs if p is not None]
     seen: list[tuple[str, Path]] = []
-    for name, (path, kind) in outputs.items():
+    for name, path, suffixes in outputs:
         if path is None:
             continue
-        p = output_path(path, name, force, ins, kind)
+        p = output_path(path, name, force, ins, suffixes)
         for other_name, other in seen:
             if _same_file(p, other):
                 raise ParameterError(
