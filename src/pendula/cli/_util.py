@@ -1,5 +1,5 @@
-"""Helpers shared by the CLI commands (internal): one-line errors, strict number options,
-input files and the output-file policy.
+"""Helpers shared by the CLI commands (internal): one-line errors, strict number options
+and the output-file policy.
 
 Output policy (one place: :func:`check_outputs`, :func:`output_folder`), checked before
 any work is done:
@@ -40,11 +40,9 @@ __all__ = [
     "positive",
     "nonnegative",
     "finite",
-    "input_file",
     "output_path",
     "check_outputs",
     "output_folder",
-    "names_list",
     "frequency_option",
 ]
 
@@ -145,36 +143,7 @@ def finite(name: str, value: float | None) -> float:
     return number(name, value)
 
 
-def names_list(name: str, text: str | None, allowed: Iterable[str]) -> list[str] | None:
-    """A comma-separated list of names (``None`` if the option was not given).
-
-    An empty list (``--only ,``) or an unknown name is an error naming the option.
-    """
-    if text is None:
-        return None
-    known = list(allowed)
-    names = [s.strip() for s in text.split(",") if s.strip()]
-    if not names:
-        raise ParameterError(name, f"a comma-separated list of names from {', '.join(known)}", text)
-    unknown = [n for n in names if n not in known]
-    if unknown:
-        raise ParameterError(name, f"names from {', '.join(known)}", ",".join(unknown))
-    return names
-
-
 # ---------------------------------------------------------------------- files
-def input_file(path: Path | None, name: str, what: str = "file") -> Path | None:
-    """Check that an input file exists and is a regular file (``None`` passes)."""
-    if path is None:
-        return None
-    p = Path(path)
-    if not p.exists():
-        raise ParameterError(name, f"an existing {what}", detail=f"no such file: {p}")
-    if not p.is_file():
-        raise ParameterError(name, f"a regular {what}", detail=f"not a regular file: {p}")
-    return p
-
-
 def _same_file(a: Path, b: Path) -> bool:
     try:
         if a.resolve() == b.resolve():
