@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from .atomic import write_with
+from .errors import ParameterError
 
 __all__ = ["Result", "dataset_for_netcdf", "save_dataset"]
 
@@ -36,6 +37,8 @@ def dataset_for_netcdf(ds: Any) -> Any:
 def save_dataset(ds: Any, path: str | Path) -> Path:
     """Write an xarray Dataset to netCDF (``.nc``) or CSV (``.csv``) atomically."""
     p = Path(path)
+    if p.suffix.lower() not in (".nc", ".csv"):
+        raise ParameterError("path", "a file name ending in .nc or .csv", str(path))
     if p.suffix.lower() == ".csv":
         df = ds.to_dataframe()
         for col in df.columns:

@@ -97,7 +97,9 @@ def reproduce(
     ``fitted`` (agree by construction, not counted), ``differ`` (any row, fitted or not,
     outside its criterion), ``notes``, the ``headline`` and the seconds per figure.
     ``quick=True`` uses coarser grids and shorter simulations (see :data:`QUICK`)."""
-    names = list(FIGURES) if not only else only
+    if only is not None and not only:
+        raise ParameterError("only", f"None (every figure) or names from {', '.join(FIGURES)}", [])
+    names = list(FIGURES) if only is None else only
     unknown = [n for n in names if n not in FIGURES]
     if unknown:
         raise ParameterError("--only", f"names from {', '.join(FIGURES)}", ",".join(unknown))

@@ -170,6 +170,5 @@ def _write_mp4(fig: Any, draw: Any, frames: range, fps: int, tmp: Any) -> None:
     for artist in draw(frames[0]):
         artist.set_animated(False)
     anim = FuncAnimation(fig, draw, frames=frames, blit=False)
-    out = tmp.with_suffix(".mp4")
-    anim.save(str(out), writer=FFMpegWriter(fps=fps))
-    out.replace(tmp)
+    # straight into the atomic temporary file: its name ends in .part, so name the container
+    anim.save(str(tmp), writer=FFMpegWriter(fps=fps, extra_args=["-f", "mp4"]))
