@@ -11,7 +11,7 @@ from ..core._numba import load_numba
 
 nb = load_numba()
 
-__all__ = ["counts", "laguerre"]
+__all__ = ["counts", "laguerre", "inverse_trace"]
 
 _jit = nb.njit(cache=True, error_model="numpy")
 _pjit = nb.njit(cache=True, parallel=True, error_model="numpy")
@@ -53,7 +53,10 @@ def count_sweep_ldl(D, dl2, x, pivmin, c):
             qk = dj + s[k]
             qk = qk if abs(qk) >= pivmin else -pivmin
             c[k] += qk < 0
-            s[k] = lj * s[k] / qk - x[k]
+            t = s[k] / qk
+            # inf / inf after a pivot of -pivmin: the limit is 1 (as LAPACK's dlaneg)
+            t = t if t == t else 1.0
+            s[k] = lj * t - x[k]
     for k in range(nl):
         qk = D[D.size - 1] + s[k]
         qk = qk if abs(qk) >= pivmin else -pivmin
@@ -138,7 +141,9 @@ def laguerre_sweep_ldl(D, dl2, e2, x, pivmin, c, s1, s2, s, sp, spp):
             s1[k] += ak
             s2[k] += ak * ak - bk
             c[k] += qk < 0
-            s[k] = lj * s[k] * rk - x[k]
+            t = s[k] * rk
+            t = t if t == t else 1.0  # as in count_sweep_ldl
+            s[k] = lj * t - x[k]
             sp[k] = ej * ak * rk - 1.0
             spp[k] = ej * rk * (bk - 2.0 * ak * ak)
     for k in range(nl):
@@ -251,7 +256,12 @@ def laguerre(d, e2, dl2, ldl, idx, lo, hi, clo, chi, pivmin, rtol, atol, maxit, 
                         side[k] = here
                         prev[k] = step
                     else:
-                        xn = 0.5 * (L[k] + H[k])
+                        if ldl and L[k] > 0 and H[k] > 4.0 * L[k]:
+                            # a bracket over decades: bisect the logarithm (relative
+                            # accuracy for eigenvalues far below the norm)
+                            xn = np.sqrt(L[k]) * np.sqrt(H[k])
+                        else:
+                            xn = 0.5 * (L[k] + H[k])
                         side[k] = -1
                         prev[k] = np.inf
                     if H[k] - L[k] <= rtol * max(abs(L[k]), abs(H[k])) + atol:
@@ -270,3 +280,16 @@ def laguerre(d, e2, dl2, ldl, idx, lo, hi, clo, chi, pivmin, rtol, atol, maxit, 
                         slot[k] = -1
                         active -= 1
     return out, iters
+
+
+@_jit
+def inverse_trace(D, dl2):
+    # trace((L D L^T)^-1) = sum_j r_j / D_j, r_j the squared norm of row j of L^-1:
+    # r_1 = 1, r_j+1 = 1 + l_j^2 r_j, l_j^2 = dl2_j / D_j (all terms positive, so the sum
+    # is relatively accurate); its inverse is a lower bound of the smallest eigenvalue
+    r = 1.0
+    tr = 1.0 / D[0]
+    for j in range(D.size - 1):
+        r = 1.0 + dl2[j] / D[j] * r
+        tr += r / D[j + 1]
+    return tr

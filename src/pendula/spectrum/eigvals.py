@@ -48,7 +48,7 @@ _EPS = float(np.finfo(float).eps)
 def _compiled() -> dict[str, Any]:
     from . import _eigvals_jit as k
 
-    return {"counts": k.counts, "laguerre": k.laguerre}
+    return {"counts": k.counts, "laguerre": k.laguerre, "inverse_trace": k.inverse_trace}
 
 
 class _Scaled:
@@ -87,9 +87,13 @@ class _Scaled:
         ae = np.sqrt(self.e2)
         rad = np.concatenate(([0.0], ae)) + np.concatenate((ae, [0.0]))
         lo, hi = float((diag - rad).min()), float((diag + rad).max())
-        if self.ldl:
-            lo = 0.0  # positive definite
         pad = 4 * _EPS * max(abs(lo), abs(hi)) * self.n + 1e-300
+        if self.ldl:
+            # positive definite: 1 / trace(T^-1) <= lambda_min, within a factor n of it
+            # (a positive lower end, so that bisection can work on the logarithm)
+            tr = float(_compiled()["inverse_trace"](self.d, self.dl2))
+            low = (1.0 - 8 * _EPS * self.n) / tr if np.isfinite(tr) and tr > 0 else 0.0
+            return low, hi + pad
         return lo - pad, hi + pad
 
     @property
@@ -127,7 +131,8 @@ class _Scaled:
             return np.zeros(0)
         nchunks = max(1, min(_threads(), -(-m // 8)))
         lanes = 2 * _LANES if m >= 4 * _LANES * nchunks else _LANES
-        atol = 0.01 * _EPS * max(abs(self.glo), abs(self.ghi))
+        # the factored form: relative accuracy for every eigenvalue, so no absolute floor
+        atol = 0.0 if self.ldl else 0.01 * _EPS * max(abs(self.glo), abs(self.ghi))
         args = [np.ascontiguousarray(a) for a in (idx, lo, hi, clo, chi)]
         lam, _ = _compiled()["laguerre"](
             self.d,
@@ -147,7 +152,14 @@ class _Scaled:
     def grid(self, lo: float, hi: float, npts: int, from_bottom: bool) -> NDArray[np.float64]:
         t = np.linspace(0.0, 1.0, npts + 2)[1:-1]
         # from the bottom of a spectrum the frequencies, not their squares, are spread evenly
-        return lo + (hi - lo) * (t * t if from_bottom else t)
+        xs = lo + (hi - lo) * (t * t if from_bottom else t)
+        if self.ldl and lo > 0 and hi > 1e3 * lo:
+            # and spectra over many decades need shifts spread evenly in the logarithm too
+            decades = np.log10(hi / lo)
+            ng = min(npts, int(16 * decades) + 1)
+            xg = lo * np.exp(np.log(hi / lo) * np.linspace(0.0, 1.0, ng + 2)[1:-1])
+            xs = np.sort(np.concatenate((xs, xg)))
+        return xs
 
     def brackets(
         self, lo: float, hi: float, clo: int, chi: int, from_bottom: bool, passes: int = 4
@@ -166,7 +178,12 @@ class _Scaled:
             k = jumps[bad]
             rep = np.repeat(np.arange(bad.size), k)
             pos = np.arange(rep.size) - np.repeat(np.cumsum(k) - k, k) + 1  # 1..k each
-            xs = X[bad][rep] + width[bad][rep] * pos / (k[rep] + 1)
+            a, b = X[bad][rep], X[bad + 1][rep]
+            frac = pos / (k[rep] + 1)
+            xs = a + (b - a) * frac
+            if self.ldl:  # brackets over decades: divide the logarithm
+                geo = (a > 0) & (b > 4 * a)
+                xs[geo] = a[geo] * np.exp(np.log(b[geo] / a[geo]) * frac[geo])
             X, C = _merge(X, C, xs, self.counts(xs))
         return X, C
 
