@@ -332,7 +332,7 @@ class Chain:
 
         return compute_modes(self, k=k, band=band, unit=unit, shapes=shapes)
 
-    def sturm_count(self, frequency: ArrayLike, unit: str = "rad/s") -> Any:
+    def sturm_count(self, frequency: ArrayLike, unit: str = "rad/s") -> int | NDArray[np.int64]:
         """Number of natural frequencies below ``frequency``, in O(n) per frequency; see
         :func:`pendula.sturm_count`."""
         from ..spectrum.sturm import sturm_count

@@ -7,19 +7,25 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg import eigh_tridiagonal
 
 from ..core import validate as v
-from ..core.errors import ParameterError
+from ..core.errors import ParameterError, TooLargeError
 from ..core.results import Result
 from ..core.units import check_memory, to_rad_s
 from ..model.linear import offsets_to_angles
 from .eigvals import ldl_eigenvalues, sturm_counts
+from .shapes import string_shapes
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..model.chain import Chain
 
-__all__ = ["Modes", "compute_modes"]
+__all__ = ["Modes", "compute_modes", "WORK_LIMIT"]
+
+#: Largest number of (modes x links) one call computes: all modes of a 200,000-link chain,
+#: about two minutes; beyond it :func:`compute_modes` refuses (ask for ``k`` or ``band``).
+WORK_LIMIT = 4e10
+#: Measured cost per mode and link (two threads), for the estimate in the refusal.
+SECONDS_PER_MODE_LINK = 3e-9
 
 
 @dataclass(frozen=True, repr=False)
@@ -116,6 +122,22 @@ def compute_modes(
     shapes : bool
         Also compute the mode shapes (``O(n)`` memory per mode).
 
+    Returns
+    -------
+    Modes
+        Every frequency to full relative accuracy (the factored form of the beaded string,
+        whatever the spread of masses, lengths and payload); ``modes()``, ``modes(k)``,
+        ``modes(band=...)``, the shapes and :func:`~pendula.sturm_count` use the same
+        eigenvalues and the same Sturm counts.
+
+    Raises
+    ------
+    TooLargeError
+        If the number of modes asked for times the number of links exceeds
+        :data:`WORK_LIMIT` (``4e10``: all modes of a 200,000-link chain, about two minutes;
+        all modes of 10^7 links would take days). The message gives the estimated time;
+        ask for ``k`` or ``band`` instead (the 20 lowest of 10^6 links take under a second).
+
     Examples
     --------
     >>> from pendula import Chain
@@ -140,29 +162,27 @@ def compute_modes(
         wl, wh = to_rad_s([lo, hi], unit, chain.omega0)
         # the band is closed: [low, high] in omega, [low^2, high^2] in omega^2
         select["value_range"] = (float(wl) ** 2, float(np.nextafter(float(wh) ** 2, np.inf)))
-    nmodes = k if k is not None else n
-    vecs = None
+    if band is not None:
+        lo2, hi2 = select["value_range"]
+        first, last = (int(c) for c in sturm_counts(D, dl2, [lo2, hi2], ldl=True))
+        nmodes = last - first
+    else:
+        first, nmodes = 0, (k if k is not None else n)
+    _check_work(nmodes, n)
     if shapes:
         check_memory(8.0 * 2 * nmodes * n, f"{nmodes} mode shapes of {n} masses")
-    if shapes and n > 1:
-        d, e = lin.symmetric_tridiagonal
-        w2, vecs = _with_shapes(d, e, select)
-    else:
-        # Sturm-safeguarded Laguerre iteration on the string's factored form, vectorised
-        # across the eigenvalues (O(n) per eigenvalue and iteration); see _eigvals
-        w2 = ldl_eigenvalues(D, dl2, **select)
-        if shapes:  # one link: its only shape
-            vecs = np.ones((1, w2.size))
-    w2 = np.clip(np.asarray(w2, dtype=float), 0.0, None)
+    # Sturm-safeguarded Laguerre iteration on the string's factored form, vectorised across
+    # the eigenvalues (O(n) per eigenvalue and iteration), to full relative accuracy; the
+    # shapes are computed at these same eigenvalues
+    w2 = np.asarray(ldl_eigenvalues(D, dl2, **select), dtype=float)
+    index = np.arange(first, first + w2.size)
     omega = np.sqrt(w2)
-    if band is not None:
-        first = int(sturm_counts(D, dl2, [select["value_range"][0]], ldl=True)[0])
-        index = np.arange(first, first + omega.size)
-    else:
-        index = np.arange(omega.size)
     offsets = angles = None
-    if vecs is not None:
-        u = (np.asarray(vecs).T / np.sqrt(chain.point_masses)).copy()
+    if shapes:
+        y = string_shapes(
+            lin.bead_masses, lin.springs, w2, index, lambda: lin.symmetric_tridiagonal
+        )
+        u = y / np.sqrt(chain.point_masses)
         # sign convention: the payload's offset is >= 0
         sign = np.where(u[:, -1] < 0, -1.0, 1.0)
         u *= sign[:, None]
@@ -173,17 +193,13 @@ def compute_modes(
     )
 
 
-def _with_shapes(
-    d: NDArray[np.float64], e: NDArray[np.float64], select: dict[str, Any]
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Eigenvalues and eigenvectors (columns) of the tridiagonal ``(d, e)`` (n > 1) by
-    LAPACK."""
-    kw: dict[str, Any] = {}
-    if "index_range" in select:
-        kw = {"select": "i", "select_range": (0, select["index_range"][1] - 1)}
-    elif "value_range" in select:
-        kw = {"select": "v", "select_range": select["value_range"]}
-    if kw:
-        kw["lapack_driver"] = "stebz"
-    w2, vecs = eigh_tridiagonal(d, e, eigvals_only=False, **kw)
-    return np.asarray(w2), np.asarray(vecs)
+def _check_work(nmodes: int, n: int) -> None:
+    """Refuse eigenvalue work beyond :data:`WORK_LIMIT` (modes x links), with the estimate."""
+    work = float(nmodes) * float(n)
+    if work > WORK_LIMIT:
+        hours = work * SECONDS_PER_MODE_LINK / 3600
+        raise TooLargeError(
+            f"{nmodes} modes of a {n}-link chain would take about {hours:.3g} h "
+            f"(modes x links = {work:.3g} > {WORK_LIMIT:.3g}); ask for the lowest few with "
+            "k=..., or for those in a frequency band with band=(low, high)"
+        )
