@@ -165,6 +165,7 @@ def laguerre(d, e2, dl2, ldl, idx, lo, hi, clo, chi, pivmin, rtol, atol, maxit, 
     n = d.size
     out = np.empty(m)
     iters = np.zeros(m, dtype=np.int64)
+    rstag = 4.0 * 2.220446049250313e-16 * np.sqrt(n)
     for ch in nb.prange(nchunks):
         start = ch * m // nchunks
         stop = (ch + 1) * m // nchunks
@@ -179,6 +180,10 @@ def laguerre(d, e2, dl2, ldl, idx, lo, hi, clo, chi, pivmin, rtol, atol, maxit, 
         # side: 0/1 if x is below/above lambda_j after a Laguerre step, -1 after bisection
         side = np.empty(nl, dtype=np.int64)
         prev = np.empty(nl)  # the last Laguerre step
+        # mode: 0 Laguerre, 1 probing beyond a stagnating Laguerre estimate, 2 bisection
+        mode = np.zeros(nl, dtype=np.int64)
+        origin = np.zeros(nl, dtype=np.int64)  # the side a probe started from
+        ps = np.zeros(nl)  # the probe's step
         c = np.empty(nl, dtype=np.int64)
         s1 = np.empty(nl)
         s2 = np.empty(nl)
@@ -203,6 +208,7 @@ def laguerre(d, e2, dl2, ldl, idx, lo, hi, clo, chi, pivmin, rtol, atol, maxit, 
                     H[k] = hi[s]
                     side[k] = -1
                     prev[k] = np.inf
+                    mode[k] = 0
                     if clo[s] == idx[s]:
                         x[k] = lo[s]
                     elif chi[s] == idx[s] + 1:
@@ -239,38 +245,64 @@ def laguerre(d, e2, dl2, ldl, idx, lo, hi, clo, chi, pivmin, rtol, atol, maxit, 
                         xn = xk - n / den
                 step = abs(xn - xk)
                 tol = rtol * abs(xk) + atol
+                if ldl:
+                    # the derivative sums of a long chain carry rounding of about
+                    # sqrt(n) eps relative: a Laguerre step below it is converged
+                    tol = max(tol, rstag * abs(xk))
                 finished = False
                 value = xn
                 here = 1 if ck > j else 0
-                if step <= tol:
+                inside = xn > L[k] and xn < H[k]
+                bisect = False
+                if H[k] - L[k] <= rtol * max(abs(L[k]), abs(H[k])) + atol:
                     finished = True
-                elif side[k] >= 0 and side[k] != here:
-                    # a Laguerre step crossed lambda_j, which exact arithmetic never does:
-                    # x is within rounding of it
-                    finished = True
-                    value = xk if not np.isfinite(xn) else xn
-                else:
-                    # bisect when the step leaves the bracket, or when it is no longer
-                    # shrinking fast (Laguerre creeps towards a far dense cluster)
-                    if xn > L[k] and xn < H[k] and step <= 0.9 * prev[k]:
+                    value = 0.5 * (L[k] + H[k])
+                elif mode[k] == 0:
+                    if step <= tol:
+                        finished = True
+                    elif side[k] >= 0 and side[k] != here and not ldl:
+                        # a Laguerre step crossed lambda_j, which exact arithmetic never
+                        # does: x is within rounding of it
+                        finished = True
+                        value = xk if not np.isfinite(xn) else xn
+                    elif inside and (step <= 0.9 * prev[k] or (side[k] >= 0 and side[k] != here)):
+                        # (factored form: after a crossing, the bracket is the last step;
+                        # go on from the other side)
                         side[k] = here
                         prev[k] = step
+                        x[k] = xn
+                    elif ldl and inside and step <= 1e-8 * abs(xk):
+                        # close, but the steps no longer shrink (the derivative sums have
+                        # reached their rounding level): probe beyond the estimate, with
+                        # doubling steps, until the Sturm count flips; then bisect
+                        mode[k] = 1
+                        origin[k] = here
+                        ps[k] = 2.0 * (xn - xk)
+                        x[k] = xk + ps[k]
+                        if not (x[k] > L[k] and x[k] < H[k]):
+                            bisect = True
                     else:
-                        if ldl and L[k] > 0 and H[k] > 4.0 * L[k]:
-                            # a bracket over decades: bisect the logarithm (relative
-                            # accuracy for eigenvalues far below the norm)
-                            xn = np.sqrt(L[k]) * np.sqrt(H[k])
-                        else:
-                            xn = 0.5 * (L[k] + H[k])
-                        side[k] = -1
-                        prev[k] = np.inf
-                    if H[k] - L[k] <= rtol * max(abs(L[k]), abs(H[k])) + atol:
-                        finished = True
-                        value = 0.5 * (L[k] + H[k])
-                    elif iters[s] >= maxit:
-                        finished = True
-                        value = xn
-                    x[k] = xn
+                        bisect = True  # the step leaves the bracket, or creeps
+                elif mode[k] == 1 and here == origin[k]:
+                    ps[k] *= 2.0
+                    x[k] = xk + ps[k]
+                    if not (x[k] > L[k] and x[k] < H[k]):
+                        bisect = True
+                else:
+                    mode[k] = 2
+                    bisect = True
+                if bisect:
+                    if ldl and L[k] > 0 and H[k] > 4.0 * L[k]:
+                        # a bracket over decades: bisect the logarithm (relative accuracy
+                        # for eigenvalues far below the norm)
+                        x[k] = np.sqrt(L[k]) * np.sqrt(H[k])
+                    else:
+                        x[k] = 0.5 * (L[k] + H[k])
+                    side[k] = -1
+                    prev[k] = np.inf
+                if not finished and iters[s] >= maxit:
+                    finished = True
+                    value = x[k]
                 if finished:
                     out[s] = min(max(value, L[k]), H[k])
                     if nxt < stop:

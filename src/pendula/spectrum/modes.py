@@ -147,8 +147,6 @@ def compute_modes(
     """
     if k is not None and band is not None:
         raise ParameterError("k and band", "not both given")
-    lin = chain.linear()
-    D, dl2 = lin.ldl_factors
     n = chain.n
     select: dict[str, Any] = {}
     if k is not None:
@@ -162,13 +160,17 @@ def compute_modes(
         wl, wh = to_rad_s([lo, hi], unit, chain.omega0)
         # the band is closed: [low, high] in omega, [low^2, high^2] in omega^2
         select["value_range"] = (float(wl) ** 2, float(np.nextafter(float(wh) ** 2, np.inf)))
+    if band is None:
+        _check_work(k if k is not None else n, n)  # before any O(n) work
+    lin = chain.linear()
+    D, dl2 = lin.ldl_factors
     if band is not None:
         lo2, hi2 = select["value_range"]
         first, last = (int(c) for c in sturm_counts(D, dl2, [lo2, hi2], ldl=True))
         nmodes = last - first
+        _check_work(nmodes, n)
     else:
         first, nmodes = 0, (k if k is not None else n)
-    _check_work(nmodes, n)
     if shapes:
         check_memory(8.0 * 2 * nmodes * n, f"{nmodes} mode shapes of {n} masses")
     # Sturm-safeguarded Laguerre iteration on the string's factored form, vectorised across
