@@ -232,3 +232,14 @@ def test_factored_and_tridiagonal_forms_agree() -> None:
     assert np.allclose(eigenvalues_by_index(D, dl2, idx, ldl=True), ref[idx], rtol=1e-13)
     with pytest.raises(ValueError, match="positive pivots"):
         ldl_eigenvalues(-D, dl2)
+
+
+def test_shapes_use_the_accurate_eigenvalues() -> None:
+    # issue 10: modes(shapes=True).omega was 4e-10 off for the lowest mode (n = 3000)
+    chain = Chain.from_ratios(3000, mu=0.25, rho=1e3)
+    lin = chain.linear()
+    k, m = lin.springs, lin.bead_masses
+    exact = _dqds_squared(np.sqrt(k / m), np.sqrt(k[1:] / m[:-1]))
+    md = chain.modes(shapes=True)
+    assert np.max(np.abs(md.omega**2 / exact - 1)) < 1e-12
+    np.testing.assert_array_equal(md.omega, chain.modes().omega)

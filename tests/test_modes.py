@@ -77,8 +77,8 @@ def test_shapes_solve_the_eigenproblem(make_random_chain, n: int) -> None:  # ty
 
 def test_lowest_and_band_selection(case2: Chain) -> None:
     full = case2.modes()
-    scale = full.omega[-1] ** 2  # eigenvalue accuracy is absolute: eps * ||A||
-    np.testing.assert_allclose(case2.modes(k=4).omega ** 2, full.omega[:4] ** 2, atol=1e-13 * scale)
+    # the factored form: every eigenvalue to relative accuracy, whichever call finds it
+    np.testing.assert_allclose(case2.modes(k=4).omega, full.omega[:4], rtol=1e-14, atol=0)
     band = case2.modes(band=(1.0, 2.9), unit="Omega")
     sel = (full.Omega >= 1.0) & (full.Omega <= 2.9)
     np.testing.assert_allclose(band.omega, full.omega[sel], rtol=1e-10)
@@ -107,3 +107,31 @@ def test_save_modes_netcdf(case2: Chain, tmp_path) -> None:  # type: ignore[no-u
     path = case2.modes().save(tmp_path / "modes.nc")
     with xr.open_dataset(path, engine="scipy") as ds:
         np.testing.assert_allclose(ds["omega"].values, case2.modes().omega)
+
+
+@pytest.mark.parametrize(
+    "chain",
+    [
+        Chain.uniform(1500, payload=0.0),
+        Chain.from_ratios(1500, mu=0.25, rho=1e3),  # a dense cluster at the top
+        Chain([1e-12, 1e12] * 300, 1.0),
+        Chain(np.geomspace(1e-3, 1e3, 800), np.geomspace(10.0, 0.1, 800), payload=1e6),
+    ],
+    ids=["hanging", "case2", "alternating", "graded"],
+)
+def test_long_chain_shapes_orthonormal_and_solve_the_string(chain: Chain) -> None:
+    md = chain.modes(shapes=True)
+    np.testing.assert_array_equal(md.omega, chain.modes().omega)
+    y = md.offsets * np.sqrt(chain.point_masses)
+    assert np.max(np.abs(y @ y.T - np.eye(chain.n))) < 1e-12
+    # normwise residual of the scaled string, m^-1/2 K_u m^-1/2 y = omega^2 y
+    d, e = chain.linear().symmetric_tridiagonal
+    Ty = d * y
+    Ty[:, :-1] += e * y[:, 1:]
+    Ty[:, 1:] += e * y[:, :-1]
+    norm = np.abs(d).max() + 2 * np.abs(e).max()
+    res = np.linalg.norm(Ty - md.omega[:, None] ** 2 * y, axis=1)
+    assert np.max(res) < 1e-13 * norm
+    # a subset: the same vectors as in the full set
+    part = chain.modes(k=10, shapes=True)
+    np.testing.assert_allclose(part.offsets, md.offsets[:10], rtol=0, atol=1e-9)

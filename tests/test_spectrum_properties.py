@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_spectrum_reference import check_shapes, reference_omega
 
 from pendula import Chain
+from test_spectrum_reference import check_shapes, reference_omega
 
 SLOW = bool(os.environ.get("PENDULA_SLOW"))
 _COMMON: dict[str, Any] = {

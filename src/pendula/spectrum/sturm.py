@@ -25,9 +25,7 @@ def sturm_count(
 ) -> int | NDArray[np.int64]: ...
 
 
-def sturm_count(
-    chain: Chain, frequency: ArrayLike, unit: str = "rad/s"
-) -> int | NDArray[np.int64]:
+def sturm_count(chain: Chain, frequency: ArrayLike, unit: str = "rad/s") -> int | NDArray[np.int64]:
     """Number of natural frequencies of ``chain`` strictly below ``frequency``.
 
     Uses the stationary qd (Sturm sequence) recursion on the factored beaded-string form,
