@@ -116,8 +116,14 @@ def test_save_modes_netcdf(case2: Chain, tmp_path) -> None:  # type: ignore[no-u
         Chain.from_ratios(1500, mu=0.25, rho=1e3),  # a dense cluster at the top
         Chain([1e-12, 1e12] * 300, 1.0),
         Chain(np.geomspace(1e-3, 1e3, 800), np.geomspace(10.0, 0.1, 800), payload=1e6),
+        # small clusters of close modes (inverse iteration within each)
+        Chain(
+            np.random.default_rng(1).uniform(0.5, 2, 1000),
+            np.random.default_rng(2).uniform(0.5, 1.5, 1000),
+            payload=5.0,
+        ),
     ],
-    ids=["hanging", "case2", "alternating", "graded"],
+    ids=["hanging", "case2", "alternating", "graded", "random"],
 )
 def test_long_chain_shapes_orthonormal_and_solve_the_string(chain: Chain) -> None:
     md = chain.modes(shapes=True)

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import pendula.spectrum.modes as modes_module
+import pendula.spectrum.shapes as shapes_module
 from pendula import Chain
 from pendula.core.errors import TooLargeError
 
@@ -239,6 +240,24 @@ def test_light_link_lowest_mode_same_in_every_call() -> None:
 def test_issue_examples_shapes(name: str) -> None:
     scaled, orth = check_shapes(_issue_chain(name))
     assert scaled <= 1e-14 and orth <= 1e-14  # measured: 4e-16, 2.4e-15
+
+
+@pytest.mark.parametrize(
+    "patch",
+    [
+        {"CLUSTER_GAP": 10.0},  # every mode in one cluster: inverse iteration, orthogonalised
+        {"CLUSTER_GAP": 10.0, "_BIG_CLUSTER": 2, "_TOP": 0.0},  # ... handed to LAPACK's MRRR
+    ],
+    ids=["inverse-iteration", "mrrr"],
+)
+def test_cluster_paths_give_the_exact_vectors(
+    patch: dict[str, float], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    for name, value in patch.items():
+        monkeypatch.setattr(shapes_module, name, value)
+    chain = Chain([0.3, 2.0, 1.1, 0.7, 1.5, 0.9, 1.2], [0.5, 1.3, 0.2, 0.9, 1.0, 0.4, 0.7], 4.0)
+    scaled, orth = check_shapes(chain, rtol=1e-12)
+    assert orth <= 1e-14
 
 
 def test_alternating_chain_shapes_solve_the_string() -> None:

@@ -21,9 +21,24 @@ multisection pass of Sturm counts gives every eigenvalue a bracket adjacent to i
 
 On a plain tridiagonal the accuracy is that of bisection (absolute ``O(eps ||T||)``). A
 positive definite matrix given factored, ``L D L^T`` (a beaded string: ``B B^T`` with ``B``
-its bidiagonal factor), is swept by the stationary qd transform instead of forming ``T``;
-that keeps every eigenvalue, the smallest included, to full relative accuracy. Results are
-clipped to their Sturm brackets.
+its bidiagonal factor), is swept by the stationary qd transform instead of forming ``T``.
+The entries of ``B`` determine every eigenvalue to high relative accuracy (Demmel & Kahan),
+and the qd transform is mixed relatively stable, so its Sturm counts are exact for data a
+few ulps away: bisection on them delivers every eigenvalue, however far below the norm, to
+full relative accuracy. The factored form therefore has no absolute tolerance anywhere:
+
+* the spectrum's lower end is ``1 / trace(T^-1)`` (positive, within a factor n of
+  ``lambda_min``; the trace is a sum of positive terms), not 0;
+* a bracket spanning decades is bisected in the logarithm, and the shifts of the first
+  multisection are spread in the logarithm as well as in the frequency;
+* a Laguerre step is accepted once below ``max(4 eps, 4 sqrt(n) eps)`` relative (the
+  rounding level of the derivative sums); if the steps stagnate above it, the lane probes
+  beyond its estimate until the count flips and bisects the bracket so found; a step that
+  crosses the eigenvalue tightens the bracket and Laguerre goes on from the other side;
+* the qd sweeps take the limit ``inf / inf -> 1`` after a pivot of ``-pivmin`` (as
+  LAPACK's ``dlaneg``), so that no count is lost to an overflow.
+
+Results are clipped to their Sturm brackets, so eigenvalues and Sturm counts agree.
 """
 
 from __future__ import annotations

@@ -1,4 +1,6 @@
-"""Natural frequencies and mode shapes from the symmetric tridiagonal beaded-string form."""
+"""Natural frequencies and mode shapes from the factored beaded-string form: eigenvalues
+by :func:`~pendula.spectrum.eigvals.ldl_eigenvalues`, shapes at those same eigenvalues by
+:func:`~pendula.spectrum.shapes.string_shapes`."""
 
 from __future__ import annotations
 

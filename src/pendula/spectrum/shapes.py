@@ -56,6 +56,15 @@ def string_shapes(
 
     ``tridiagonal`` is a callable returning ``(d, e)`` of ``m^-1/2 K_u m^-1/2``, used only
     for a large cluster at the top of the spectrum.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> K = np.array([[3.0, -1.0], [-1.0, 1.0]])   # springs 2 and 1, unit masses
+    >>> lam = np.array([2 - np.sqrt(2), 2 + np.sqrt(2)])
+    >>> y = string_shapes(np.ones(2), np.array([2.0, 1.0]), lam, np.arange(2))
+    >>> bool(np.allclose(y @ y.T, np.eye(2))), bool(np.allclose(K @ y[0], lam[0] * y[0]))
+    (True, True)
     """
     n = masses.size
     lam = np.asarray(lam, dtype=float)
