@@ -98,17 +98,23 @@ class _Scaled:
 
     @cached_property
     def _gershgorin(self) -> tuple[float, float]:
-        diag = self.d + np.concatenate(([0.0], self.dl2)) if self.ldl else self.d
-        ae = np.sqrt(self.e2)
-        rad = np.concatenate(([0.0], ae)) + np.concatenate((ae, [0.0]))
-        lo, hi = float((diag - rad).min()), float((diag + rad).max())
-        pad = 4 * _EPS * max(abs(lo), abs(hi)) * self.n + 1e-300
         if self.ldl:
+            # B B^T with B = diag(sqrt D) + subdiag(sqrt dl2): lambda_max = ||B||^2 <=
+            # (max sqrt D + max sqrt dl2)^2, no O(n) temporaries
+            top = float(np.sqrt(self.d.max())) + (
+                float(np.sqrt(self.dl2.max())) if self.dl2.size else 0.0
+            )
+            hi = top * top * (1 + 8 * _EPS)
             # positive definite: 1 / trace(T^-1) <= lambda_min, within a factor n of it
             # (a positive lower end, so that bisection can work on the logarithm)
             tr = float(_compiled()["inverse_trace"](self.d, self.dl2))
             low = (1.0 - 8 * _EPS * self.n) / tr if np.isfinite(tr) and tr > 0 else 0.0
-            return low, hi + pad
+            return low, hi
+        diag = self.d
+        ae = np.sqrt(self.e2)
+        rad = np.concatenate(([0.0], ae)) + np.concatenate((ae, [0.0]))
+        lo, hi = float((diag - rad).min()), float((diag + rad).max())
+        pad = 4 * _EPS * max(abs(lo), abs(hi)) * self.n + 1e-300
         return lo - pad, hi + pad
 
     @property
