@@ -74,8 +74,14 @@ def _sturm_consistent(chain: Chain) -> None:
     expect = np.arange(1, n)[gaps > 1e-10]
     if mids.size:
         np.testing.assert_array_equal(chain.sturm_count(mids), expect)
-    np.testing.assert_array_equal(chain.sturm_count(w * (1 - 1e-13)), np.arange(n))
-    np.testing.assert_array_equal(chain.sturm_count(w * (1 + 1e-13)), np.arange(1, n + 1))
+    # around each mode that is not within 1e-10 of a neighbour
+    apart = np.ones(n, dtype=bool)
+    apart[1:] &= gaps > 1e-10
+    apart[:-1] &= gaps > 1e-10
+    j = np.flatnonzero(apart)
+    if j.size:
+        np.testing.assert_array_equal(chain.sturm_count(w[j] * (1 - 1e-13)), j)
+        np.testing.assert_array_equal(chain.sturm_count(w[j] * (1 + 1e-13)), j + 1)
     assert chain.sturm_count(float(w[0]) / 2) == 0
     assert chain.sturm_count(2 * float(w[-1])) == n
 
@@ -91,8 +97,10 @@ def _prefix(chain: Chain, k: int) -> None:
     part = chain.modes(k=k)
     np.testing.assert_allclose(part.omega, full[:k], rtol=1e-14, atol=0)
     np.testing.assert_array_equal(part.index, np.arange(k))
-    lo, hi = float(full[k - 1]) * (1 - 1e-12), float(full[-1]) * (1 + 1e-12)
-    band = chain.modes(band=(lo, hi))
+    if k >= 2 and full[k - 1] / full[k - 2] - 1 < 1e-10:
+        return  # no band edge between modes k-1 and k
+    lo = float(np.sqrt(full[k - 2] * full[k - 1])) if k >= 2 else 0.0
+    band = chain.modes(band=(lo, float(full[-1]) * (1 + 1e-12)))
     np.testing.assert_array_equal(band.index, np.arange(k - 1, chain.n))
     np.testing.assert_allclose(band.omega, full[k - 1 :], rtol=1e-14, atol=0)
 

@@ -106,10 +106,12 @@ def check_chain(chain: Chain, rtol: float = 1e-12) -> float:
     mids = np.sqrt(ref[:-1] * ref[1:])
     probes = np.concatenate(([ref[0] / 2], mids, [2 * ref[-1]]))
     np.testing.assert_array_equal(chain.sturm_count(probes), np.arange(chain.n + 1))
-    below = chain.sturm_count(full.omega * (1 - 1e-13))
-    above = chain.sturm_count(full.omega * (1 + 1e-13))
-    np.testing.assert_array_equal(below, np.arange(chain.n))
-    np.testing.assert_array_equal(above, np.arange(1, chain.n + 1))
+    j = np.flatnonzero(relative_gaps(ref**2) > 1e-10)
+    if j.size:
+        below = chain.sturm_count(full.omega[j] * (1 - 1e-13))
+        above = chain.sturm_count(full.omega[j] * (1 + 1e-13))
+        np.testing.assert_array_equal(below, j)
+        np.testing.assert_array_equal(above, j + 1)
     return err
 
 
