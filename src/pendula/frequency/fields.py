@@ -14,8 +14,8 @@ from numpy.typing import NDArray
 
 from ..core.results import Result
 from ..core.units import check_unit, to_rad_s
-from ..model.damping import Damping
-from .frf import response_per_acceleration
+from ..model.damping import Damping, as_damping
+from .frf import _responses
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..model.chain import Chain
@@ -92,6 +92,10 @@ def steady_state(
 ) -> SteadyState:
     """The steady-state field of ``chain`` driven harmonically at ``frequency``.
 
+    Every amplitude (angle, offset, absolute position) comes from the exact string
+    elimination of :mod:`pendula.frequency.response`: accurate at any depth in a gap, with
+    any damping (joints, drag, Rayleigh, modal).
+
     Examples
     --------
     >>> from pendula import Chain
@@ -103,15 +107,14 @@ def steady_state(
     unit = check_unit(unit)
     w = float(to_rad_s(float(frequency), unit, chain.omega0))
     idx = np.arange(chain.n)
-    phi, u = response_per_acceleration(chain, np.array([w]), idx, damping, equivalent)
-    phi_x, u_x = -(w**2) * phi[0], -(w**2) * u[0]
+    out = _responses(chain, np.array([w]), idx, as_damping(damping), equivalent, None)
     return SteadyState(
         frequency=float(frequency),
         unit=unit,
         omega=w,
         omega0=chain.omega0,
-        angles=phi_x,
-        offsets=u_x,
-        positions=1.0 - u_x,
+        angles=out["angle_x"][0],
+        offsets=out["offset_x"][0],
+        positions=out["position_x"][0],
         lengths=chain.lengths,
     )

@@ -32,8 +32,8 @@ from ..core.errors import ParameterError
 from ..core.results import Result
 from ..core.units import check_memory, check_unit, from_rad_s, to_rad_s
 from ..model.damping import Damping, as_damping
-from ..model.linear import to_banded
 from ._kernels import frf_tridiagonal
+from .response import string_response
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..model.chain import Chain
@@ -87,19 +87,6 @@ def parse_masses(spec: Any, n: int) -> NDArray[np.int64]:
     return np.asarray(arr, dtype=np.int64)
 
 
-def _joint_system_banded(chain: Chain, damping: Damping) -> tuple[Any, Any]:
-    """Banded (2, 2) storage of A = M^-1 K and B = M^-1 C for joint (+ Rayleigh) damping."""
-    from scipy.sparse import diags
-
-    lin = chain.linear()
-    lo, di, up = lin.system_tridiagonal()
-    A = diags([lo, di, up], [-1, 0, 1], format="csr")
-    cd, co = damping.phi_damping_tridiagonal(chain)
-    B = lin.minv_sparse() @ diags([co, cd, co], [-1, 0, 1], format="csr")
-    B = B + damping.alpha * diags([np.ones(chain.n)], [0]) + damping.beta * A
-    return to_banded(A, 2, 2), to_banded(B, 2, 2)
-
-
 def response_per_acceleration(
     chain: Chain,
     omegas: NDArray[np.float64],
@@ -107,56 +94,74 @@ def response_per_acceleration(
     damping: Damping | dict[str, Any] | None = None,
     equivalent: bool = False,
     progress: ProgressFn | None = None,
-    chunk: int = 64,
+    chunk: int = 256,
 ) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
-    """Angles and offsets per unit cart acceleration at masses ``idx`` (0-based, ascending).
+    """Angles and offsets per unit cart acceleration at masses ``idx`` (0-based, ascending),
+    two complex arrays of shape (frequency, len(idx)); infinite at an undamped resonance and,
+    with drag, at zero frequency."""
+    out = _responses(chain, omegas, idx, as_damping(damping), equivalent, progress, chunk)
+    return out["angle"], out["offset"]
 
-    Returns two complex arrays of shape (frequency, len(idx)).
-    """
-    d = as_damping(damping)
+
+def _responses(
+    chain: Chain,
+    omegas: NDArray[np.float64],
+    idx: NDArray[np.int64],
+    d: Damping,
+    equivalent: bool,
+    progress: ProgressFn | None,
+    chunk: int = 256,
+) -> dict[str, Any]:
+    """Every output per unit cart acceleration (keys angle, offset, position) and per unit
+    displacement (keys ``*_x``), plus ``resonant``."""
     if equivalent and not d.is_zero:
         raise ParameterError("damping", "None for the equivalent (large-payload) system")
     nf = omegas.size
-    phi = np.empty((nf, idx.size), dtype=complex)
-    u = np.empty((nf, idx.size), dtype=complex)
-    lengths = chain.lengths
-    if d.zeta > 0:
-        check_memory(8.0 * chain.n * chain.n * 3, f"modal damping of {chain.n} modes")
-        m = chain.modes(shapes=True)
-        assert m.angles is not None
-        P = m.angles  # (mode, link), P M P^T = I
-        gamma = P @ chain.linear().forcing
-        Pu = np.cumsum(P * lengths, axis=1)
+    w2 = (omegas**2)[:, None]
+    if equivalent:
+        phi = np.empty((nf, idx.size), dtype=complex)
+        u = np.empty_like(phi)
+        lo, di, up = chain.linear().system_tridiagonal(equivalent=True)
         for start in range(0, nf, chunk):
-            w = omegas[start : start + chunk, None]
-            h = gamma / (m.omega**2 - w**2 + 2j * d.zeta * m.omega * w)
-            phi[start : start + chunk] = h @ P[:, idx]
-            u[start : start + chunk] = h @ Pu[:, idx]
+            sl = slice(start, start + chunk)
+            phi[sl], u[sl] = frf_tridiagonal(lo, di, up, 0.0, 0.0, omegas[sl], chain.lengths, idx)
             if progress:
                 progress(min(start + chunk, nf), nf)
-        return phi, u
-    if d.has_joints:
-        from scipy.linalg import solve_banded
-
-        Ab, Bb = _joint_system_banded(chain, d)
-        rhs = np.zeros(chain.n, dtype=complex)
-        rhs[0] = 1.0 / lengths[0]
-        for k, w in enumerate(omegas):
-            ab = Ab + 1j * w * Bb
-            ab[2] -= w * w
-            sol = solve_banded((2, 2), ab, rhs, check_finite=False)
-            phi[k] = sol[idx]
-            u[k] = np.cumsum(lengths * sol)[idx]
-            if progress and ((k + 1) % chunk == 0 or k + 1 == nf):
-                progress(k + 1, nf)
-        return phi, u
-    lo, di, up = chain.linear().system_tridiagonal(equivalent=equivalent)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            X = 1.0 + w2 * u
+            return {
+                "angle": phi, "offset": u, "position": X / -w2,
+                "angle_x": -w2 * phi, "offset_x": -w2 * u, "position_x": X,
+                "resonant": ~np.isfinite(phi).all(axis=1),
+            }  # fmt: skip
+    X = np.empty((nf, idx.size), dtype=complex)
+    u = np.empty_like(X)
+    phi = np.empty_like(X)
+    res = np.zeros(nf, dtype=bool)
     for start in range(0, nf, chunk):
         sl = slice(start, start + chunk)
-        phi[sl], u[sl] = frf_tridiagonal(lo, di, up, d.alpha, d.beta, omegas[sl], lengths, idx)
+        X[sl], u[sl], phi[sl], res[sl] = string_response(chain, omegas[sl], idx, d)
         if progress:
             progress(min(start + chunk, nf), nf)
-    return phi, u
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = {
+            "angle_x": phi, "offset_x": u, "position_x": X,
+            "angle": phi / -w2, "offset": u / -w2, "position": X / -w2,
+        }  # fmt: skip
+    dc = omegas == 0
+    if dc.any():
+        # the static limit per unit acceleration: every link tilts by A / g; drag has no
+        # steady state under a constant acceleration (the cart's speed grows without bound)
+        static = np.inf if d.has_drag else 1.0 / chain.g
+        out["angle"][dc] = static
+        out["offset"][dc] = static * np.cumsum(chain.lengths)[idx] if not d.has_drag else np.inf
+        out["position"][dc] = -np.inf
+    if res.any():
+        for key, val in out.items():
+            v_ = val[res]
+            out[key][res] = np.where(v_ == 0, 0.0, np.copysign(np.inf, v_.real) + 0j)
+    out["resonant"] = res
+    return out
 
 
 @dataclass(frozen=True, repr=False)
@@ -179,6 +184,10 @@ class FrequencyResponse(Result):
         What is measured and what drives (see the module docstring).
     response_unit : str
         Unit of ``response``.
+    resonant : ndarray of bool, shape (len(frequencies),)
+        True where a frequency is exactly (to the last bit) a natural frequency of the
+        undamped chain; the response there is infinite (``inf`` with the sign of the
+        residue, or 0 where the output has a zero there too), never NaN.
     """
 
     frequencies: NDArray[np.float64]
@@ -192,6 +201,7 @@ class FrequencyResponse(Result):
     response_unit: str
     label: str = ""
     gaps: tuple[tuple[float, float], ...] = field(default=())
+    resonant: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool))
 
     @property
     def magnitude(self) -> NDArray[np.float64]:
@@ -337,20 +347,13 @@ def frequency_response(
     order = np.argsort(mass_ids, kind="stable")
     idx = mass_ids[order] - 1
     check_memory(16.0 * 2 * f.size * idx.size, f"a response of {f.size} x {idx.size}")
-    phi, u = response_per_acceleration(chain, w, idx, damping, equivalent, progress)
+    out = _responses(chain, w, idx, as_damping(damping), equivalent, progress)
     inv = np.empty_like(order)
     inv[order] = np.arange(order.size)
-    phi, u = phi[:, inv], u[:, inv]
-    w2 = (w**2)[:, None]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        if output == "angle":
-            resp = phi if input == "acceleration" else -w2 * phi
-        elif output == "offset":
-            resp = u if input == "acceleration" else -w2 * u
-        elif output == "acceleration":
-            resp = 1.0 + w2 * u
-        else:
-            resp = (1.0 + w2 * u) / (-w2) if input == "acceleration" else 1.0 + w2 * u
+    key = "position" if output in ("position", "acceleration") else output
+    if output == "acceleration" or input == "displacement":
+        key += "_x"
+    resp = out[key][:, inv]
     return FrequencyResponse(
         gaps=_known_gaps(chain),
         frequencies=f,
@@ -363,6 +366,7 @@ def frequency_response(
         omega0=chain.omega0,
         response_unit=_UNITS[(output, input)],
         label=("equivalent " if equivalent else "") + (chain.name or "chain"),
+        resonant=out["resonant"],
     )
 
 

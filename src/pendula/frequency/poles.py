@@ -6,11 +6,11 @@ the cart acceleration ``a`` as input (dense, for chains of up to a few thousand 
 the zeros are the finite eigenvalues of the Rosenbrock pencil. With the cart's
 displacement as input every transfer function gains a double zero at ``s = 0``.
 
-The end-to-end transfer function ``phi_n / x''`` has no finite zeros for any chain
-(``M^-1 K`` is tridiagonal and the input enters at the top); the zeros of ``phi_i / x''``
-are the eigenvalues of the trailing ``n - i`` block of ``M^-1 K``, and those of the absolute
-motion ``X_i / x`` are the natural frequencies of the sub-chain hanging below mass ``i``
-with mass ``i`` held still (anti-resonances).
+Undamped zeros are computed structurally, exactly (see :mod:`pendula.frequency.zeros`):
+the end-to-end ``phi_n / x''`` and ``X_n / x`` have no finite zeros; the zeros of
+``X_i / x`` are the natural frequencies of the sub-chain below mass ``i`` with mass ``i``
+held still; those of ``phi_i`` the free vibrations of the masses ``i..n`` with mass ``i``
+free.
 """
 
 from __future__ import annotations
@@ -47,46 +47,62 @@ def state_space(
     equivalent: bool = False,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """State-space matrices ``(A, B, C, D)`` from the cart acceleration to ``output`` of
-    ``mass`` (1-based; default the last), with state ``(phi, phi')`` — plus the cart's
-    position and velocity when ``output="position"``.
+    ``mass`` (1-based; default the last), with state ``(phi, phi')``, then the cart's
+    velocity when there is drag or the output is ``"position"``, then the cart's position
+    for ``"position"``.
 
     Outputs: ``"angle"`` (rad), ``"offset"`` (m), ``"acceleration"`` (absolute horizontal
     acceleration of the mass, m/s^2), ``"position"`` (absolute horizontal position, m).
+    Drag forces the chain through the cart's velocity: ``M phi'' + C phi' + K phi =
+    f x'' + L^T c x'`` (``u = L phi``), and ``M^-1 L^T c = L^-1 (c / m)`` needs no inverse.
     """
     n = chain.n
     check_memory(8.0 * (2 * n + 2) ** 2 * 4, f"a dense state space of {2 * n} states")
     i = n if mass is None else int(mass)
     if not 1 <= i <= n:
         raise ParameterError("mass", f"a mass number from 1 to {n}", mass)
+    if output not in ("angle", "offset", "acceleration", "position"):
+        raise ParameterError("output", "one of angle, offset, acceleration, position", output)
     d = as_damping(damping)
+    if equivalent and not d.is_zero:
+        raise ParameterError("damping", "None for the equivalent (large-payload) system")
     lo, di, up = chain.linear().system_tridiagonal(equivalent=equivalent)
     Ak = np.diag(di) + np.diag(up, 1) + np.diag(lo, -1)
     Bc = _damping_dense(chain, d)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Ak, -Bc]])
-    B = np.zeros((2 * n, 1))
+    drag = d.has_drag
+    extra = int(drag or output == "position") + int(output == "position")
+    N = 2 * n + extra
+    A = np.zeros((N, N))
+    A[:n, n : 2 * n] = np.eye(n)
+    A[n : 2 * n, :n] = -Ak
+    A[n : 2 * n, n : 2 * n] = -Bc
+    B = np.zeros((N, 1))
     B[n, 0] = 1.0 / chain.lengths[0]
+    gv = np.zeros(n)
+    if extra:
+        B[2 * n, 0] = 1.0  # v' = a
+        if drag:
+            y = d.drag_coefficients(n) / chain.linear().bead_masses
+            gv = np.diff(y, prepend=0.0) / chain.lengths  # L^-1 (c / m)
+            A[n : 2 * n, 2 * n] = gv
+        if output == "position":
+            A[2 * n + 1, 2 * n] = 1.0  # x' = v
     L = np.where(np.arange(n) < i, chain.lengths, 0.0)  # u_i = L . phi
-    C = np.zeros((1, 2 * n))
+    C = np.zeros((1, N))
     D = np.zeros((1, 1))
     if output == "angle":
         C[0, i - 1] = 1.0
     elif output == "offset":
         C[0, :n] = L
     elif output == "acceleration":
-        # X_i'' = a - L . phi'' = a - L.(-Ak phi - Bc phi' + e1 a / l1); L.e1/l1 = 1
+        # X_i'' = a - L . phi'' = a - L.(-Ak phi - Bc phi' + gv v + e1 a / l1); L.e1/l1 = 1
         C[0, :n] = L @ Ak
-        C[0, n:] = L @ Bc
-    elif output == "position":
-        A2 = np.zeros((2 * n + 2, 2 * n + 2))
-        A2[: 2 * n, : 2 * n] = A
-        A2[2 * n, 2 * n + 1] = 1.0
-        B2 = np.vstack([B, [[0.0], [1.0]]])
-        C2 = np.zeros((1, 2 * n + 2))
-        C2[0, :n] = -L
-        C2[0, 2 * n] = 1.0
-        return A2, B2, C2, D
+        C[0, n : 2 * n] = L @ Bc
+        if drag:
+            C[0, 2 * n] = -L @ gv
     else:
-        raise ParameterError("output", "one of angle, offset, acceleration, position", output)
+        C[0, :n] = -L
+        C[0, 2 * n + 1] = 1.0
     return A, B, C, D
 
 
@@ -185,7 +201,12 @@ def pole_zero_map(
     """Poles and zeros of the transfer function from the cart's acceleration to ``output``
     of ``mass`` (default: the last mass, end-to-end).
 
-    Zeros are computed for chains of up to 2000 links unless ``zeros=False``.
+    Undamped zeros are exact (:mod:`pendula.frequency.zeros`: the sub-chain below the mass
+    for ``"position"``/``"acceleration"``, the free sub-string for ``"angle"``, a bordered
+    ``n + 1`` pencil for ``"offset"``); damped zeros come from the dense Rosenbrock pencil of
+    the state space. Zeros are computed for chains of up to 2000 links unless
+    ``zeros=False``. The cart's position and velocity states (``"position"``, drag) add
+    poles at ``s = 0`` to the transfer function that ``poles`` does not list.
 
     Examples
     --------
@@ -196,18 +217,28 @@ def pole_zero_map(
     """
     d = as_damping(damping)
     n = chain.n
+    m_ = n if mass is None else int(mass)
+    if not 1 <= m_ <= n:
+        raise ParameterError("mass", f"a mass number from 1 to {n}", mass)
+    if output not in ("angle", "offset", "acceleration", "position"):
+        raise ParameterError("output", "one of angle, offset, acceleration, position", output)
     want_zeros = (n <= 2000) if zeros is None else zeros
+    z = np.zeros(0, dtype=complex)
     if d.is_zero:
         w = chain.modes().omega
         poles = np.concatenate((1j * w, -1j * w))
+        if want_zeros:
+            from .zeros import undamped_zeros
+
+            wz = undamped_zeros(chain, output, m_)
+            z = np.concatenate((1j * wz, -1j * wz))
     else:
         from scipy.linalg import eigvals
 
         A, *_ = state_space(chain, damping=d)
-        poles = eigvals(A)
-    z = np.zeros(0, dtype=complex)
-    if want_zeros:
-        z = _zeros(*state_space(chain, output, mass, d))
+        poles = eigvals(A[: 2 * n, : 2 * n])  # the chain's states (not the cart's velocity)
+        if want_zeros:
+            z = _zeros(*state_space(chain, output, m_, d))
     eq = np.zeros(0, dtype=complex)
     if with_equivalent and chain.payload > 0:
         we = equivalent_poles(chain)
@@ -218,5 +249,5 @@ def pole_zero_map(
         equivalent=eq,
         omega0=chain.omega0,
         output=output,
-        mass=n if mass is None else int(mass),
+        mass=m_,
     )
