@@ -33,6 +33,7 @@ from ..core.results import Result
 from ..core.units import check_memory, check_unit, from_rad_s, to_rad_s
 from ..model.damping import Damping, as_damping
 from ._kernels import frf_tridiagonal
+from .isolation import IsolationBand, isolation_bands
 from .response import string_response
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -184,6 +185,8 @@ class FrequencyResponse(Result):
         What is measured and what drives (see the module docstring).
     response_unit : str
         Unit of ``response``.
+    chain : Chain or None
+        The chain (for :meth:`isolation_bands`' Sturm counts).
     resonant : ndarray of bool, shape (len(frequencies),)
         True where a frequency is exactly (to the last bit) a natural frequency of the
         undamped chain; the response there is infinite (``inf`` with the sign of the
@@ -202,6 +205,7 @@ class FrequencyResponse(Result):
     label: str = ""
     gaps: tuple[tuple[float, float], ...] = field(default=())
     resonant: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    chain: Any = field(default=None, repr=False, compare=False)
 
     @property
     def magnitude(self) -> NDArray[np.float64]:
@@ -231,34 +235,33 @@ class FrequencyResponse(Result):
         return from_rad_s(self.omega, unit, self.omega0)
 
     def isolation_bands(
-        self, threshold_db: float = -20.0, mass: int | None = None
-    ) -> list[tuple[float, float]]:
-        """Frequency intervals (in ``unit``) where ``|response|`` of ``mass`` (default: the
-        last column) is below ``threshold_db``; edges are interpolated linearly in dB."""
-        col = self.db[:, -1] if mass is None else 20 * np.log10(np.abs(self.column(mass)))
-        f = self.frequencies
-        below = col < threshold_db
-        bands: list[tuple[float, float]] = []
-        i = 0
-        while i < f.size:
-            if not below[i]:
-                i += 1
-                continue
-            j = i
-            while j + 1 < f.size and below[j + 1]:
-                j += 1
+        self, threshold_db: float = -20.0, mass: int | None = None, kind: str = "gap"
+    ) -> list[IsolationBand]:
+        """Isolation bands of ``mass`` (default: the last column) below ``threshold_db``.
 
-            def edge(a: int, b: int) -> float:
-                ya, yb = col[a] - threshold_db, col[b] - threshold_db
-                if not (np.isfinite(ya) and np.isfinite(yb)) or ya == yb:
-                    return float(f[b])
-                return float(f[a] + (f[b] - f[a]) * ya / (ya - yb))
+        ``kind="gap"`` (default): only the intervals below the threshold that overlap a
+        band gap of the chain and hold none of its natural frequencies (Sturm counts), each
+        ``"bragg"`` or ``"truncation-split"``. ``kind="all"``: every interval below the
+        threshold (between any two resonances, and the roll-off above the top mode), the
+        others of kind ``"dip"``. Edges are interpolated linearly in dB, in ``unit``; each
+        band unpacks as ``(low, high)``.
 
-            lo = edge(i - 1, i) if i > 0 else float(f[0])
-            hi = edge(j, j + 1) if j + 1 < f.size else float(f[-1])
-            bands.append((lo, hi))
-            i = j + 1
-        return bands
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from pendula import Chain
+        >>> c = Chain.from_ratios(15, mu=0.25, rho=1e3)
+        >>> r = c.frequency_response(np.linspace(1, 3.4, 2000), "Omega", "acceleration")
+        >>> [(b.kind, round(b.low, 2), round(b.high, 2)) for b in r.isolation_bands(-120)]
+        [('bragg', 1.68, 2.65)]
+        >>> len(r.isolation_bands(-120, kind="all"))   # and the roll-off above the top mode
+        2
+        """
+        m_ = int(self.masses[-1]) if mass is None else int(mass)
+        col = 20 * np.log10(np.abs(self.column(m_)))
+        return isolation_bands(
+            self.chain, self.frequencies, self.unit, self.omega0, col, threshold_db, m_, kind
+        )
 
     def __repr__(self) -> str:
         return (
@@ -367,6 +370,7 @@ def frequency_response(
         response_unit=_UNITS[(output, input)],
         label=("equivalent " if equivalent else "") + (chain.name or "chain"),
         resonant=out["resonant"],
+        chain=chain,
     )
 
 
