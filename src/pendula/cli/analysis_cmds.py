@@ -83,7 +83,7 @@ def frf(
                 "chain": chain.to_dict(),
                 "unit": res.unit,
                 "masses": res.masses.tolist(),
-                "isolation_bands": bands,
+                "isolation_bands": [b.to_dict() for b in bands],
                 "threshold_db": threshold_db,
                 "png": str(png),
                 "data": str(data),

@@ -253,7 +253,7 @@ class FrequencyResponse(Result):
         >>> c = Chain.from_ratios(15, mu=0.25, rho=1e3)
         >>> r = c.frequency_response(np.linspace(1, 3.4, 2000), "Omega", "acceleration")
         >>> [(b.kind, round(b.low, 2), round(b.high, 2)) for b in r.isolation_bands(-120)]
-        [('bragg', 1.68, 2.65)]
+        [('bragg', 1.63, 2.76)]
         >>> len(r.isolation_bands(-120, kind="all"))   # and the roll-off above the top mode
         2
         """

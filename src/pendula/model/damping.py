@@ -20,6 +20,35 @@ by the cart's velocity):
 The undamped model (``Damping()``, or ``None`` wherever a damping is accepted) stays exact:
 its poles lie on the imaginary axis.
 
+Which models keep the band gap
+------------------------------
+The gap is a property of a *local* chain (each mass talks only to its neighbours); a
+damping model keeps it only if it is local too.
+
+- local: ``joints`` (relative rates of neighbouring links), ``beta`` (``beta K`` = a damper
+  beside each spring) and ``drag`` (dampers to the fixed ground on the absolute velocity);
+- bypass the gap: ``zeta`` (modal damping couples every mass to every other) and ``alpha``
+  (``alpha M`` in the angle coordinates = a damper ``alpha m_i`` from every mass to the
+  *cart*, which drives each mass directly).
+
+Payload-to-cart acceleration inside the gap (exact FRF, ``pendula.frequency_response``;
+joints ``c = 2 zeta m_1 l_1^2 w_c``, drag ``c_i = 2 zeta m_i w_c``, i.e. the dissipation of a
+modal ``zeta = 0.02`` at the gap centre ``w_c``; the payload's drag includes its mass):
+
+=========================  ===============================  ==========================
+model                      case II (n = 15, mu = 0.25,      crane (examples/crane.toml)
+                           rho = 1e3), Omega = 2.0          at 15 Hz
+=========================  ===============================  ==========================
+undamped                   -149.8 dB                        -112.2 dB
+joints                     -136.0 dB                        -98.6 dB
+drag                       -149.9 dB                        -112.3 dB
+modal 0.02                 -76.1 dB                         -63.6 dB
+rayleigh alpha = 0.5       -52.0 dB                         -45.5 dB
+=========================  ===============================  ==========================
+
+Every analysis in :mod:`pendula.frequency` (frequency responses, steady-state fields, poles
+and zeros, the state-space export) supports every model here, drag included.
+
 Examples
 --------
 >>> from pendula import Chain, Damping

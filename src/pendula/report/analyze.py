@@ -99,7 +99,9 @@ def analyze(
     frf = chain.frequency_response(freqs, output="acceleration")
     fig = frf.plot(unit="hz")
     bands = frf.isolation_bands(threshold_db)
-    text = ", ".join(f"{lo / (2 * np.pi):.4g}-{hi / (2 * np.pi):.4g} Hz" for lo, hi in bands)
+    text = ", ".join(
+        f"{b.low / (2 * np.pi):.4g}-{b.high / (2 * np.pi):.4g} Hz ({b.kind})" for b in bands
+    )
     lines.append(f"payload isolated below {threshold_db:g} dB in: {text or 'nowhere'}")
     panels.append(
         Panel(
@@ -118,4 +120,4 @@ def analyze(
         if p.data is not None:
             save_dataset(p.data, out / f"{p.name}.nc")
     write_report(out, panels, f"pendula analysis: {chain.name or 'chain'}", lines)
-    return {"lines": lines, "isolation_bands_rad_s": bands, "gaps_rad_s": gaps_rad}
+    return {"lines": lines, "isolation_bands_rad_s": [(b.low, b.high) for b in bands], "gaps_rad_s": gaps_rad}
