@@ -201,13 +201,52 @@ def test_steady_state_in_gap_and_pass_band(case2: Chain) -> None:
 def test_isolation_bands_edges(case2: Chain) -> None:
     Om = np.linspace(1.0, 3.4, 4000)
     r = case2.frequency_response(Om, unit="Omega", output="acceleration")
-    bands = r.isolation_bands(-120.0)
-    assert len(bands) == 2  # the gap, and the roll-off above the optical band
-    assert bands[1][0] > case2.modes().Omega[-1]
-    lo, hi = bands[0]
+    dips = r.isolation_bands(-120.0, kind="all")
+    assert len(dips) == 2  # the gap, and the roll-off above the optical band
+    assert dips[1][0] > case2.modes().Omega[-1] and dips[1].kind == "dip"
+    (band,) = r.isolation_bands(-120.0)  # only the gap
+    lo, hi = band
+    assert band.kind == "bragg" and band.mass == case2.n and band.unit == "Omega"
     assert np.sqrt(2) < lo < hi < 2 * np.sqrt(2)
+    assert case2.sturm_count(lo, unit="Omega") == case2.sturm_count(hi, unit="Omega")
     at_edges = case2.frequency_response([lo, hi], unit="Omega", output="acceleration").db[:, 0]
     np.testing.assert_allclose(at_edges, -120.0, atol=0.05)
+    inside = (Om >= lo) & (Om <= hi)
+    assert band.worst_db == pytest.approx(r.db[inside, 0].max())
+
+
+def test_isolation_bands_of_the_crane_and_case3(case3: Chain) -> None:
+    """Issue 10: the undamped crane chain has one band, in its gap 10.4-20.8 Hz (kind
+    'all' lists the seven dips between resonances beside it)."""
+    from pathlib import Path
+
+    crane = Chain.load(Path(__file__).parents[1] / "examples" / "crane.toml")
+    r = crane.frequency_response(np.linspace(0.5, 40, 4000), unit="hz", output="acceleration")
+    (band,) = r.isolation_bands(-20.0)
+    assert band.kind == "bragg"
+    assert 10.4 < band.low < 10.5 and 20.7 < band.high < 20.9
+    assert len(r.isolation_bands(-20.0, kind="all")) >= 7
+    # case III with an even n: the truncation mode at Omega^2 = 1 + 1/kappa splits the gap
+    c = Chain.from_ratios(14, kappa=0.2, rho=1e3)
+    r = c.frequency_response(np.linspace(0.5, 3.6, 4000), unit="Omega", output="acceleration")
+    bands = r.isolation_bands(-40.0)
+    assert [b.kind for b in bands] == ["truncation-split"] * 2
+    assert bands[0].high == pytest.approx(np.sqrt(1 + 1 / 0.2), rel=1e-3)
+    assert bands[0].to_dict()["kind"] == "truncation-split"
+    with pytest.raises(ParameterError, match="^kind"):
+        r.isolation_bands(kind="some")
+
+
+def test_chain_method_signature_matches_the_function() -> None:
+    import inspect
+
+    import pendula
+
+    f = inspect.signature(pendula.frequency_response)
+    m = inspect.signature(Chain.frequency_response)
+    assert list(m.parameters)[0] == "self"
+    expect = [p for name, p in f.parameters.items() if name != "chain"]
+    assert list(m.parameters.values())[1:] == expect
 
 
 @pytest.mark.parametrize(

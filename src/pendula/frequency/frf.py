@@ -304,12 +304,12 @@ def frequency_response(
     chain: Chain,
     frequencies: ArrayLike,
     unit: str = "rad/s",
-    output: Output | str = "angle",
+    output: str = "angle",
     masses: Any = "payload",
     input: str = "displacement",  # noqa: A002 - the natural name
     damping: Damping | dict[str, Any] | None = None,
     equivalent: bool = False,
-    progress: ProgressFn | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> FrequencyResponse:
     """Frequency response of ``chain`` from the cart's motion to ``output`` at ``masses``.
 

@@ -60,6 +60,12 @@ class IsolationBand:
     def __iter__(self) -> Iterator[float]:
         return iter((self.low, self.high))
 
+    def __getitem__(self, i: int) -> float:
+        return (self.low, self.high)[i]
+
+    def __len__(self) -> int:
+        return 2
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "low": self.low,

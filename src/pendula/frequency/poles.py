@@ -203,8 +203,11 @@ def pole_zero_map(
 
     Undamped zeros are exact (:mod:`pendula.frequency.zeros`: the sub-chain below the mass
     for ``"position"``/``"acceleration"``, the free sub-string for ``"angle"``, a bordered
-    ``n + 1`` pencil for ``"offset"``); damped zeros come from the dense Rosenbrock pencil of
-    the state space. Zeros are computed for chains of up to 2000 links unless
+    ``n + 1`` pencil polished on the exact response for ``"offset"``). Damped zeros come
+    from the bordered quadratic pencil of the beaded string, each checked on the transfer
+    function (:func:`pendula.frequency.zeros.damped_zeros`; modal damping: the dense
+    Rosenbrock pencil of the state space); with joint dampers they are reliable only for
+    small chains (see the tests). Zeros are computed for chains of up to 2000 links unless
     ``zeros=False``. The cart's position and velocity states (``"position"``, drag) add
     poles at ``s = 0`` to the transfer function that ``poles`` does not list.
 
@@ -238,7 +241,12 @@ def pole_zero_map(
         A, *_ = state_space(chain, damping=d)
         poles = eigvals(A[: 2 * n, : 2 * n])  # the chain's states (not the cart's velocity)
         if want_zeros:
-            z = _zeros(*state_space(chain, output, m_, d))
+            if d.zeta:
+                z = _zeros(*state_space(chain, output, m_, d))
+            else:
+                from .zeros import damped_zeros
+
+                z = damped_zeros(chain, d, output, m_)
     eq = np.zeros(0, dtype=complex)
     if with_equivalent and chain.payload > 0:
         we = equivalent_poles(chain)
