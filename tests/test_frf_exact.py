@@ -102,7 +102,9 @@ def reference_string(chain: Chain, w: float, damping: Damping | None = None, dps
         s = mp.mpc(0, 1) * mp.mpf(float(w))
         kt = [kj * (1 + s * mp.mpf(d.beta)) for kj in k]
         c = [mp.mpf(float(x)) for x in (d.drag_coefficients(n) if d.has_drag else np.zeros(n))]
-        diag = [kt[i] + kt[i + 1] + s**2 * m[i] + s * (c[i] + mp.mpf(d.alpha) * m[i]) for i in range(n)]
+        diag = [
+            kt[i] + kt[i + 1] + s**2 * m[i] + s * (c[i] + mp.mpf(d.alpha) * m[i]) for i in range(n)
+        ]
         rhs = [s**2 * m[i] + s * c[i] for i in range(n)]  # (-w^2 m + i w c) x
         # forward elimination from the top, back substitution from the payload
         cp, dp = [mp.mpc(0)] * n, [mp.mpc(0)] * n
@@ -219,7 +221,11 @@ def test_random_chains_against_reference(n, log_m, log_l, log_rho, where, damped
     k = int(where * 997) % edges.size
     lo, hi = edges[k], (edges[k + 1] if k + 1 < edges.size else 2 * edges[k])
     freq = lo + (hi - lo) * (0.2 + 0.6 * where)
-    d = Damping(joints=1e-3 * masses[0] * lengths[0] ** 2 * w[0], drag=1e-2 * masses * w[0]) if damped else None
+    d = (
+        Damping(joints=1e-3 * masses[0] * lengths[0] ** 2 * w[0], drag=1e-2 * masses * w[0])
+        if damped
+        else None
+    )
     assert worst_error(c, freq, d, dps=90) < 1e-10
 
 
@@ -265,7 +271,10 @@ def test_drag_keeps_the_gap_modal_fills_it(case2: Chain) -> None:
 
     base = level(None)
     assert abs(level(Damping.air_drag(2 * zeta * case2.point_masses * w)) - base) < 20
-    assert abs(level(Damping.joint(2 * zeta * case2.masses[0] * case2.lengths[0] ** 2 * w)) - base) < 20
+    assert (
+        abs(level(Damping.joint(2 * zeta * case2.masses[0] * case2.lengths[0] ** 2 * w)) - base)
+        < 20
+    )
     assert level(Damping.modal(zeta)) - base > 20
     assert level(Damping.rayleigh(alpha=0.5)) - base > 20
 
@@ -292,7 +301,9 @@ def test_zero_frequency_limits(case2: Chain) -> None:
     for out in OUTPUTS:
         x = case2.frequency_response([0.0], output=out, masses="all")
         assert not np.isnan(x.response).any()
-    dr = case2.frequency_response([0.0], output="offset", input="acceleration", damping=Damping.air_drag(1.0))
+    dr = case2.frequency_response(
+        [0.0], output="offset", input="acceleration", damping=Damping.air_drag(1.0)
+    )
     assert np.isinf(dr.response[0, 0].real)
 
 

@@ -148,7 +148,9 @@ def test_drag_poles_against_absolute_quadratic_eigenproblem(make_random_chain) -
     Cu = T.T @ Cp @ T + np.diag(d.drag_coefficients(n))
     Ku = chain.linear().string_stiffness_dense()
     M = np.diag(chain.linear().bead_masses)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, Ku), -np.linalg.solve(M, Cu)]])
+    A = np.block(
+        [[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, Ku), -np.linalg.solve(M, Cu)]]
+    )
     ref = np.linalg.eigvals(A)
     assert_same(np.sort_complex(pz.poles), np.sort_complex(ref), 1e-9)
     assert np.all(pz.poles.real < 0)

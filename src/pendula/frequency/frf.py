@@ -1,13 +1,12 @@
-"""Frequency response of any chain to the cart's motion, O(n) per frequency.
+"""Frequency response of any chain to the cart's motion, O(n) per frequency, exact at any depth.
 
-The chain is solved in the angle coordinates, where ``M^-1 K`` is tridiagonal and the cart
-drives only the first angle (``M^-1 f = e_1 / l_1``):
-
-    (M^-1 K + i w M^-1 C - w^2 I) Phi = e_1 / l_1 * A,
-
-``A`` the cart's acceleration amplitude. One banded solve per frequency (tridiagonal for no
-damping or Rayleigh damping, pentadiagonal with joint dampers; modal superposition for a
-modal damping ratio). Outputs per mass ``i``:
+The chain is solved as the beaded string it is (masses ``m_i``, springs ``k_i = g S_i /
+l_i``), eliminating from the payload up (:mod:`pendula.frequency._string`): the ratios
+``X_i / X_{i-1}`` and their complements ``1 - X_i / X_{i-1}`` each come from their own
+recursion, so that every output is formed without subtraction, for any masses, lengths and
+payload. One elimination per frequency (tridiagonal for no damping, drag and Rayleigh
+damping, pentadiagonal with joint dampers; modal superposition for a modal damping ratio),
+frequencies in parallel. Outputs per mass ``i``:
 
 ``"angle"``         phi_i (rad)
 ``"offset"``        u_i = sum_{j<=i} l_j phi_j, horizontal offset from the cart (m)
@@ -16,6 +15,14 @@ modal damping ratio). Outputs per mass ``i``:
                     acceleration (the paper's experiment); the same for either input.
 
 each per unit cart ``"displacement"`` (default) or ``"acceleration"``.
+
+Accuracy (against 60-110-digit references, ``tests/test_frf_exact.py``): 1e-12 relative or
+better for every output, undamped or with joints, drag and Rayleigh damping, down to
+-670 dB (case II, n = 101, in the gap), for masses 1e+-6, lengths 1e+-3 and payloads up to
+1e15 times the largest mass; modal damping 1e-7 (its mode shapes and modal sum). Exactly at
+an undamped natural frequency the response is infinite (flagged in
+:attr:`FrequencyResponse.resonant`), never NaN. At zero frequency per unit acceleration the
+static limit (every link tilted by x''/g) is returned; with drag there is none (inf).
 """
 
 from __future__ import annotations

@@ -190,5 +190,7 @@ def gaps_in_unit(chain: Chain, unit: str) -> list[tuple[float, float]]:
     """The gaps used for the filter, in ``unit`` (for plots and reports)."""
     return [
         (float(a), float(b))
-        for a, b in (from_rad_s(np.array([lo, hi]), unit, chain.omega0) for lo, hi, _ in _gaps(chain))
+        for a, b in (
+            from_rad_s(np.array([lo, hi]), unit, chain.omega0) for lo, hi, _ in _gaps(chain)
+        )
     ]

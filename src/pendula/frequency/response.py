@@ -102,12 +102,12 @@ def string_response(
             one_xi = np.where(w == 0, 1.0 + 0j, -(w**2) / (1j * w * damping.alpha - w**2))
         return (1.0 - one_xi) + one_xi * X, one_xi * u, one_xi * phi, res
     c = damping.drag_coefficients(n) if damping.has_drag else np.zeros(n)
-    return string_tridiagonal(
-        lin.springs, m, c, damping.alpha, damping.beta, omegas, lengths, idx
-    )
+    return string_tridiagonal(lin.springs, m, c, damping.alpha, damping.beta, omegas, lengths, idx)
 
 
-def _modal(chain: Chain, omegas: NDArray[np.float64], idx: NDArray[np.int64], zeta: float) -> Response:
+def _modal(
+    chain: Chain, omegas: NDArray[np.float64], idx: NDArray[np.int64], zeta: float
+) -> Response:
     """Modal superposition (the modes' shapes are needed: O(n^2)). ``X_i / x`` is summed as
     ``sum_k gamma_k psi_ik (w_k^2 + 2 i zeta w_k w) / d_k`` (``sum_k gamma_k psi_ik = 1``):
     no ``1 - ...`` is formed, but the modal sum itself cancels where the payload is still."""

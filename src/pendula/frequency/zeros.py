@@ -37,12 +37,14 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:  # pragma: no cover
     from ..model.chain import Chain
 
-__all__ = ["undamped_zeros"]
+__all__ = ["undamped_zeros", "damped_zeros"]
 
 _TINY = 1e-300
 
 
-def _lower(k: NDArray[np.float64], m: NDArray[np.float64], i: int, lam: NDArray[np.float64]):  # type: ignore[no-untyped-def]
+def _lower(
+    k: NDArray[np.float64], m: NDArray[np.float64], i: int, lam: NDArray[np.float64]
+) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
     """Count of negative pivots of the sub-chain below bead ``i`` (0-based) and ``N_i``."""
     n = k.size
     N = np.full(lam.shape, m[n - 1])
@@ -109,7 +111,7 @@ def undamped_zeros(chain: Chain, output: str, mass: int) -> NDArray[np.complex12
         return np.asarray(sub.modes().omega, dtype=complex)
     if output == "angle":
         if mass == n:
-            return np.zeros(0)
+            return np.zeros(0, dtype=complex)
         return np.asarray(np.sqrt(_bisect(chain, output, i, n - mass)), dtype=complex)
     return _offset_zeros(chain, i)
 
@@ -204,7 +206,9 @@ def _quadratic_eigenvalues(
     return np.asarray(eigvals(A), dtype=complex)
 
 
-def _string_dense(chain: Chain, damping: Any, first: int, free_top: bool):  # type: ignore[no-untyped-def]
+def _string_dense(
+    chain: Chain, damping: Any, first: int, free_top: bool
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Dense ``(K, C, m)`` of the beads ``first..n-1`` (0-based): held at bead ``first - 1``
     (the spring ``k_first`` to a fixed point) or, with ``free_top``, with no spring above."""
     lin = chain.linear()
@@ -261,7 +265,9 @@ def _pencil_zeros(
     check_memory(8.0 * (2 * n + 2) ** 2 * 4, f"the damped zeros of a {n}-link chain")
     kd, kl, cd, cl1, cl2, m, c, fk, fc = string_parts(chain, damping)
 
-    def sym(d0: NDArray[np.float64], d1: NDArray[np.float64], d2: NDArray[np.float64]):  # type: ignore[no-untyped-def]
+    def sym(
+        d0: NDArray[np.float64], d1: NDArray[np.float64], d2: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
         A = np.diag(d0) + np.diag(d1[1:], -1) + np.diag(d1[1:], 1)
         if n > 2:
             A += np.diag(d2[2:], -2) + np.diag(d2[2:], 2)

@@ -120,4 +120,8 @@ def analyze(
         if p.data is not None:
             save_dataset(p.data, out / f"{p.name}.nc")
     write_report(out, panels, f"pendula analysis: {chain.name or 'chain'}", lines)
-    return {"lines": lines, "isolation_bands_rad_s": [(b.low, b.high) for b in bands], "gaps_rad_s": gaps_rad}
+    return {
+        "lines": lines,
+        "isolation_bands_rad_s": [(b.low, b.high) for b in bands],
+        "gaps_rad_s": gaps_rad,
+    }
