@@ -16,10 +16,17 @@ frequencies in parallel. Outputs per mass ``i``:
 
 each per unit cart ``"displacement"`` (default) or ``"acceleration"``.
 
-Accuracy (against 60-110-digit references, ``tests/test_frf_exact.py``): 1e-12 relative or
-better for every output, undamped or with joints, drag and Rayleigh damping, down to
--670 dB (case II, n = 101, in the gap), for masses 1e+-6, lengths 1e+-3 and payloads up to
-1e15 times the largest mass; modal damping 1e-7 (its mode shapes and modal sum). Exactly at
+Accuracy, worst relative error of every output and input against 60-110-digit references
+(``tests/test_frf_exact.py``; random chains of 1-6 links with masses 1e+-6, lengths 1e+-3,
+payloads 0 or up to 1e15 times the largest mass, frequencies between modes):
+
+- undamped, Rayleigh (alpha and beta), drag: 1e-14; down to -670 dB (case II, n = 101,
+  in the gap) 1e-14;
+- joint dampers with drag: 1e-10 (1e-11 on case II, n = 41, in the gap at -300 dB);
+- alpha with joints: 4e-7 over that range, 1e-13 for masses 1e+-2; alpha with drag:
+  3e-2 (angles) over that range, 1e-11 for masses 1e+-2 (two paths to the cart subtract);
+- modal damping: 1e-7 on case II, n = 41 (its mode shapes and the modal sum); not
+  reliable for the extreme chains above (the mode shapes are not). Exactly at
 an undamped natural frequency the response is infinite (flagged in
 :attr:`FrequencyResponse.resonant`), never NaN. At zero frequency per unit acceleration the
 static limit (every link tilted by x''/g) is returned; with drag there is none (inf).

@@ -84,23 +84,25 @@ def string_response(
     lengths = chain.lengths
     if damping.zeta > 0:
         return _modal(chain, omegas, idx, damping.zeta)
-    if damping.has_joints:
-        parts = string_parts(chain, damping)
-        return string_banded(parts, omegas, lengths, idx)
     lin = chain.linear()
     m = lin.bead_masses
     if damping.alpha and not damping.has_drag:
         # alpha M = dampers alpha m_i from every mass to the cart. The rigid motion
         # X = xi x (xi = i w alpha / (i w alpha - w^2)) satisfies every bead's equation but
-        # the top spring's, so X = xi x + (1 - xi) X_T, where X_T is the motion driven by a
-        # unit top displacement with those dampers grounded: no subtraction anywhere.
-        X, u, phi, res = string_tridiagonal(
-            lin.springs, m, damping.alpha * m, 0.0, damping.beta, omegas, lengths, idx
-        )
+        # the top link's (its spring and joint damper), so X = xi x + (1 - xi) X_T, where X_T
+        # is the motion driven by a unit top displacement with those dampers grounded (as
+        # drag): no subtraction anywhere.
+        grounded = Damping(joints=damping.joint_values, drag=damping.alpha * m, beta=damping.beta)
+        X, u, phi, res = string_response(chain, omegas, idx, grounded)
         w = omegas[:, None]
         with np.errstate(invalid="ignore", divide="ignore"):
-            one_xi = np.where(w == 0, 1.0 + 0j, -(w**2) / (1j * w * damping.alpha - w**2))
-        return (1.0 - one_xi) + one_xi * X, one_xi * u, one_xi * phi, res
+            den = 1j * w * damping.alpha - w**2
+            xi = np.where(w == 0, 0.0j, 1j * w * damping.alpha / den)  # each on its own:
+            one_xi = np.where(w == 0, 1.0 + 0j, -(w**2) / den)  # no 1 - xi is formed
+        return xi + one_xi * X, one_xi * u, one_xi * phi, res
+    if damping.has_joints:
+        parts = string_parts(chain, damping)
+        return string_banded(parts, omegas, lengths, idx)
     c = damping.drag_coefficients(n) if damping.has_drag else np.zeros(n)
     return string_tridiagonal(lin.springs, m, c, damping.alpha, damping.beta, omegas, lengths, idx)
 
