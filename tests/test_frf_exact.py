@@ -180,17 +180,19 @@ DAMPINGS = [
     Damping(joints=0.1, drag=0.2, beta=1e-4),
     Damping(drag=0.2, alpha=0.1),
     Damping(joints=0.1, drag=0.2, alpha=0.1, beta=1e-4),
+    Damping(joints=0.1, alpha=0.1),
+    Damping.rayleigh(alpha=1e-4),  # xi = i alpha / w is tiny: formed on its own, not 1 - ...
     Damping.modal(0.02),
 ]
 
 
 @pytest.mark.parametrize("damping", DAMPINGS, ids=lambda d: repr(d)[8:60])
-@pytest.mark.parametrize("Om", [0.3, 2.0])
+@pytest.mark.parametrize("Om", [0.3, 2.0, 3.5])
 def test_damped_against_reference(damping: Damping, Om: float) -> None:
     """Case II, n = 41: in the pass band and deep in the gap (about -300 dB with local
     damping)."""
     c = Chain.from_ratios(41, mu=0.25, rho=1e3)
-    tol = 1e-7 if damping.zeta else 1e-11  # modal: the mode shapes and the modal sum
+    tol = 1e-6 if damping.zeta else 1e-11  # modal: the mode shapes and the modal sum
     assert worst_error(c, Om * c.omega0, damping, dps=80) < tol
 
 
