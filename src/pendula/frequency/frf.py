@@ -363,7 +363,7 @@ def frequency_response(
     mass_ids = parse_masses(masses, chain.n)
     order = np.argsort(mass_ids, kind="stable")
     idx = mass_ids[order] - 1
-    check_memory(16.0 * 2 * f.size * idx.size, f"a response of {f.size} x {idx.size}")
+    check_memory(16.0 * 8 * f.size * idx.size, f"a response of {f.size} x {idx.size}")
     out = _responses(chain, w, idx, as_damping(damping), equivalent, progress)
     inv = np.empty_like(order)
     inv[order] = np.arange(order.size)
