@@ -192,7 +192,7 @@ def test_damped_against_reference(damping: Damping, Om: float) -> None:
     """Case II, n = 41: in the pass band and deep in the gap (about -300 dB with local
     damping)."""
     c = Chain.from_ratios(41, mu=0.25, rho=1e3)
-    tol = 1e-6 if damping.zeta else 1e-11  # modal: the mode shapes and the modal sum
+    tol = 1e-9 if damping.zeta else 1e-11  # modal: the modal sum cancels in the gap
     assert worst_error(c, Om * c.omega0, damping, dps=80) < tol
 
 
@@ -208,7 +208,7 @@ def test_damped_against_reference(damping: Damping, Om: float) -> None:
     log_l=st.lists(st.floats(-3, 3), min_size=6, max_size=6),
     log_rho=st.one_of(st.just(None), st.floats(-3, 15)),
     where=st.floats(0.05, 0.95),
-    damped=st.booleans(),
+    damped=st.sampled_from(["none", "local", "modal"]),
 )
 def test_random_chains_against_reference(n, log_m, log_l, log_rho, where, damped) -> None:  # type: ignore[no-untyped-def]
     """Masses 1e+-6, lengths 1e+-3, payload 0 or up to 1e15, undamped and with joints and
@@ -223,12 +223,14 @@ def test_random_chains_against_reference(n, log_m, log_l, log_rho, where, damped
     k = int(where * 997) % edges.size
     lo, hi = edges[k], (edges[k + 1] if k + 1 < edges.size else 2 * edges[k])
     freq = lo + (hi - lo) * (0.2 + 0.6 * where)
-    d = (
-        Damping(joints=1e-3 * masses[0] * lengths[0] ** 2 * w[0], drag=1e-2 * masses * w[0])
-        if damped
-        else None
-    )
-    assert worst_error(c, freq, d, dps=90) < 1e-10
+    d = {
+        "none": None,
+        "local": Damping(
+            joints=1e-3 * masses[0] * lengths[0] ** 2 * w[0], drag=1e-2 * masses * w[0]
+        ),
+        "modal": Damping.modal(0.02),
+    }[damped]
+    assert worst_error(c, freq, d, dps=90) < (1e-8 if damped == "modal" else 1e-10)
 
 
 def test_drag_against_dense_absolute_solve(make_random_chain) -> None:  # type: ignore[no-untyped-def]

@@ -25,9 +25,11 @@ payloads 0 or up to 1e15 times the largest mass, frequencies between modes):
 - joint dampers with drag: 1e-10 (1e-11 on case II, n = 41, in the gap at -300 dB);
 - alpha with joints: 4e-7 over that range, 1e-13 for masses 1e+-2; alpha with drag:
   3e-2 (angles) over that range, 1e-11 for masses 1e+-2 (two paths to the cart subtract);
-- modal damping: 3e-7 on case II, n = 41 (its mode shapes and the modal sum); not
-  reliable for the extreme chains above (the mode shapes are not). Exactly at
-an undamped natural frequency the response is infinite (flagged in
+- modal damping (shapes from the twisted factorisation at each eigenvalue): 3e-9 on the
+  random chains, as accurate as ``modes()`` (1e-7 where its eigenvalues are); 4e-10 on
+  case II, n = 41, in the gap and above the top band, where the modal sum cancels.
+
+Exactly at an undamped natural frequency the response is infinite (flagged in
 :attr:`FrequencyResponse.resonant`), never NaN. At zero frequency per unit acceleration the
 static limit (every link tilted by x''/g) is returned; with drag there is none (inf).
 """

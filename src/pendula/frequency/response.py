@@ -12,7 +12,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ..core.errors import ParameterError
 from ..core.units import check_memory
 from ..model.damping import Damping
 from ._string import string_banded, string_tridiagonal
@@ -107,31 +106,88 @@ def string_response(
     return string_tridiagonal(lin.springs, m, c, damping.alpha, damping.beta, omegas, lengths, idx)
 
 
+def _twisted_shapes(
+    k: NDArray[np.float64], m: NDArray[np.float64], lam: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Mode shapes of the string in the offsets, ``(v, v_i - v_{i-1})`` of shape (bead,
+    mode), from the twisted factorisation at each eigenvalue (the pivots from the top
+    ``p_i`` and from the payload ``q_i``, each with its complement by its own recursion; the
+    twist where ``gamma_i = k_i sigma_{i-1} + k_{i+1} s_{i+1} - lambda m_i`` is least), so
+    that every component, localised modes included, is as accurate as the eigenvalue."""
+    n = k.size
+    nm = lam.size
+    kn = np.concatenate((k, [0.0]))
+    eps = 2.220446049250313e-16
+    p = np.empty((n, nm))
+    sig = np.empty((n, nm))  # 1 - k_{i+1} / p_i
+    prev = np.ones(nm)
+    for i in range(n):
+        piv = kn[i + 1] + k[i] * prev - lam * m[i]
+        piv = np.where(piv == 0, (kn[i + 1] + k[i] + lam * m[i]) * eps, piv)
+        p[i] = piv
+        prev = (k[i] * prev - lam * m[i]) / piv
+        sig[i] = prev
+    q = np.empty((n, nm))
+    s_ = np.empty((n, nm))  # 1 - k_i / q_i
+    nxt = np.zeros(nm)
+    for i in range(n - 1, -1, -1):
+        E = kn[i + 1] * nxt - lam * m[i]
+        piv = k[i] + E
+        piv = np.where(piv == 0, (k[i] + np.abs(E)) * eps, piv)
+        q[i] = piv
+        nxt = E / piv
+        s_[i] = nxt
+    sig_prev = np.vstack([np.ones((1, nm)), sig[:-1]])
+    s_next = np.vstack([s_[1:], np.zeros((1, nm))])
+    gamma = k[:, None] * sig_prev + kn[1:, None] * s_next - lam * m[:, None]
+    tw = np.argmin(np.abs(gamma), axis=0)
+    v = np.zeros((n, nm))
+    cols = np.arange(nm)
+    v[tw, cols] = 1.0
+    for i in range(n - 2, -1, -1):  # upwards from the twist: v_i = (k_{i+1} / p_i) v_{i+1}
+        up = i < tw
+        v[i] = np.where(up, kn[i + 1] / p[i] * v[i + 1], v[i])
+    for i in range(1, n):  # downwards: v_i = (k_i / q_i) v_{i-1}
+        down = i > tw
+        v[i] = np.where(down, k[i] / q[i] * v[i - 1], v[i])
+    # differences without subtraction: above the twist v_i - v_{i-1} = v_i sigma_{i-1}
+    # (v_{i-1} = (1 - sigma_{i-1}) v_i); below it v_i - v_{i-1} = -s_i v_{i-1}
+    dv = np.empty((n, nm))
+    dv[0] = v[0]
+    for i in range(1, n):
+        dv[i] = np.where(i <= tw, v[i] * sig[i - 1], -s_[i] * v[i - 1])
+    return v, dv
+
+
 def _modal(
     chain: Chain, omegas: NDArray[np.float64], idx: NDArray[np.int64], zeta: float
 ) -> Response:
-    """Modal superposition (the modes' shapes are needed: O(n^2)). ``X_i / x`` is summed as
-    ``sum_k gamma_k psi_ik (w_k^2 + 2 i zeta w_k w) / d_k`` (``sum_k gamma_k psi_ik = 1``):
-    no ``1 - ...`` is formed, but the modal sum itself cancels where the payload is still."""
+    """Modal superposition, O(n^2) for the shapes. Each mode's shape in the offsets comes
+    from the same ratio recursion from the payload up as the response, at its eigenvalue
+    (``v_i = r_2 ... r_i``, ``v_i - v_{i-1} = v_{i-1} lambda t_i``): no subtraction, so the
+    shapes are as accurate as the eigenvalues. ``X_i / x`` is summed as
+    ``sum_k c_ik (w_k^2 + 2 i zeta w_k w) / d_k`` (``sum_k c_ik = 1``): no ``1 - ...``
+    is formed, but the modal sum itself cancels where the payload is still."""
     n = chain.n
-    check_memory(8.0 * n * n * 3, f"modal damping of {n} modes")
-    if chain.n < 1:  # pragma: no cover
-        raise ParameterError("chain", "at least one link", n)
-    md = chain.modes(shapes=True)
-    assert md.angles is not None
-    P = md.angles  # (mode, link), P M P^T = I
-    gamma = P @ chain.linear().forcing
-    Pu = np.cumsum(P * chain.lengths, axis=1)
-    wk = md.omega
+    check_memory(8.0 * n * n * 4, f"modal damping of {n} modes")
+    lin = chain.linear()
+    k, m = lin.springs, lin.bead_masses
+    wk = np.asarray(chain.modes().omega, dtype=float)
+    lam = wk**2
+    v, dv = _twisted_shapes(k, m, lam)
+    norm = np.einsum("i,ik->k", m, v * v)
+    part = (m @ v) / norm  # participation per unit cart acceleration
+    cu = v[idx] * part  # residues of u_i / a, (mass, mode)
+    cp = dv[idx] * part / chain.lengths[idx, None]
     nf = omegas.size
     X = np.empty((nf, idx.size), dtype=complex)
     u = np.empty_like(X)
     phi = np.empty_like(X)
     for start in range(0, nf, 64):
         w = omegas[start : start + 64, None]
-        d = wk**2 - w**2 + 2j * zeta * wk * w
-        h = gamma * (-(w**2)) / d  # per unit displacement
-        phi[start : start + 64] = h @ P[:, idx]
-        u[start : start + 64] = h @ Pu[:, idx]
-        X[start : start + 64] = (gamma * (wk**2 + 2j * zeta * wk * w) / d) @ Pu[:, idx]
+        d = lam - w**2 + 2j * zeta * wk * w
+        h = -(w**2) / d  # per unit displacement
+        phi[start : start + 64] = h @ cp.T
+        u[start : start + 64] = h @ cu.T
+        X[start : start + 64] = ((lam + 2j * zeta * wk * w) / d) @ cu.T
     return X, u, phi, np.zeros(nf, dtype=bool)
