@@ -126,7 +126,7 @@ def frf(
                 "response_unit": res.response_unit,
                 "unit": res.unit,
                 "masses": res.masses.tolist(),
-                "isolation_bands": bands,
+                "isolation_bands": [b.to_dict() for b in bands],
                 "threshold_db": threshold_db,
                 "png": str(png),
                 "data": str(data),

@@ -1,13 +1,12 @@
-"""Frequency response of any chain to the cart's motion, O(n) per frequency.
+"""Frequency response of any chain to the cart's motion, O(n) per frequency, exact at any depth.
 
-The chain is solved in the angle coordinates, where ``M^-1 K`` is tridiagonal and the cart
-drives only the first angle (``M^-1 f = e_1 / l_1``):
-
-    (M^-1 K + i w M^-1 C - w^2 I) Phi = e_1 / l_1 * A,
-
-``A`` the cart's acceleration amplitude. One banded solve per frequency (tridiagonal for no
-damping or Rayleigh damping, pentadiagonal with joint dampers; modal superposition for a
-modal damping ratio). Outputs per mass ``i``:
+The chain is solved as the beaded string it is (masses ``m_i``, springs ``k_i = g S_i /
+l_i``), eliminating from the payload up (:mod:`pendula.frequency._string`): the ratios
+``X_i / X_{i-1}`` and their complements ``1 - X_i / X_{i-1}`` each come from their own
+recursion, so that every output is formed without subtraction, for any masses, lengths and
+payload. One elimination per frequency (tridiagonal for no damping, drag and Rayleigh
+damping, pentadiagonal with joint dampers; modal superposition for a modal damping ratio),
+frequencies in parallel. Outputs per mass ``i``:
 
 ``"angle"``         phi_i (rad)
 ``"offset"``        u_i = sum_{j<=i} l_j phi_j, horizontal offset from the cart (m)
@@ -16,6 +15,23 @@ modal damping ratio). Outputs per mass ``i``:
                     acceleration (the paper's experiment); the same for either input.
 
 each per unit cart ``"displacement"`` (default) or ``"acceleration"``.
+
+Accuracy, worst relative error of every output and input against 60-110-digit references
+(``tests/test_frf_exact.py``; random chains of 1-6 links with masses 1e+-6, lengths 1e+-3,
+payloads 0 or up to 1e15 times the largest mass, frequencies between modes):
+
+- undamped, Rayleigh (alpha and beta), drag: 1e-14; down to -670 dB (case II, n = 101,
+  in the gap) 1e-14;
+- joint dampers with drag: 1e-10 (1e-11 on case II, n = 41, in the gap at -300 dB);
+- alpha with joints: 4e-7 over that range, 1e-13 for masses 1e+-2; alpha with drag:
+  3e-2 (angles) over that range, 1e-11 for masses 1e+-2 (two paths to the cart subtract);
+- modal damping (shapes from the twisted factorisation at each eigenvalue): 3e-9 on the
+  random chains, as accurate as ``modes()`` (1e-7 where its eigenvalues are); 4e-10 on
+  case II, n = 41, in the gap and above the top band, where the modal sum cancels.
+
+Exactly at an undamped natural frequency the response is infinite (flagged in
+:attr:`FrequencyResponse.resonant`), never NaN. At zero frequency per unit acceleration the
+static limit (every link tilted by x''/g) is returned; with drag there is none (inf).
 """
 
 from __future__ import annotations
@@ -32,8 +48,9 @@ from ..core.errors import ParameterError
 from ..core.results import Result
 from ..core.units import check_memory, check_unit, from_rad_s, to_rad_s
 from ..model.damping import Damping, as_damping
-from ..model.linear import to_banded
 from ._kernels import frf_tridiagonal
+from .isolation import IsolationBand, isolation_bands
+from .response import string_response
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..model.chain import Chain
@@ -87,19 +104,6 @@ def parse_masses(spec: Any, n: int) -> NDArray[np.int64]:
     return np.asarray(arr, dtype=np.int64)
 
 
-def _joint_system_banded(chain: Chain, damping: Damping) -> tuple[Any, Any]:
-    """Banded (2, 2) storage of A = M^-1 K and B = M^-1 C for joint (+ Rayleigh) damping."""
-    from scipy.sparse import diags
-
-    lin = chain.linear()
-    lo, di, up = lin.system_tridiagonal()
-    A = diags([lo, di, up], [-1, 0, 1], format="csr")
-    cd, co = damping.phi_damping_tridiagonal(chain)
-    B = lin.minv_sparse() @ diags([co, cd, co], [-1, 0, 1], format="csr")
-    B = B + damping.alpha * diags([np.ones(chain.n)], [0]) + damping.beta * A
-    return to_banded(A, 2, 2), to_banded(B, 2, 2)
-
-
 def response_per_acceleration(
     chain: Chain,
     omegas: NDArray[np.float64],
@@ -107,56 +111,74 @@ def response_per_acceleration(
     damping: Damping | dict[str, Any] | None = None,
     equivalent: bool = False,
     progress: ProgressFn | None = None,
-    chunk: int = 64,
+    chunk: int = 256,
 ) -> tuple[NDArray[np.complex128], NDArray[np.complex128]]:
-    """Angles and offsets per unit cart acceleration at masses ``idx`` (0-based, ascending).
+    """Angles and offsets per unit cart acceleration at masses ``idx`` (0-based, ascending),
+    two complex arrays of shape (frequency, len(idx)); infinite at an undamped resonance and,
+    with drag, at zero frequency."""
+    out = _responses(chain, omegas, idx, as_damping(damping), equivalent, progress, chunk)
+    return out["angle"], out["offset"]
 
-    Returns two complex arrays of shape (frequency, len(idx)).
-    """
-    d = as_damping(damping)
+
+def _responses(
+    chain: Chain,
+    omegas: NDArray[np.float64],
+    idx: NDArray[np.int64],
+    d: Damping,
+    equivalent: bool,
+    progress: ProgressFn | None,
+    chunk: int = 256,
+) -> dict[str, Any]:
+    """Every output per unit cart acceleration (keys angle, offset, position) and per unit
+    displacement (keys ``*_x``), plus ``resonant``."""
     if equivalent and not d.is_zero:
         raise ParameterError("damping", "None for the equivalent (large-payload) system")
     nf = omegas.size
-    phi = np.empty((nf, idx.size), dtype=complex)
-    u = np.empty((nf, idx.size), dtype=complex)
-    lengths = chain.lengths
-    if d.zeta > 0:
-        check_memory(8.0 * chain.n * chain.n * 3, f"modal damping of {chain.n} modes")
-        m = chain.modes(shapes=True)
-        assert m.angles is not None
-        P = m.angles  # (mode, link), P M P^T = I
-        gamma = P @ chain.linear().forcing
-        Pu = np.cumsum(P * lengths, axis=1)
+    w2 = (omegas**2)[:, None]
+    if equivalent:
+        phi = np.empty((nf, idx.size), dtype=complex)
+        u = np.empty_like(phi)
+        lo, di, up = chain.linear().system_tridiagonal(equivalent=True)
         for start in range(0, nf, chunk):
-            w = omegas[start : start + chunk, None]
-            h = gamma / (m.omega**2 - w**2 + 2j * d.zeta * m.omega * w)
-            phi[start : start + chunk] = h @ P[:, idx]
-            u[start : start + chunk] = h @ Pu[:, idx]
+            sl = slice(start, start + chunk)
+            phi[sl], u[sl] = frf_tridiagonal(lo, di, up, 0.0, 0.0, omegas[sl], chain.lengths, idx)
             if progress:
                 progress(min(start + chunk, nf), nf)
-        return phi, u
-    if d.has_joints:
-        from scipy.linalg import solve_banded
-
-        Ab, Bb = _joint_system_banded(chain, d)
-        rhs = np.zeros(chain.n, dtype=complex)
-        rhs[0] = 1.0 / lengths[0]
-        for k, w in enumerate(omegas):
-            ab = Ab + 1j * w * Bb
-            ab[2] -= w * w
-            sol = solve_banded((2, 2), ab, rhs, check_finite=False)
-            phi[k] = sol[idx]
-            u[k] = np.cumsum(lengths * sol)[idx]
-            if progress and ((k + 1) % chunk == 0 or k + 1 == nf):
-                progress(k + 1, nf)
-        return phi, u
-    lo, di, up = chain.linear().system_tridiagonal(equivalent=equivalent)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            X = 1.0 + w2 * u
+            return {
+                "angle": phi, "offset": u, "position": X / -w2,
+                "angle_x": -w2 * phi, "offset_x": -w2 * u, "position_x": X,
+                "resonant": ~np.isfinite(phi).all(axis=1),
+            }  # fmt: skip
+    X = np.empty((nf, idx.size), dtype=complex)
+    u = np.empty_like(X)
+    phi = np.empty_like(X)
+    res = np.zeros(nf, dtype=bool)
     for start in range(0, nf, chunk):
         sl = slice(start, start + chunk)
-        phi[sl], u[sl] = frf_tridiagonal(lo, di, up, d.alpha, d.beta, omegas[sl], lengths, idx)
+        X[sl], u[sl], phi[sl], res[sl] = string_response(chain, omegas[sl], idx, d)
         if progress:
             progress(min(start + chunk, nf), nf)
-    return phi, u
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = {
+            "angle_x": phi, "offset_x": u, "position_x": X,
+            "angle": phi / -w2, "offset": u / -w2, "position": X / -w2,
+        }  # fmt: skip
+    dc = omegas == 0
+    if dc.any():
+        # the static limit per unit acceleration: every link tilts by A / g; drag has no
+        # steady state under a constant acceleration (the cart's speed grows without bound)
+        static = np.inf if d.has_drag else 1.0 / chain.g
+        out["angle"][dc] = static
+        out["offset"][dc] = static * np.cumsum(chain.lengths)[idx] if not d.has_drag else np.inf
+        out["position"][dc] = -np.inf
+    if res.any():
+        for key, val in out.items():
+            v_ = val[res]
+            out[key][res] = np.where(v_ == 0, 0.0, np.copysign(np.inf, v_.real) + 0j)
+    out["resonant"] = res
+    return out
 
 
 @dataclass(frozen=True, repr=False)
@@ -179,6 +201,12 @@ class FrequencyResponse(Result):
         What is measured and what drives (see the module docstring).
     response_unit : str
         Unit of ``response``.
+    chain : Chain or None
+        The chain (for :meth:`isolation_bands`' Sturm counts).
+    resonant : ndarray of bool, shape (len(frequencies),)
+        True where a frequency is exactly (to the last bit) a natural frequency of the
+        undamped chain; the response there is infinite (``inf`` with the sign of the
+        residue, or 0 where the output has a zero there too), never NaN.
     """
 
     frequencies: NDArray[np.float64]
@@ -192,6 +220,8 @@ class FrequencyResponse(Result):
     response_unit: str
     label: str = ""
     gaps: tuple[tuple[float, float], ...] = field(default=())
+    resonant: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    chain: Any = field(default=None, repr=False, compare=False)
 
     @property
     def magnitude(self) -> NDArray[np.float64]:
@@ -221,34 +251,33 @@ class FrequencyResponse(Result):
         return from_rad_s(self.omega, unit, self.omega0)
 
     def isolation_bands(
-        self, threshold_db: float = -20.0, mass: int | None = None
-    ) -> list[tuple[float, float]]:
-        """Frequency intervals (in ``unit``) where ``|response|`` of ``mass`` (default: the
-        last column) is below ``threshold_db``; edges are interpolated linearly in dB."""
-        col = self.db[:, -1] if mass is None else 20 * np.log10(np.abs(self.column(mass)))
-        f = self.frequencies
-        below = col < threshold_db
-        bands: list[tuple[float, float]] = []
-        i = 0
-        while i < f.size:
-            if not below[i]:
-                i += 1
-                continue
-            j = i
-            while j + 1 < f.size and below[j + 1]:
-                j += 1
+        self, threshold_db: float = -20.0, mass: int | None = None, kind: str = "gap"
+    ) -> list[IsolationBand]:
+        """Isolation bands of ``mass`` (default: the last column) below ``threshold_db``.
 
-            def edge(a: int, b: int) -> float:
-                ya, yb = col[a] - threshold_db, col[b] - threshold_db
-                if not (np.isfinite(ya) and np.isfinite(yb)) or ya == yb:
-                    return float(f[b])
-                return float(f[a] + (f[b] - f[a]) * ya / (ya - yb))
+        ``kind="gap"`` (default): only the intervals below the threshold that overlap a
+        band gap of the chain and hold none of its natural frequencies (Sturm counts), each
+        ``"bragg"`` or ``"truncation-split"``. ``kind="all"``: every interval below the
+        threshold (between any two resonances, and the roll-off above the top mode), the
+        others of kind ``"dip"``. Edges are interpolated linearly in dB, in ``unit``; each
+        band unpacks as ``(low, high)``.
 
-            lo = edge(i - 1, i) if i > 0 else float(f[0])
-            hi = edge(j, j + 1) if j + 1 < f.size else float(f[-1])
-            bands.append((lo, hi))
-            i = j + 1
-        return bands
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from pendula import Chain
+        >>> c = Chain.from_ratios(15, mu=0.25, rho=1e3)
+        >>> r = c.frequency_response(np.linspace(1, 3.4, 2000), "Omega", "acceleration")
+        >>> [(b.kind, round(b.low, 2), round(b.high, 2)) for b in r.isolation_bands(-120)]
+        [('bragg', 1.63, 2.76)]
+        >>> len(r.isolation_bands(-120, kind="all"))   # and the roll-off above the top mode
+        2
+        """
+        m_ = int(self.masses[-1]) if mass is None else int(mass)
+        col = 20 * np.log10(np.abs(self.column(m_)))
+        return isolation_bands(
+            self.chain, self.frequencies, self.unit, self.omega0, col, threshold_db, m_, kind
+        )
 
     def __repr__(self) -> str:
         return (
@@ -291,12 +320,12 @@ def frequency_response(
     chain: Chain,
     frequencies: ArrayLike,
     unit: str = "rad/s",
-    output: Output | str = "angle",
+    output: str = "angle",
     masses: Any = "payload",
     input: str = "displacement",  # noqa: A002 - the natural name
     damping: Damping | dict[str, Any] | None = None,
     equivalent: bool = False,
-    progress: ProgressFn | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> FrequencyResponse:
     """Frequency response of ``chain`` from the cart's motion to ``output`` at ``masses``.
 
@@ -336,21 +365,14 @@ def frequency_response(
     mass_ids = parse_masses(masses, chain.n)
     order = np.argsort(mass_ids, kind="stable")
     idx = mass_ids[order] - 1
-    check_memory(16.0 * 2 * f.size * idx.size, f"a response of {f.size} x {idx.size}")
-    phi, u = response_per_acceleration(chain, w, idx, damping, equivalent, progress)
+    check_memory(16.0 * 8 * f.size * idx.size, f"a response of {f.size} x {idx.size}")
+    out = _responses(chain, w, idx, as_damping(damping), equivalent, progress)
     inv = np.empty_like(order)
     inv[order] = np.arange(order.size)
-    phi, u = phi[:, inv], u[:, inv]
-    w2 = (w**2)[:, None]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        if output == "angle":
-            resp = phi if input == "acceleration" else -w2 * phi
-        elif output == "offset":
-            resp = u if input == "acceleration" else -w2 * u
-        elif output == "acceleration":
-            resp = 1.0 + w2 * u
-        else:
-            resp = (1.0 + w2 * u) / (-w2) if input == "acceleration" else 1.0 + w2 * u
+    key = "position" if output in ("position", "acceleration") else output
+    if output == "acceleration" or input == "displacement":
+        key += "_x"
+    resp = out[key][:, inv]
     return FrequencyResponse(
         gaps=_known_gaps(chain),
         frequencies=f,
@@ -363,6 +385,8 @@ def frequency_response(
         omega0=chain.omega0,
         response_unit=_UNITS[(output, input)],
         label=("equivalent " if equivalent else "") + (chain.name or "chain"),
+        resonant=out["resonant"],
+        chain=chain,
     )
 
 

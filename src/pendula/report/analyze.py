@@ -110,7 +110,9 @@ def analyze(
     frf = chain.frequency_response(freqs, output=output, masses=masses, input=input)
     fig = frf.plot(unit="hz")
     bands = frf.isolation_bands(threshold_db)
-    text = ", ".join(f"{lo / (2 * np.pi):.4g}-{hi / (2 * np.pi):.4g} Hz" for lo, hi in bands)
+    text = ", ".join(
+        f"{b.low / (2 * np.pi):.4g}-{b.high / (2 * np.pi):.4g} Hz ({b.kind})" for b in bands
+    )
     who = "payload" if frf.masses[-1] == chain.n else f"mass {frf.masses[-1]}"
     level = db_level(threshold_db, frf.response_unit)
     lines.append(f"{who} isolated below {level} in: {text or 'nowhere'}")
@@ -139,4 +141,8 @@ def analyze(
         notes_title="Summary",
         notes_first=True,
     )
-    return {"lines": lines, "isolation_bands_rad_s": bands, "gaps_rad_s": gaps_rad}
+    return {
+        "lines": lines,
+        "isolation_bands_rad_s": [(b.low, b.high) for b in bands],
+        "gaps_rad_s": gaps_rad,
+    }
