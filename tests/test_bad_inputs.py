@@ -175,14 +175,12 @@ API: list[Any] = [
         ParameterError,
         "frequencies",
         id="frf-overflow",
-        marks=xfail(FREQ),
     ),
     pytest.param(
         lambda: C6.frequency_response([1.0], damping=Damping(drag=[1.0, 2.0])),
         ParameterError,
         "drag",
         id="frf-drag-count",
-        marks=xfail(DRAG),
     ),
     # modes and Sturm counts
     pytest.param(lambda: C6.modes(k=0), ParameterError, "k", id="modes-k=0"),

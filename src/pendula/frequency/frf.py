@@ -64,6 +64,9 @@ __all__ = [
     "response_per_acceleration",
 ]
 
+#: Highest frequency a response is computed at, rad/s (w^2 stays far inside the float range).
+MAX_OMEGA = 1e100
+
 Output = Literal["angle", "offset", "position", "acceleration"]
 OUTPUTS = ("angle", "offset", "position", "acceleration")
 INPUTS = ("displacement", "acceleration")
@@ -362,6 +365,8 @@ def frequency_response(
         raise ParameterError("input", f"one of {', '.join(INPUTS)}", input)
     f = v.frequencies("frequencies", frequencies)
     w = to_rad_s(f, unit, chain.omega0)
+    if w.max() > MAX_OMEGA:
+        raise ParameterError("frequencies", f"at most {MAX_OMEGA:.0e} rad/s", f.max())
     mass_ids = parse_masses(masses, chain.n)
     order = np.argsort(mass_ids, kind="stable")
     idx = mass_ids[order] - 1
