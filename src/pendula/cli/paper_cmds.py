@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -72,7 +72,18 @@ def reproduce(
         Path | None, typer.Option(help="Measured FRF to overlay on fig5c. " + MEASURED_FORMAT)
     ] = None,
     length: Annotated[float | None, typer.Option(help="Experiment link length, m.")] = None,
-    zeta: Annotated[float, typer.Option(help="Experiment modal damping ratio.")] = 0.03,
+    joint_damping: Annotated[
+        float | None,
+        typer.Option(help="Experiment joint friction, N m s/rad [default: the model's, 1e-4]."),
+    ] = None,
+    drag: Annotated[
+        float | None,
+        typer.Option(help="Experiment air drag per bob, N s/m [default: the model's, 2e-5]."),
+    ] = None,
+    zeta: Annotated[
+        float,
+        typer.Option(help="Modal damping ratio instead of joints and drag (fills the gap)."),
+    ] = 0.0,
     no_pdf: Annotated[bool, typer.Option("--no-pdf", help="PNG figures only.")] = False,
     as_json: Annotated[bool, typer.Option("--json", help="Print the summary as JSON.")] = False,
     force: ForceOpt = False,
@@ -98,13 +109,11 @@ def reproduce(
             raise ParameterError("--only", f"names from {', '.join(FIGURES)}", ",".join(unknown))
     _out_dir(out, force, names or list(FIGURES), [measured])
     check_input(measured, "--measured")
-    zeta = number("--zeta", zeta, low=0.0, high=1.0, high_open=True)
+    damp = _experiment_damping(joint_damping, drag, zeta)
     if length is not None:
         length = positive("--length", length)
     meas = load_measured_frf(measured) if measured is not None else None
-    model = (
-        ExperimentModel(zeta=zeta) if length is None else ExperimentModel(length=length, zeta=zeta)
-    )
+    model = ExperimentModel(**damp) if length is None else ExperimentModel(length=length, **damp)
     total = len(names or FIGURES)
     from ._options import _interactive
 
@@ -160,6 +169,18 @@ def reproduce(
         raise typer.Exit(code=1)
 
 
+def _experiment_damping(
+    joint_damping: float | None, drag: float | None, zeta: float
+) -> dict[str, Any]:
+    """The damping options given, checked; the model's defaults for the others."""
+    damp: dict[str, Any] = {"zeta": number("--zeta", zeta, low=0.0, high=1.0, high_open=True)}
+    if joint_damping is not None:
+        damp["joint_damping"] = number("--joint-damping", joint_damping, low=0.0)
+    if drag is not None:
+        damp["drag"] = number("--drag", drag, low=0.0)
+    return damp
+
+
 def _pdf(no_pdf: bool) -> bool | None:
     return False if no_pdf else None  # None: PDFs in the full run, none with --quick
 
@@ -169,7 +190,17 @@ def _pdf(no_pdf: bool) -> bool | None:
 def experiment(
     length: Annotated[float | None, typer.Option(help="Link length, m.")] = None,
     mass: Annotated[float, typer.Option(help="Heavy mass, kg.")] = 0.1,
-    zeta: Annotated[float, typer.Option(help="Modal damping ratio.")] = 0.03,
+    joint_damping: Annotated[
+        float | None,
+        typer.Option(help="Joint friction, N m s/rad [default: the model's, 1e-4]."),
+    ] = None,
+    drag: Annotated[
+        float | None, typer.Option(help="Air drag per bob, N s/m [default: the model's, 2e-5].")
+    ] = None,
+    zeta: Annotated[
+        float,
+        typer.Option(help="Modal damping ratio instead of joints and drag (fills the gap)."),
+    ] = 0.0,
     measured: Annotated[
         Path | None, typer.Option(help="Measured FRF to overlay. " + MEASURED_FORMAT)
     ] = None,
@@ -193,18 +224,18 @@ def experiment(
     check_input(measured, "--measured")
     check_outputs([("--png", png, FIGURE_SUFFIXES)], inputs=[measured], force=force)
     mass = positive("--mass", mass)
-    zeta = number("--zeta", zeta, low=0.0, high=1.0, high_open=True)
+    damp = _experiment_damping(joint_damping, drag, zeta)
     if length is not None:
         length = positive("--length", length)
     meas = load_measured_frf(measured) if measured is not None else None
-    model = ExperimentModel(mass=mass, zeta=zeta)
+    model = ExperimentModel(mass=mass, **damp)
     if length is not None:
-        model = ExperimentModel(mass=mass, zeta=zeta, length=length)
+        model = ExperimentModel(mass=mass, length=length, **damp)
     gaps = model.gaps_hz()
     con = out_console()
     con.print(
         f"link length {model.length * 100:.3g} cm, heavy mass {model.mass:g} kg, "
-        f"zeta {model.zeta:g}"
+        f"damping: {model.damping_label}"
     )
     con.print("large-payload gap: {:.2f} - {:.2f} Hz".format(*gaps["lattice"]))
     con.print("finite chain (rho = 16.6) gap: {:.2f} - {:.2f} Hz".format(*gaps["finite_chain"]))

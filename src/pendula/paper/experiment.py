@@ -36,14 +36,34 @@ def length_for_lower_edge(f_hz: float, rho: float, g: float = 9.81) -> float:
 @dataclass(frozen=True)
 class ExperimentModel:
     """The experiment's chain: 19 masses alternating heavy ``mass`` and light
-    ``mu * mass``, links of ``length``, payload ``rho * mass``, modal damping ``zeta``."""
+    ``mu * mass``, links of ``length``, payload ``rho * mass``, damped by joint friction
+    and air drag.
+
+    The paper says only "moderate damping". The defaults are physical, local dampers, which
+    keep the band gap (see :class:`pendula.Damping`):
+
+    ``joint_damping = 1e-4`` N m s/rad
+        viscous friction of each pivot. With the default masses and length it gives damping
+        ratios of 0.2-3 % to the modes between 8 and 35 Hz (0.9 % at the gap's lower edge,
+        2.1 % at its upper edge): moderate, resonances still sharp.
+    ``drag = 2e-5`` N s/m
+        air on each bob: a steel ball of 0.1 kg has a radius of 1.45 cm; Stokes' term
+        ``6 pi mu_air r`` is 5e-6 N s/m and the quadratic drag ``rho_air C_d A |v| / 2``
+        (C_d = 0.47), linearised at 1 mm amplitude and 15 Hz (``8 / (3 pi)`` of the peak
+        velocity), 1.5e-5 N s/m. It is negligible beside the joints and stated to say so.
+
+    ``zeta > 0`` replaces both by modal damping, for comparison only: modal damping is a
+    damper from every mass to the cart and fills the gap.
+    """
 
     n: int = 19
     mu: float = 1 / 3.46
     rho: float = 16.6
     mass: float = 0.1
     length: float = length_for_lower_edge(PAPER_SIMULATED_HZ[0], 16.6)
-    zeta: float = 0.03
+    joint_damping: float = 1e-4
+    drag: float = 2e-5
+    zeta: float = 0.0
     g: float = 9.81
     masses_measured: tuple[int, ...] = (8, 10, 12, 14, 16, 18)
 
@@ -55,7 +75,17 @@ class ExperimentModel:
 
     @property
     def damping(self) -> Damping:
-        return Damping.modal(self.zeta)
+        """Joint friction and air drag, or modal damping when ``zeta > 0``."""
+        if self.zeta > 0:
+            return Damping.modal(self.zeta)
+        return Damping(joints=self.joint_damping, drag=self.drag)
+
+    @property
+    def damping_label(self) -> str:
+        """The damping in words, for titles and reports."""
+        if self.zeta > 0:
+            return f"modal zeta = {self.zeta:g}"
+        return f"joints {self.joint_damping:g} N m s/rad, drag {self.drag:g} N s/m"
 
     def frf(self, f_hz: ArrayLike | None = None) -> FrequencyResponse:
         """Acceleration transfer functions from the cart to the measured masses."""
@@ -95,7 +125,7 @@ class ExperimentModel:
         for key, values in (("length", lengths), ("mass", masses)):
             for val in np.atleast_1d(values):
                 kw = {"length": self.length, "mass": self.mass, key: float(val)}
-                g = ExperimentModel(zeta=self.zeta, **kw).gaps_hz()  # type: ignore[arg-type]
+                g = ExperimentModel(**kw).gaps_hz()  # type: ignore[arg-type]
                 out[key].append((float(val), *g["lattice"], *g["finite_chain"]))
         return out
 

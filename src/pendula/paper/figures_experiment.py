@@ -94,6 +94,10 @@ def experiment_panel(
     gaps = model.gaps_hz()
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.axvspan(*PAPER_SIMULATED_HZ, color="0.9", lw=0, label="paper: simulated gap")
+    fin_gap = gaps["finite_chain"]
+    ax.axvspan(
+        *fin_gap, ymax=0.04, color="C3", alpha=0.5, lw=0, label="this model: finite-chain gap"
+    )
     ax.axvline(PAPER_MEASURED_HZ[0], color="0.5", ls=":", lw=1, label="paper: measured gap")
     ax.axvline(PAPER_MEASURED_HZ[1], color="0.5", ls=":", lw=1)
     for j, m in enumerate(frf.masses):
@@ -104,9 +108,8 @@ def experiment_panel(
     ax.set_xlabel("frequency (Hz)")
     ax.set_ylabel(r"$|\ddot X_i/\ddot x|$ (dB)")
     ax.set_title(
-        f"experiment model: l = {100 * model.length:.2f} cm, "
-        + r"$\zeta$"
-        + f" = {model.zeta:g}, even masses 8-18"
+        f"experiment model: l = {100 * model.length:.2f} cm, {model.damping_label}",
+        fontsize=9,
     )
     ax.legend(ncol=3, fontsize=7, loc="lower left")
     ax.grid(True, alpha=0.3)
