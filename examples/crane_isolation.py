@@ -20,7 +20,12 @@ from pendula import Chain, Damping
 out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
 out.mkdir(parents=True, exist_ok=True)
 band = (12.0, 18.0)  # Hz, the trolley's vibration
-damping = Damping.modal(0.02)
+# Local, physical damping (keeps the gap): pin friction of 0.03 N m s/rad per joint (damping
+# ratios 0.8 % and 1.8 % at the gap's edges) and air drag linearised at 1 mm and 15 Hz:
+# 5e-4 N s/m on each small mass, 0.012 N s/m on the load (0.25 m^2, C_d = 1). Modal damping
+# would be a damper from every mass to the trolley, and fill the gap.
+drag = [5e-4] * 11 + [0.012]
+damping = Damping(joints=0.03, drag=drag)
 best = None
 for mu in np.linspace(0.1, 0.9, 17):
     chain = Chain.periodic(12, masses=[2.0, 2.0 * mu], lengths=[0.25], payload=100.0)
@@ -38,6 +43,19 @@ if best is None:
     raise SystemExit("no mass ratio puts the band inside a gap")
 mu, chain = best
 print(f"chosen mu = {mu:.2f} (the least contrast whose gap covers the band)")
+# The trivial answer: one pendulum of the same length and mass already isolates above its
+# resonance, as (w1 / w)^2. What the chain adds is the exponential attenuation in the gap.
+single = Chain([chain.masses.sum()], [chain.total_length], payload=chain.payload)
+f = np.linspace(*band, 200)
+worst_chain = chain.frequency_response(f, unit="hz", output="acceleration", damping=damping)
+worst_single = single.frequency_response(
+    f, unit="hz", output="acceleration", damping=Damping(joints=0.03, drag=0.012)
+)
+print(
+    f"worst level in {band[0]:g}-{band[1]:g} Hz: chain {worst_chain.db.max():.1f} dB, "
+    f"single pendulum of the same length and mass {worst_single.db.max():.1f} dB: "
+    f"the chain adds {worst_single.db.max() - worst_chain.db.max():.1f} dB"
+)
 chain.with_(name=f"crane chain, mu = {mu:.2f}").save(out / "crane_design.toml")
 frf = chain.frequency_response(
     np.linspace(0.2, 30, 1500), unit="hz", output="acceleration", damping=damping
