@@ -20,9 +20,10 @@ from pendula.time.excitations import (
 from pendula.time.fft2d import simulate_for_dispersion, spectral_dispersion
 
 
-def dense_eq8(chain: Chain, phi, dphi, xdd: float, c):  # type: ignore[no-untyped-def]
+def dense_eq8(chain: Chain, phi, dphi, xdd: float, c, xd: float = 0.0, cd=None):  # type: ignore[no-untyped-def]
     """phi'' from the paper's Eq. 8 with its dense, configuration-dependent mass matrix,
-    plus the generalised joint-damper torques."""
+    plus the generalised joint-damper torques and the generalised forces J^T F of a
+    horizontal drag F_i = -cd_i X_i' (J = dX/dphi, dense)."""
     l, g, S, n = chain.lengths, chain.g, chain.hanging_masses, chain.n
     idx = np.arange(n)
     M0 = l[:, None] * l[None, :] * S[np.maximum.outer(idx, idx)]
@@ -31,6 +32,10 @@ def dense_eq8(chain: Chain, phi, dphi, xdd: float, c):  # type: ignore[no-untype
     rel = np.diff(dphi, prepend=0.0)
     Q = -c * rel
     Q[:-1] += c[1:] * rel[1:]
+    if cd is not None:
+        J = -np.tril(np.ones((n, n))) * (l * np.cos(phi))[None, :]  # dX_i/dphi_j
+        F = -cd * (xd + J @ dphi)
+        Q = Q + J.T @ F
     return np.linalg.solve(M0 * np.cos(d), rhs + Q)
 
 
@@ -42,9 +47,10 @@ def test_nonlinear_rhs_against_dense_eq8(rng, make_random_chain, n: int) -> None
         phi = rng.uniform(-1.5, 1.5, n)
         dphi = rng.uniform(-3, 3, n)
         c = rng.uniform(0, 0.5, n)
-        xdd = rng.uniform(-5, 5)
-        ours = rhs(phi, dphi, xdd, chain.point_masses, chain.lengths, chain.g, c)
-        ref = dense_eq8(chain, phi, dphi, xdd, c)
+        cd = rng.uniform(0, 2.0, n) * (rng.uniform() < 0.8)
+        xdd, xd = rng.uniform(-5, 5, 2)
+        ours = rhs(phi, dphi, xdd, xd, chain.point_masses, chain.lengths, chain.g, c, cd)
+        ref = dense_eq8(chain, phi, dphi, xdd, c, xd, cd)
         assert np.max(np.abs(ours - ref)) <= 1e-10 * np.max(np.abs(ref))
 
 
@@ -70,7 +76,7 @@ def test_newmark_against_adaptive_linear(make_random_chain) -> None:  # type: ig
         errors = []
         for nt in (4001, 8001, 16001):  # second order: the error falls by 4 per halving
             t = np.linspace(0, 4, nt)
-            nm = chain.simulate(t, exc, damping=damping)
+            nm = chain.simulate(t, exc, damping=damping, substeps=1)
             ref = chain.simulate(t, exc, damping=damping, method="dop853", rtol=1e-11, atol=1e-15)
             errors.append(np.abs(nm.angles - ref.angles).max() / np.abs(ref.angles).max())
         assert errors[-1] < 1e-2

@@ -394,7 +394,8 @@ class Chain:
         method: str | None = None,
         rtol: float = 1e-9,
         atol: float = 1e-12,
-        substeps: int = 1,
+        substeps: int | None = None,
+        phase_error: float = 1e-3,
         progress: Callable[[int, int], None] | None = None,
     ) -> Simulation:
         """Time-domain simulation driven by the cart's motion; see :func:`pendula.simulate`."""
@@ -412,5 +413,6 @@ class Chain:
             rtol=rtol,
             atol=atol,
             substeps=substeps,
+            phase_error=phase_error,
             progress=progress,
         )

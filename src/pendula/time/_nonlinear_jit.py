@@ -5,6 +5,14 @@ length constraints differentiated twice, give a tridiagonal system for the tensi
 angular accelerations then follow from the components normal to the rods. Joint dampers
 enter as known forces normal to the rods (a generalised torque ``Q_i`` on ``phi_i`` is a
 force ``Q_i / l_i`` on mass ``i`` along the rod's normal, reacted at mass ``i - 1``).
+
+Drag (``cd``, N s/m per mass) is a *horizontal* force ``F_i = -cd_i X_i'`` on mass ``i``,
+``X_i' = x' - sum_{k<=i} l_k cos(phi_k) phi_k'`` its absolute horizontal velocity: the same
+dampers to the ground as in the linear model (:class:`pendula.Damping`), so the small-
+amplitude limit is the linear one exactly. Its generalised forces are
+``Q_j = sum_i F_i dX_i/dphi_j = l_j cos(phi_j) sum_{i>=j} cd_i X_i'`` (a suffix sum, O(n)),
+added to the joint torques; the power ``sum_i F_i X_i' = -sum_i cd_i X_i'^2`` is never
+positive (with the cart at rest the energy decays monotonically).
 """
 
 import numpy as np
@@ -19,18 +27,21 @@ __all__ = ["rhs", "rhs_alloc", "rk4"]
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
-def rhs(phi, dphi, xdd, im, il, l, g, c, T, sd, piv, cc, rr, P, out):
+def rhs(phi, dphi, xdd, xd, im, il, l, g, c, cd, T, sd, piv, cc, rr, P, out):
     # Forward pass: sines/cosines of the angle differences (one sin and one cos per link),
     # the tension equations and their elimination; backward pass: the tensions; last, the
     # angular accelerations. im = 1/m, il = 1/l. Work arrays:
     # T tensions, sd sin(phi[i+1] - phi[i]), piv pivots, cc super-diagonal
     # (-cos(phi[i+1] - phi[i]) / m[i]), rr eliminated right-hand side, P damper forces.
+    # xd is the cart's velocity, cd the drag coefficients (used only when nonzero).
     n = phi.size
     damped = False
+    dragged = False
     for i in range(n):
         if c[i] != 0.0:
             damped = True
-            break
+        if cd[i] != 0.0:
+            dragged = True
     if damped:
         for i in range(n):
             q = -c[i] * (dphi[i] - (dphi[i - 1] if i > 0 else 0.0))
@@ -40,6 +51,16 @@ def rhs(phi, dphi, xdd, im, il, l, g, c, T, sd, piv, cc, rr, P, out):
     else:
         for i in range(n):
             P[i] = 0.0
+    if dragged:
+        # cd_i X_i' into rr (free until the forward pass), then its suffix sums
+        vx = xd
+        for i in range(n):
+            vx -= l[i] * np.cos(phi[i]) * dphi[i]
+            rr[i] = cd[i] * vx
+        tail = 0.0
+        for i in range(n - 1, -1, -1):
+            tail += rr[i]
+            P[i] += np.cos(phi[i]) * tail
     s_i = np.sin(phi[0])
     c_i = np.cos(phi[0])
     s0, c0 = s_i, c_i
@@ -81,18 +102,20 @@ def rhs(phi, dphi, xdd, im, il, l, g, c, T, sd, piv, cc, rr, P, out):
 
 
 @nb.njit(cache=True)
-def rhs_alloc(phi, dphi, xdd, m, l, g, c):
+def rhs_alloc(phi, dphi, xdd, xd, m, l, g, c, cd):
     n = phi.size
     out = np.empty(n)
     rhs(
         phi,
         dphi,
         xdd,
+        xd,
         1.0 / m,
         1.0 / l,
         l,
         g,
         c,
+        cd,
         np.empty(n),
         np.zeros(n),
         np.empty(n),
@@ -105,12 +128,16 @@ def rhs_alloc(phi, dphi, xdd, m, l, g, c):
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
-def rk4(phi0, dphi0, acc, dt, substeps, nout, m, l, g, c):
-    # fixed-step RK4; acc holds the cart acceleration at every half step
-    # (2 * substeps * (nout - 1) + 1 samples); returns phi, dphi at the output times
+def rk4(phi0, dphi0, acc, vel, dt, substeps, nout, m, l, g, c, cd, rest, w_rest, limit):
+    # Fixed-step RK4; acc and vel hold the cart's acceleration and velocity at every half
+    # step (2 * substeps * (nout - 1) + 1 samples). Returns phi, dphi at the output times,
+    # a status (0 done, 1 step too large for the current frequencies, 2 not finite), the
+    # step reached and the frequency estimate there. The current top frequency is bounded
+    # by the at-rest one scaled by sqrt(max tension / rest tension) (the string's springs
+    # are T_i / l_i), plus the largest spin rate |phi_i'|.
     n = phi0.size
-    phi_out = np.empty((nout, n))
-    dphi_out = np.empty((nout, n))
+    phi_out = np.zeros((nout, n))
+    dphi_out = np.zeros((nout, n))
     y = phi0.copy()
     v = dphi0.copy()
     phi_out[0] = y
@@ -136,23 +163,33 @@ def rk4(phi0, dphi0, acc, dt, substeps, nout, m, l, g, c):
     for o in range(1, nout):
         for _ in range(substeps):
             j = 2 * step
-            rhs(y, v, acc[j], im, il, l, g, c, T, a, b, cc, rt, P, k1)
+            rhs(y, v, acc[j], vel[j], im, il, l, g, c, cd, T, a, b, cc, rt, P, k1)
+            ratio = 0.0
+            spin = 0.0
+            for i in range(n):
+                ratio = max(ratio, abs(T[i]) / rest[i])
+                spin = max(spin, abs(v[i]))
+            w = w_rest * np.sqrt(ratio) + spin
+            if not np.isfinite(w):
+                return phi_out[:o], dphi_out[:o], 2, step, w
+            if h * w > limit:
+                return phi_out[:o], dphi_out[:o], 1, step, w
             for i in range(n):
                 yt[i] = y[i] + 0.5 * h * v[i]
                 v2[i] = v[i] + 0.5 * h * k1[i]
-            rhs(yt, v2, acc[j + 1], im, il, l, g, c, T, a, b, cc, rt, P, k2)
+            rhs(yt, v2, acc[j + 1], vel[j + 1], im, il, l, g, c, cd, T, a, b, cc, rt, P, k2)
             for i in range(n):
                 yt[i] = y[i] + 0.5 * h * v2[i]
                 v3[i] = v[i] + 0.5 * h * k2[i]
-            rhs(yt, v3, acc[j + 1], im, il, l, g, c, T, a, b, cc, rt, P, k3)
+            rhs(yt, v3, acc[j + 1], vel[j + 1], im, il, l, g, c, cd, T, a, b, cc, rt, P, k3)
             for i in range(n):
                 yt[i] = y[i] + h * v3[i]
                 vt[i] = v[i] + h * k3[i]
-            rhs(yt, vt, acc[j + 2], im, il, l, g, c, T, a, b, cc, rt, P, k4)
+            rhs(yt, vt, acc[j + 2], vel[j + 2], im, il, l, g, c, cd, T, a, b, cc, rt, P, k4)
             for i in range(n):
                 y[i] += h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + vt[i])
                 v[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
             step += 1
         phi_out[o] = y
         dphi_out[o] = v
-    return phi_out, dphi_out
+    return phi_out, dphi_out, 0, step, 0.0

@@ -1,6 +1,13 @@
 """Cart excitations: prescribed cart motions with consistent position, velocity and
 acceleration (SI units: m, m/s, m/s^2; times in s, frequencies in Hz).
 
+Every excitation knows the band it drives: :meth:`Excitation.max_frequency` is the frequency
+(Hz) above which the spectrum of the cart's acceleration stays below ``level`` times its
+peak (closed-form envelopes of each shape, on the safe side). The linear integrator chooses
+its step from it (see :func:`pendula.simulate`). Every parameter is checked on construction:
+a NaN or infinite amplitude, phase or start time raises
+:class:`~pendula.core.errors.ParameterError` naming it.
+
 Examples
 --------
 >>> import numpy as np
@@ -9,6 +16,8 @@ Examples
 >>> t = np.linspace(0, 3, 7)
 >>> bool(np.allclose(b.position(t)[[0, -1]], 0.0))
 True
+>>> round(b.max_frequency(), 2)   # Hz: the -60 dB edge of the acceleration spectrum
+7.82
 """
 
 from __future__ import annotations
@@ -37,11 +46,48 @@ __all__ = [
 Array = NDArray[np.float64]
 
 
+def _finite(name: str, value: Any) -> float:
+    """``value`` as a finite float, or a ParameterError naming ``name``."""
+    if isinstance(value, bool):
+        raise ParameterError(name, "a finite number", value)
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(name, "a finite number", value) from None
+    if not np.isfinite(x):
+        raise ParameterError(name, "a finite number", value)
+    return x
+
+
+def _positive(name: str, value: Any) -> float:
+    if isinstance(value, bool):
+        raise ParameterError(name, "a finite number > 0", value)
+    return v.positive_scalar(name, value)
+
+
+def _check_level(level: Any) -> float:
+    lv = _finite("level", level)
+    if not 0 < lv < 1:
+        raise ParameterError("level", "in (0, 1) (a fraction of the spectrum's peak)", level)
+    return lv
+
+
+def _set(obj: Any, name: str, value: float) -> None:
+    object.__setattr__(obj, name, value)
+
+
 class Excitation:
-    """Base class: a cart motion ``x(t)``. Subclasses define :meth:`_pva`."""
+    """Base class: a cart motion ``x(t)``. Subclasses define :meth:`_pva` and
+    :meth:`max_frequency` (the base class's is ``inf``: an unknown band)."""
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:  # pragma: no cover - abstract
         raise NotImplementedError
+
+    def max_frequency(self, level: float = 1e-3) -> float:
+        """Frequency, Hz, above which the cart acceleration's spectrum stays below ``level``
+        times its peak (``inf`` when unknown)."""
+        _check_level(level)
+        return float("inf")
 
     def position(self, t: ArrayLike) -> Array:
         """Cart position, m."""
@@ -74,6 +120,10 @@ class Excitation:
 class Rest(Excitation):
     """The cart stays at rest."""
 
+    def max_frequency(self, level: float = 1e-3) -> float:
+        _check_level(level)
+        return 0.0
+
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
         z = np.zeros_like(t)
         return z, z.copy(), z.copy()
@@ -88,7 +138,14 @@ class Harmonic(Excitation):
     phase: float = 0.0
 
     def __post_init__(self) -> None:
-        v.positive_scalar("frequency", self.frequency)
+        _set(self, "frequency", _positive("frequency", self.frequency))
+        _set(self, "amplitude", _finite("amplitude", self.amplitude))
+        _set(self, "phase", _finite("phase", self.phase))
+
+    def max_frequency(self, level: float = 1e-3) -> float:
+        """The tone's frequency."""
+        _check_level(level)
+        return float(self.frequency)
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
         w = 2 * np.pi * self.frequency
@@ -109,12 +166,30 @@ class ToneBurst(Excitation):
     t0: float = 0.0
 
     def __post_init__(self) -> None:
-        v.positive_scalar("f0", self.f0)
-        v.positive_scalar("cycles", self.cycles)
+        _set(self, "f0", _positive("f0", self.f0))
+        _set(self, "cycles", _positive("cycles", self.cycles))
+        _set(self, "amplitude", _finite("amplitude", self.amplitude))
+        _set(self, "t0", _finite("t0", self.t0))
 
     @property
     def duration(self) -> float:
         return self.cycles / self.f0
+
+    def max_frequency(self, level: float = 1e-3) -> float:
+        """The larger of two envelopes of the acceleration spectrum relative to its peak:
+        the Hann window's lobes, ``(f/f0)^2 / (pi k^3)`` at ``k = (f - f0) T`` bins, and the
+        tail of the two kinks of the acceleration at the burst's ends (the jerk jumps by
+        ``6 a w0 (pi/T)^2``), ``6 f0^2 / (pi N^3 f^2)`` for ``N`` cycles (the lobes hold
+        within 12 bins of ``f0``; the tail is taken 10 % wide). Checked against the FFT of
+        the burst for 1 to 40 cycles (``tests/test_time_excitations.py``)."""
+        lv = _check_level(level)
+        n = self.cycles
+        r = 1.0
+        for _ in range(40):  # fixed point of r = 1 + (r^2 / (pi level))^(1/3) / N
+            r = 1 + (r * r / (np.pi * lv)) ** (1 / 3) / n
+        lobe = r if (r - 1) * n <= 12 else 1.0  # the lobes' envelope holds near f0 only
+        tail = 1.1 * float(np.sqrt(6 / (np.pi * n**3 * lv)))
+        return float(self.f0 * max(lobe, tail))
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
         T, w = self.duration, 2 * np.pi * self.f0
@@ -144,11 +219,25 @@ class Sweep(Excitation):
     kind: str = "linear"
 
     def __post_init__(self) -> None:
-        v.positive_scalar("f_start", self.f_start)
-        v.positive_scalar("f_end", self.f_end)
-        v.positive_scalar("duration", self.duration)
+        _set(self, "f_start", _positive("f_start", self.f_start))
+        _set(self, "f_end", _positive("f_end", self.f_end))
+        _set(self, "duration", _positive("duration", self.duration))
+        _set(self, "amplitude", _finite("amplitude", self.amplitude))
         if self.kind not in ("linear", "log"):
             raise ParameterError("kind", "'linear' or 'log'", self.kind)
+
+    def max_frequency(self, level: float = 1e-3) -> float:
+        """The sweep's top frequency, or the tail of the acceleration's jump to zero at the
+        end (``J / (2 pi f)`` against the stationary-phase peak ``a w^2 / (2 sqrt(rate))``),
+        whichever is higher."""
+        lv = _check_level(level)
+        f0, f1, T = self.f_start, self.f_end, self.duration
+        rate = abs(f1 - f0) / T if self.kind == "linear" else abs(np.log(f1 / f0)) / T * f1
+        rate = max(rate, 1 / T**2)  # a constant tone: peak ~ a w^2 T / 2
+        w = 2 * np.pi * f1
+        jump = w * w + 2 * np.pi * rate
+        peak = w * w / (2 * np.sqrt(rate))
+        return float(max(f0, f1, jump / (2 * np.pi * lv * peak)))
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
         f0, f1, T = self.f_start, self.f_end, self.duration
@@ -192,7 +281,10 @@ class Pulse(Excitation):
     t0: float | None = None
 
     def __post_init__(self) -> None:
-        v.positive_scalar("f_peak", self.f_peak)
+        _set(self, "f_peak", _positive("f_peak", self.f_peak))
+        _set(self, "amplitude", _finite("amplitude", self.amplitude))
+        if self.t0 is not None:
+            _set(self, "t0", _finite("t0", self.t0))
 
     @property
     def sigma(self) -> float:
@@ -201,6 +293,15 @@ class Pulse(Excitation):
     @property
     def center(self) -> float:
         return 5 * self.sigma if self.t0 is None else float(self.t0)
+
+    def max_frequency(self, level: float = 1e-3) -> float:
+        """Where the acceleration spectrum ``(f/f_peak)^2 exp(1 - (f/f_peak)^2)`` (1 at the
+        peak) falls to ``level`` (3.18 ``f_peak`` at 1e-3)."""
+        lv = _check_level(level)
+        r2 = 1.0
+        for _ in range(60):  # r^2 = 1 + ln(1/level) + ln(r^2), increasing to the root
+            r2 = 1 + np.log(1 / lv) + np.log(max(r2, 1.0))
+        return float(self.f_peak * np.sqrt(r2))
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
         s = self.sigma
@@ -221,9 +322,10 @@ class PointToPoint(Excitation):
     t0: float = 0.0
 
     def __post_init__(self) -> None:
-        v.positive_scalar("distance", self.distance)
-        v.positive_scalar("v_max", self.v_max)
-        v.positive_scalar("a_max", self.a_max)
+        _set(self, "distance", _positive("distance", self.distance))
+        _set(self, "v_max", _positive("v_max", self.v_max))
+        _set(self, "a_max", _positive("a_max", self.a_max))
+        _set(self, "t0", _finite("t0", self.t0))
 
     @property
     def profile(self) -> tuple[float, float, float]:
@@ -238,6 +340,13 @@ class PointToPoint(Excitation):
     def duration(self) -> float:
         ta, tc, _ = self.profile
         return 2 * ta + tc
+
+    def max_frequency(self, level: float = 1e-3) -> float:
+        """The acceleration jumps by ``a_max`` four times: its spectrum falls as
+        ``4 a_max / (2 pi f)`` against a peak of about ``a_max t_accel``, so it is below
+        ``level`` of the peak above ``2 / (pi t_accel level)``."""
+        lv = _check_level(level)
+        return float(2 / (np.pi * self.profile[0] * lv))
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
         ta, tc, vt = self.profile
@@ -262,7 +371,8 @@ class PointToPoint(Excitation):
 class Sampled(Excitation):
     """A user's sampled cart motion: ``values`` of ``kind`` ("position" or "acceleration")
     at times ``t``. Positions are interpolated by a cubic spline (velocity and acceleration
-    from its derivatives); accelerations linearly, integrated from rest."""
+    from its derivatives); accelerations linearly, integrated from rest. Every sample must
+    be finite (a NaN raises ParameterError naming its index)."""
 
     def __init__(self, t: ArrayLike, values: ArrayLike, kind: str = "position") -> None:
         from scipy.interpolate import CubicSpline
@@ -290,18 +400,47 @@ class Sampled(Excitation):
 
     @classmethod
     def from_csv(cls, path: str | Path, kind: str = "position") -> Sampled:
-        """Read two columns (time in s, value) from a CSV file (a header line is skipped)."""
+        """Read two columns (time in s, value) from a CSV file.
+
+        One header line is allowed (the first non-empty line, if it is not numeric); blank
+        lines and lines starting with ``#`` are skipped. Every other row must hold two finite
+        numbers: a NaN, an empty field or text raises ParameterError naming the file and
+        line (rows are never dropped silently)."""
         p = Path(path)
         if not p.is_file():
             raise ParameterError("path", "an existing CSV file", str(p))
         try:
-            data = np.genfromtxt(p, delimiter=",", skip_header=0)
-        except ValueError as exc:
-            raise ParameterError("path", "a CSV file of two numeric columns", str(exc)) from None
-        data = data[~np.isnan(data).any(axis=1)] if data.ndim == 2 else data
-        if data.ndim != 2 or data.shape[1] < 2:
-            raise ParameterError("path", "a CSV file of two numeric columns (t, value)", str(p))
+            text = p.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ParameterError("path", "a readable UTF-8 CSV file", str(p), str(exc)) from None
+        rows: list[tuple[float, float]] = []
+        first = True
+        for lineno, raw in enumerate(text.splitlines(), start=1):
+            line = raw.strip()
+            if not line or line.startswith("#"):
+                continue
+            fields = [f.strip() for f in line.split(",")]
+            try:
+                row = (float(fields[0]), float(fields[1]))
+            except (ValueError, IndexError):
+                if first:  # the header
+                    first = False
+                    continue
+                raise ParameterError(f"{p} line {lineno}", "two numbers (t, value)", line) from None
+            first = False
+            if not np.isfinite(row).all():
+                raise ParameterError(f"{p} line {lineno}", "two finite numbers (t, value)", line)
+            rows.append(row)
+        if len(rows) < 4:
+            raise ParameterError("path", "a CSV file of at least 4 rows (t, value)", str(p))
+        data = np.array(rows)
         return cls(data[:, 0], data[:, 1], kind=kind)
+
+    def max_frequency(self, level: float = 1e-3) -> float:
+        """The Nyquist frequency of the samples, ``1 / (2 min dt)``: the interpolant holds
+        nothing the samples resolve above it (its kinks add a tail falling as ``1/f^2``)."""
+        _check_level(level)
+        return float(0.5 / np.min(np.diff(self.t)))
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
         inside = (t >= self.t[0]) & (t <= self.t[-1])

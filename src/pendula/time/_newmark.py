@@ -1,0 +1,182 @@
+"""The linear integrator: average-acceleration Newmark in the beaded-string offsets, with the
+inner step chosen for a stated phase error (internal; see :func:`pendula.simulate`).
+
+Accuracy. For an undamped mode of frequency ``w`` the scheme (the trapezoidal rule) is
+exactly energy-conserving and advances the phase by ``2 arctan(w h / 2)`` per step instead
+of ``w h``: the period is stretched by ``(w h / 2) / arctan(w h / 2) - 1 ~ (w h)^2 / 12``,
+and over a run of ``T`` seconds the phase lags by ``T w^3 h^2 / 12`` rad. The forced
+response at a frequency ``w`` is off by the same relative ``(w h)^2 / 12``, without
+accumulating. The step ``h`` is chosen so that both stay below ``phase_error`` at the
+highest frequency that matters:
+
+* the excitation's band edge ``w_e`` (2 pi :meth:`Excitation.max_frequency` at the level
+  ``phase_error``: the modes above it are driven at less than ``phase_error`` of the peak,
+  so even a full phase error there stays within the bound), and no higher than the chain's
+  top natural frequency ``w_top``;
+* ``w_top`` itself when the chain starts away from rest (``phi0`` or ``dphi0`` nonzero),
+  since the initial state excites every mode.
+
+``h = sqrt(12 phase_error / (w^2 max(w T, 1)))``, and the output spacing is split into
+``ceil(dt / h)`` substeps. A run that would take more than :data:`MAX_WORK` link-steps is
+refused with the numbers and the remedies.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..core.errors import TooLargeError
+from ..model.damping import Damping
+from ..model.linear import offsets_to_angles, to_banded
+from .excitations import Excitation
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..model.chain import Chain
+
+__all__ = ["MAX_WORK", "top_frequency", "newmark_substeps", "newmark", "string_damping"]
+
+Array = NDArray[np.float64]
+
+#: Largest number of link-steps (inner steps times links) the Newmark integrator takes
+#: before refusing (about a minute of computing).
+MAX_WORK: float = 1e10
+
+#: Inner steps per block: the excitation is evaluated one block at a time.
+_BLOCK = 1 << 17
+
+
+def top_frequency(chain: Chain) -> float:
+    """The chain's highest natural frequency, rad/s (O(n): one eigenvalue by index)."""
+    from ..spectrum.eigvals import eigenvalues_by_index
+
+    d, e = chain.linear().symmetric_tridiagonal
+    lam = eigenvalues_by_index(d, e, [chain.n - 1])
+    return float(np.sqrt(max(float(lam[0]), 0.0)))
+
+
+def phase_lag(omega: float, h: float, span: float) -> float:
+    """Newmark's accumulated phase lag, rad, of a mode at ``omega`` over ``span`` s (the
+    forced-response error ``(omega h)^2 / 12`` when that is larger)."""
+    wh = omega * h
+    per_step = wh - 2 * np.arctan(wh / 2)  # ~ (w h)^3 / 12
+    return float(max(per_step * span / h if h > 0 else 0.0, wh * wh / 12))
+
+
+def newmark_substeps(
+    chain: Chain,
+    exc: Excitation,
+    dt: float,
+    nt: int,
+    free: bool,
+    phase_error: float,
+    substeps: int | None,
+) -> tuple[int, dict[str, Any]]:
+    """Substeps per output interval and a description of the accuracy (``info``)."""
+    span = dt * (nt - 1)
+    w_top = top_frequency(chain)
+    w_exc = 2 * np.pi * exc.max_frequency(level=phase_error)
+    w = w_top if free else min(w_exc, w_top)
+    if substeps is None:
+        if w <= 0:
+            sub = 1
+        else:
+            h_max = np.sqrt(12 * phase_error / (w * w * max(w * span, 1.0)))
+            sub = max(1, int(np.ceil(dt / h_max * (1 + 1e-12))))
+    else:
+        sub = substeps
+    work = float(sub) * (nt - 1) * chain.n
+    if work > MAX_WORK:
+        need = sub * (nt - 1)
+        raise TooLargeError(
+            f"simulate: a phase error below {phase_error:g} rad at {w:.4g} rad/s over "
+            f"{span:.4g} s needs Newmark steps of {dt / sub:.3g} s, {need:.3g} steps for "
+            f"{chain.n} links ({work:.3g} link-steps, above {MAX_WORK:.0e}); allow a larger "
+            "phase_error, give substeps explicitly, shorten the run, excite a narrower band, "
+            'or use method="dop853"'
+        )
+    h = dt / sub
+    info = {
+        "substeps": sub,
+        "step": h,
+        "omega_resolved": w,
+        "omega_top": w_top,
+        "omega_excitation": w_exc,
+        "phase_error": phase_lag(w, h, span) if w > 0 else 0.0,
+    }
+    return sub, info
+
+
+def string_damping(chain: Chain, d: Damping) -> tuple[Any, Any, Array]:
+    """``K_u``, the damping ``C_u`` of the offsets (Rayleigh, joints and drag, sparse) and
+    the drag coefficients (the forcing ``c x'``)."""
+    from scipy.sparse import diags
+
+    lin = chain.linear()
+    n = chain.n
+    o = lin.string_stiffness_offdiagonal
+    Ku = diags([o, lin.string_stiffness_diagonal, o], [-1, 0, 1], format="csr")
+    cdrag = d.drag_coefficients(n) if d.has_drag else np.zeros(n)
+    C = (d.alpha * diags([chain.point_masses], [0]) + d.beta * Ku + diags([cdrag], [0])).tocsr()
+    if d.has_joints:
+        cd, co = d.phi_damping_tridiagonal(chain)
+        Cphi = diags([co, cd, co], [-1, 0, 1], format="csr")
+        # phi = L^-1 u with L^-1 = diag(1/l) (I - shift): phi_i = (u_i - u_{i-1}) / l_i
+        Binv = diags([1 / chain.lengths], [0]) @ diags([np.ones(n), -np.ones(n - 1)], [0, -1])
+        C = C + (Binv.T @ Cphi @ Binv)
+    return Ku, C.tocsr(), cdrag
+
+
+def newmark(
+    chain: Chain,
+    t: Array,
+    exc: Excitation,
+    d: Damping,
+    phi0: Array,
+    dphi0: Array,
+    sub: int,
+    progress: Callable[[int, int], None] | None,
+) -> tuple[Array, Array]:
+    """Angles and angular velocities on ``t`` with ``sub`` Newmark steps per interval."""
+    from scipy.linalg import cholesky_banded
+
+    from ._newmark_jit import newmark_block
+
+    n = chain.n
+    m = chain.point_masses
+    Ku, C, cdrag = string_damping(chain, d)
+    dt = float(t[1] - t[0])
+    h = dt / sub
+    bw = 2 if d.has_joints else 1
+    Keff = Ku + (0.5 / (0.25 * h)) * C
+    Keff = Keff + _diag(m / (0.25 * h * h), n)
+    factor = np.ascontiguousarray(cholesky_banded(to_banded(Keff, bw, 0), lower=True))
+    Cb = np.ascontiguousarray(to_banded(C, bw, 0))
+    _, v0, a0 = exc._pva(t[:1])
+    u = np.cumsum(chain.lengths * phi0)
+    vel = np.cumsum(chain.lengths * dphi0)
+    a = (m * a0[0] + cdrag * v0[0] - C @ vel - Ku @ u) / m
+    U = np.empty((t.size, n))
+    V = np.empty((t.size, n))
+    U[0], V[0] = u, vel
+    per = max(1, _BLOCK // sub)  # outputs per block
+    k = 1
+    while k < t.size:
+        nb = min(per, t.size - k)
+        j = np.arange(nb * sub + 1)
+        inner = t[0] + dt * ((k - 1) + j / sub)
+        _, xd, xdd = exc._pva(inner)
+        newmark_block(u, vel, a, m, Cb, factor, cdrag, xdd, xd, h, sub, U[k : k + nb], V[k : k + nb])
+        k += nb
+        if progress:
+            progress(k - 1, t.size - 1)
+    return offsets_to_angles(U, chain.lengths), offsets_to_angles(V, chain.lengths)
+
+
+def _diag(values: Array, n: int) -> Any:
+    from scipy.sparse import diags
+
+    return diags([values], [0], shape=(n, n))
