@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..core import validate as v
 from ..core.results import Result
-from ..core.units import check_unit, to_rad_s
+from ..core.units import check_memory, check_unit, to_rad_s
 
 if TYPE_CHECKING:  # pragma: no cover
     from .equivalent import EquivalentLattice
@@ -236,6 +236,9 @@ def dispersion(chain: Any, nbeta: int = 201) -> Dispersion:
     """
     lat = _lattice(chain)
     nbeta = v.positive_int("nbeta", nbeta, minimum=2)
+    p = int(np.size(lat.cell_masses))
+    # the complex cell matrices (K, the scaled A and LAPACK's copy) and the branches
+    check_memory(8.0 * nbeta * (6 * p * p + 2 * p + 2), f"dispersion (nbeta={nbeta}, {p} branches)")
     beta = np.linspace(0.0, np.pi, nbeta)
     w = bloch_frequencies(lat, beta)
     edges = _edges(lat)

@@ -70,7 +70,9 @@ def ivp(
             out = np.concatenate((y[n:], rhs(y[:n], y[n:], xdd, xd, m, ell, g, c, cd)))
             if not np.isfinite(out).all():
                 raise ParameterError(
-                    "phi0/dphi0", "a motion the integrator can follow", detail=f"not finite at t={tt:.6g} s"
+                    "phi0/dphi0",
+                    "a motion the integrator can follow",
+                    detail=f"not finite at t={tt:.6g} s",
                 )
             return out
     else:
@@ -145,9 +147,22 @@ def rk4(
     cd = d.drag_coefficients(n) if d.has_drag else np.zeros(n)
     rest = chain.g * chain.hanging_masses
     phi, dphi, status, step, w = kernels()["rk4"](
-        phi0, dphi0, acc, vel, h, substeps, t.size, chain.point_masses, chain.lengths,
-        chain.g, c, cd, rest, w_top, RK4_LIMIT,
-    )  # fmt: skip
+        phi0,
+        dphi0,
+        acc,
+        vel,
+        h,
+        substeps,
+        t.size,
+        chain.point_masses,
+        chain.lengths,
+        chain.g,
+        c,
+        cd,
+        rest,
+        w_top,
+        RK4_LIMIT,
+    )
     if status:
         when = float(t[0] + step * h)
         if status == 1:
@@ -163,7 +178,6 @@ def rk4(
             "substeps",
             "small enough to keep the RK4 solution finite",
             substeps,
-            detail=f"the state is not finite at t={when:.6g} s; use "
-            + remedy.format(2 * substeps),
+            detail=f"the state is not finite at t={when:.6g} s; use " + remedy.format(2 * substeps),
         )
     return phi, dphi

@@ -42,8 +42,8 @@ __all__ = ["MAX_WORK", "top_frequency", "newmark_substeps", "newmark", "string_d
 Array = NDArray[np.float64]
 
 #: Largest number of link-steps (inner steps times links) the Newmark integrator takes
-#: before refusing (about a minute of computing).
-MAX_WORK: float = 1e10
+#: before refusing (about 20 ns each: a minute or two of computing).
+MAX_WORK: float = 5e9
 
 #: Inner steps per block: the excitation is evaluated one block at a time.
 _BLOCK = 1 << 17
@@ -151,9 +151,9 @@ def newmark(
     dt = float(t[1] - t[0])
     h = dt / sub
     bw = 2 if d.has_joints else 1
-    Keff = Ku + (0.5 / (0.25 * h)) * C
-    Keff = Keff + _diag(m / (0.25 * h * h), n)
-    factor = np.ascontiguousarray(cholesky_banded(to_banded(Keff, bw, 0), lower=True))
+    Meff = (h * h / 4) * Ku + (h / 2) * C + _diag(m, n)
+    factor = np.ascontiguousarray(cholesky_banded(to_banded(Meff, bw, 0), lower=True))
+    Kb = np.ascontiguousarray(to_banded(Ku, bw, 0))
     Cb = np.ascontiguousarray(to_banded(C, bw, 0))
     _, v0, a0 = exc._pva(t[:1])
     u = np.cumsum(chain.lengths * phi0)
@@ -169,7 +169,9 @@ def newmark(
         j = np.arange(nb * sub + 1)
         inner = t[0] + dt * ((k - 1) + j / sub)
         _, xd, xdd = exc._pva(inner)
-        newmark_block(u, vel, a, m, Cb, factor, cdrag, xdd, xd, h, sub, U[k : k + nb], V[k : k + nb])
+        newmark_block(
+            u, vel, a, m, Kb, Cb, factor, cdrag, xdd, xd, h, sub, U[k : k + nb], V[k : k + nb]
+        )
         k += nb
         if progress:
             progress(k - 1, t.size - 1)

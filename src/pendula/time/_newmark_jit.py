@@ -1,9 +1,11 @@
 """numba kernel of the average-acceleration Newmark scheme on a banded system (internal).
 
 ``m u'' + C u' + K u = m x'' + c_drag x'`` with ``m`` diagonal and ``C``, ``K`` symmetric
-banded (lower storage ``B[k, j] = A[j + k, j]``); the effective stiffness
-``K + C gamma / (beta h) + m / (beta h^2)`` is factored once (banded Cholesky, lower storage),
-so each step is one banded product and one banded solve, O(n).
+banded (lower storage ``B[k, j] = A[j + k, j]``), ``beta = 1/4``, ``gamma = 1/2``, solved
+for the new accelerations: the effective mass ``m + C h/2 + K h^2/4`` is factored once
+(banded Cholesky, lower storage), so each step is two banded products and one banded
+solve, O(n), and no term is divided by ``h^2`` (round-off stays at ~1e-13 per step even
+for ``w h ~ 1e-4``).
 """
 
 import numpy as np
@@ -15,7 +17,7 @@ nb = load_numba()
 __all__ = ["newmark_block"]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def _symv(B, x, out):
     bw = B.shape[0] - 1
     n = x.size
@@ -28,7 +30,7 @@ def _symv(B, x, out):
             out[j] += b * x[j + k]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def _cho_solve(L, b, x):
     bw = L.shape[0] - 1
     n = b.size
@@ -44,32 +46,34 @@ def _cho_solve(L, b, x):
         x[i] = s / L[0, i]
 
 
-@nb.njit(cache=True)
-def newmark_block(u, v, a, m, C, L, cdrag, acc, vel, h, sub, U, V):
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def newmark_block(u, v, a, m, K, C, L, cdrag, acc, vel, h, sub, U, V):
     # Advance (u, v, a) in place by U.shape[0] * sub steps of h, storing u, v after every
     # sub steps. acc[s], vel[s] are the cart's acceleration and velocity at inner step s
-    # (s = 0 is the start of the block).
-    beta, gamma = 0.25, 0.5
-    c1, c2, c3 = 1 / (beta * h * h), 1 / (beta * h), 1 / (2 * beta) - 1
-    d1, d2, d3 = gamma / (beta * h), gamma / beta - 1, h * (gamma / (2 * beta) - 1)
+    # (s = 0 is the start of the block). Acceleration form (no 1/h^2 cancellation):
+    # (m + C h/2 + K h^2/4) a' = f' - C (v + a h/2) - K (u + h v + a h^2/4).
     n = u.size
     w = np.empty(n)
     r = np.empty(n)
-    un = np.empty(n)
+    q = np.empty(n)
+    an = np.empty(n)
+    hh = h * h / 4
     s = 0
     for o in range(U.shape[0]):
         for _ in range(sub):
             s += 1
             for i in range(n):
-                w[i] = d1 * u[i] + d2 * v[i] + d3 * a[i]
+                w[i] = v[i] + 0.5 * h * a[i]
             _symv(C, w, r)
             for i in range(n):
-                r[i] += m[i] * (acc[s] + c1 * u[i] + c2 * v[i] + c3 * a[i]) + cdrag[i] * vel[s]
-            _cho_solve(L, r, un)
+                w[i] = u[i] + h * v[i] + hh * a[i]
+            _symv(K, w, q)
             for i in range(n):
-                an = c1 * (un[i] - u[i]) - c2 * v[i] - c3 * a[i]
-                v[i] += h * ((1 - gamma) * a[i] + gamma * an)
-                u[i] = un[i]
-                a[i] = an
+                r[i] = m[i] * acc[s] + cdrag[i] * vel[s] - r[i] - q[i]
+            _cho_solve(L, r, an)
+            for i in range(n):
+                u[i] += h * v[i] + hh * (a[i] + an[i])
+                v[i] += 0.5 * h * (a[i] + an[i])
+                a[i] = an[i]
         U[o] = u
         V[o] = v

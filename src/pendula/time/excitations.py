@@ -17,7 +17,7 @@ Examples
 >>> bool(np.allclose(b.position(t)[[0, -1]], 0.0))
 True
 >>> round(b.max_frequency(), 2)   # Hz: the -60 dB edge of the acceleration spectrum
-7.82
+8.6
 """
 
 from __future__ import annotations
@@ -227,38 +227,47 @@ class Sweep(Excitation):
             raise ParameterError("kind", "'linear' or 'log'", self.kind)
 
     def max_frequency(self, level: float = 1e-3) -> float:
-        """The sweep's top frequency, or the tail of the acceleration's jump to zero at the
-        end (``J / (2 pi f)`` against the stationary-phase peak ``a w^2 / (2 sqrt(rate))``),
-        whichever is higher."""
+        """The sweep's top frequency, or where the tail of its abrupt start and end falls to
+        ``level`` of the stationary-phase peak ``a w^2 / (2 sqrt(rate))``: the jumps of the
+        acceleration ``J`` and of the jerk ``Jk`` at both ends give ``J / w + Jk / w^2``."""
         lv = _check_level(level)
         f0, f1, T = self.f_start, self.f_end, self.duration
         rate = abs(f1 - f0) / T if self.kind == "linear" else abs(np.log(f1 / f0)) / T * f1
         rate = max(rate, 1 / T**2)  # a constant tone: peak ~ a w^2 T / 2
-        w = 2 * np.pi * f1
-        jump = w * w + 2 * np.pi * rate
-        peak = w * w / (2 * np.sqrt(rate))
-        return float(max(f0, f1, jump / (2 * np.pi * lv * peak)))
+        top = max(f0, f1)
+        w = 2 * np.pi * top
+        peak = abs(self.amplitude) * w * w / (2 * np.sqrt(rate))
+        if peak == 0:
+            return float(top)
+        ends = np.array([0.0, T])
+        jump = float(np.abs(self._pva(ends)[2]).sum())
+        jerk = float(np.abs(self._jerk(ends)).sum())
+        lp = lv * peak  # solve lp w^2 = jump w + jerk
+        wt = (jump + np.sqrt(jump * jump + 4 * lp * jerk)) / (2 * lp)
+        return float(max(top, 1.25 * wt / (2 * np.pi)))  # the tail taken 25 % wide
 
-    def _pva(self, t: Array) -> tuple[Array, Array, Array]:
+    def _phase(self, t: Array) -> tuple[Array, Array, Array, Array]:
         f0, f1, T = self.f_start, self.f_end, self.duration
         tc = np.clip(t, 0, T)
         if self.kind == "linear":
             k = (f1 - f0) / T
             theta = 2 * np.pi * (f0 * tc + k * tc**2 / 2)
             dtheta = 2 * np.pi * (f0 + k * tc)
-            ddtheta = np.full_like(tc, 2 * np.pi * k)
-        else:
-            r = np.log(f1 / f0) / T
-            if abs(r) < 1e-300:
-                theta, dtheta, ddtheta = (
-                    2 * np.pi * f0 * tc,
-                    np.full_like(tc, 2 * np.pi * f0),
-                    0 * tc,
-                )
-            else:
-                theta = 2 * np.pi * f0 * (np.exp(r * tc) - 1) / r
-                dtheta = 2 * np.pi * f0 * np.exp(r * tc)
-                ddtheta = r * dtheta
+            return theta, dtheta, np.full_like(tc, 2 * np.pi * k), 0 * tc
+        r = np.log(f1 / f0) / T
+        if abs(r) < 1e-300:
+            return 2 * np.pi * f0 * tc, np.full_like(tc, 2 * np.pi * f0), 0 * tc, 0 * tc
+        dtheta = 2 * np.pi * f0 * np.exp(r * tc)
+        return 2 * np.pi * f0 * (np.exp(r * tc) - 1) / r, dtheta, r * dtheta, r * r * dtheta
+
+    def _jerk(self, t: Array) -> Array:
+        th, d1, d2, d3 = self._phase(t)
+        s, c = np.sin(th), np.cos(th)
+        return np.asarray(self.amplitude * (-c * d1**3 - 3 * s * d1 * d2 + c * d3))
+
+    def _pva(self, t: Array) -> tuple[Array, Array, Array]:
+        T = self.duration
+        theta, dtheta, ddtheta, _ = self._phase(t)
         a = self.amplitude
         s, c = np.sin(theta), np.cos(theta)
         on = (t >= 0) & (t <= T)

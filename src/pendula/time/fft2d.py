@@ -87,7 +87,9 @@ def simulate_for_dispersion(
     t_end = periods * 2 * np.pi / chain.omega0
     t = np.arange(int(np.ceil(t_end / dt)) + 1) * dt
     pulse = Pulse(f_peak=pulse_peak * top / (2 * np.pi), amplitude=amplitude)
-    return chain.simulate(t, pulse)
+    # a phase error of 0.05 rad over the run shifts a spectral line by < 1 % of the FFT's
+    # frequency bin: far below what the 2D transform resolves
+    return chain.simulate(t, pulse, phase_error=0.05)
 
 
 def spectral_dispersion(

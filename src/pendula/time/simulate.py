@@ -65,7 +65,13 @@ def _initial(name: str, value: Any, n: int) -> Array:
     return out
 
 
-def _grid(t: ArrayLike) -> Array:
+def _grid(t: ArrayLike, n: int) -> Array:
+    try:
+        size = int(np.size(t))
+    except (TypeError, ValueError):  # pragma: no cover - numpy sizes anything
+        size = 0
+    # outputs: angles, velocities and their offset forms, plus the cart's three signals
+    check_memory(8.0 * size * (4 * n + 8), f"simulate ({size} samples x {n} links)")
     tt = v.finite_array("t", t)
     if tt.ndim != 1 or tt.size < 2:
         raise ParameterError("t", "a 1-D grid of at least 2 times", f"{tt.size} values")
@@ -146,8 +152,8 @@ def simulate(
     >>> sim.angles.shape, sim.info["phase_error"] <= 1e-3
     ((201, 3), True)
     """
-    tt = _grid(t)
     n = chain.n
+    tt = _grid(t, n)
     if not isinstance(nonlinear, (bool, np.bool_)):
         raise ParameterError("nonlinear", "True or False", nonlinear)
     nonlinear = bool(nonlinear)
@@ -169,18 +175,18 @@ def simulate(
     p0 = _initial("phi0", phi0, n)
     v0 = _initial("dphi0", dphi0, n)
     if d.zeta > 0:
-        raise ParameterError("damping", "joint, drag or Rayleigh damping in the time domain (not modal)")
+        raise ParameterError(
+            "damping", "joint, drag or Rayleigh damping in the time domain (not modal)"
+        )
     if method == "newmark" and nonlinear:
         raise ParameterError("method", "'dop853' or 'rk4' for nonlinear runs", method)
     if method == "rk4" and not nonlinear:
         raise ParameterError("method", "'newmark' or 'dop853' for linear runs", method)
     if nonlinear and (d.alpha or d.beta):
         raise ParameterError("damping", "joint dampers and drag only for nonlinear runs")
-    # outputs: angles, velocities and their offset forms, plus the cart's three signals
-    nbytes = 8.0 * tt.size * (4 * n + 8)
-    if method == "rk4":
-        nbytes += 8.0 * 4 * (sub_in or 1) * tt.size
-    check_memory(nbytes, f"simulate ({tt.size} samples x {n} links)")
+    if method == "rk4":  # the cart's acceleration and velocity at every half step
+        nbytes = 8.0 * tt.size * (4 * n + 8 + 4 * (sub_in or 1))
+        check_memory(nbytes, f"simulate ({tt.size} samples x {n} links, rk4 half steps)")
     info: dict[str, Any] = {}
     dt = float(tt[1] - tt[0])
     if method == "newmark":
