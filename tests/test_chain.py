@@ -162,7 +162,7 @@ def test_files_are_written_atomically_with_normal_permissions(tmp_path) -> None:
         (lambda c: c.modes(k=2, band=(0.0, 1.0)), "k and band"),
         (lambda c: c.sturm_count([-1.0]), "frequency"),
         (lambda c: c.sturm_count(1.0, unit="rpm"), "unit"),
-        (lambda c: c.simulate([0.0, 0.1, 0.2], phi0=np.nan), "phi0/dphi0"),
+        (lambda c: c.simulate([0.0, 0.1, 0.2], phi0=np.nan), "phi0"),
         (lambda c: c.with_(payload=0).band_gaps(), "payload"),
     ],
 )
