@@ -168,6 +168,20 @@ def test_newmark_step_follows_the_excitation_band() -> None:
     assert free.info["omega_resolved"] == free.info["omega_top"]
 
 
+def test_newmark_in_the_gap_resolves_the_mode_below(case2: Chain) -> None:
+    """A harmonic inside the case-II gap: the accumulated phase is resolved at the highest
+    mode below the drive (8 modes lie below Omega = 2), the forced part at the drive."""
+    w = 2.0 * case2.omega0
+    t = np.linspace(0, 30, 1501)
+    exc = Harmonic(frequency=w / (2 * np.pi), amplitude=1e-3)
+    sim = case2.simulate(t, exc)
+    omega = case2.modes().omega
+    assert sim.info["omega_resolved"] == pytest.approx(omega[7], rel=1e-12)
+    assert sim.info["omega_forced"] == pytest.approx(w)
+    ref = exact_harmonic(case2, t, 1e-3, exc.frequency)
+    assert _err(sim.angles, ref) < sim.info["phase_error"] <= 1e-3
+
+
 def test_newmark_refuses_too_many_steps() -> None:
     from pendula.core.errors import TooLargeError
 

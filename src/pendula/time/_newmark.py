@@ -9,16 +9,17 @@ response at a frequency ``w`` is off by the same relative ``(w h)^2 / 12``, with
 accumulating. The step ``h`` is chosen so that both stay below ``phase_error`` at the
 highest frequency that matters:
 
-* the excitation's band edge ``w_e`` (2 pi :meth:`Excitation.max_frequency` at the level
-  ``phase_error``: the modes above it are driven at less than ``phase_error`` of the peak,
-  so even a full phase error there stays within the bound), and no higher than the chain's
-  top natural frequency ``w_top``;
-* ``w_top`` itself when the chain starts away from rest (``phi0`` or ``dphi0`` nonzero),
-  since the initial state excites every mode.
+* the free modes: the highest natural frequency ``w_m`` below the excitation's band edge
+  ``w_e`` (2 pi :meth:`Excitation.max_frequency` at the level ``phase_error``: the modes
+  above it are driven at less than ``phase_error`` of the peak, so even a full phase error
+  there stays within the bound), found by a Sturm count; the chain's top frequency
+  ``w_top`` when ``w_e`` is above it or when the chain starts away from rest (``phi0`` or
+  ``dphi0`` nonzero: the initial state excites every mode);
+* the forced response at ``min(w_e, w_top)``.
 
-``h = sqrt(12 phase_error / (w^2 max(w T, 1)))``, and the output spacing is split into
-``ceil(dt / h)`` substeps. A run that would take more than :data:`MAX_WORK` link-steps is
-refused with the numbers and the remedies.
+``h = min(sqrt(12 phase_error / (w_m^3 T)), sqrt(12 phase_error) / min(w_e, w_top))``, and
+the output spacing is split into ``ceil(dt / h)`` substeps. A run that would take more than
+:data:`MAX_WORK` link-steps is refused with the numbers and the remedies.
 """
 
 from __future__ import annotations
@@ -37,7 +38,15 @@ from .excitations import Excitation
 if TYPE_CHECKING:  # pragma: no cover
     from ..model.chain import Chain
 
-__all__ = ["MAX_WORK", "top_frequency", "newmark_substeps", "newmark", "string_damping"]
+__all__ = [
+    "MAX_WORK",
+    "top_frequency",
+    "highest_mode_below",
+    "phase_lag",
+    "newmark_substeps",
+    "newmark",
+    "string_damping",
+]
 
 Array = NDArray[np.float64]
 
@@ -49,21 +58,30 @@ MAX_WORK: float = 5e9
 _BLOCK = 1 << 17
 
 
-def top_frequency(chain: Chain) -> float:
-    """The chain's highest natural frequency, rad/s (O(n): one eigenvalue by index)."""
+def _eigenfrequency(chain: Chain, index: int) -> float:
     from ..spectrum.eigvals import eigenvalues_by_index
 
     d, e = chain.linear().symmetric_tridiagonal
-    lam = eigenvalues_by_index(d, e, [chain.n - 1])
+    lam = eigenvalues_by_index(d, e, [index])
     return float(np.sqrt(max(float(lam[0]), 0.0)))
 
 
+def top_frequency(chain: Chain) -> float:
+    """The chain's highest natural frequency, rad/s (O(n): one eigenvalue by index)."""
+    return _eigenfrequency(chain, chain.n - 1)
+
+
+def highest_mode_below(chain: Chain, omega: float) -> float:
+    """The highest natural frequency below ``omega`` (0 if none), rad/s: a Sturm count and
+    one eigenvalue by index, O(n)."""
+    k = int(np.atleast_1d(chain.sturm_count([omega]))[0])
+    return _eigenfrequency(chain, k - 1) if k > 0 else 0.0
+
+
 def phase_lag(omega: float, h: float, span: float) -> float:
-    """Newmark's accumulated phase lag, rad, of a mode at ``omega`` over ``span`` s (the
-    forced-response error ``(omega h)^2 / 12`` when that is larger)."""
+    """Newmark's accumulated phase lag, rad, of a free mode at ``omega`` over ``span`` s."""
     wh = omega * h
-    per_step = wh - 2 * np.arctan(wh / 2)  # ~ (w h)^3 / 12
-    return float(max(per_step * span / h if h > 0 else 0.0, wh * wh / 12))
+    return float((wh - 2 * np.arctan(wh / 2)) * span / h) if h > 0 else 0.0  # ~ T w^3 h^2/12
 
 
 def newmark_substeps(
@@ -79,20 +97,25 @@ def newmark_substeps(
     span = dt * (nt - 1)
     w_top = top_frequency(chain)
     w_exc = 2 * np.pi * exc.max_frequency(level=phase_error)
-    w = w_top if free else min(w_exc, w_top)
+    w_forced = min(w_exc, w_top)
+    if free or w_exc >= w_top:
+        w_mode = w_top
+    else:
+        w_mode = highest_mode_below(chain, w_exc)
+    limits = [dt]
+    if w_mode > 0:
+        limits.append(np.sqrt(12 * phase_error / (w_mode**3 * span)))
+    if w_forced > 0:
+        limits.append(np.sqrt(12 * phase_error) / w_forced)
     if substeps is None:
-        if w <= 0:
-            sub = 1
-        else:
-            h_max = np.sqrt(12 * phase_error / (w * w * max(w * span, 1.0)))
-            sub = max(1, int(np.ceil(dt / h_max * (1 + 1e-12))))
+        sub = max(1, int(np.ceil(dt / min(limits) * (1 - 1e-12))))
     else:
         sub = substeps
     work = float(sub) * (nt - 1) * chain.n
     if work > MAX_WORK:
         need = sub * (nt - 1)
         raise TooLargeError(
-            f"simulate: a phase error below {phase_error:g} rad at {w:.4g} rad/s over "
+            f"simulate: a phase error below {phase_error:g} rad at {w_mode:.4g} rad/s over "
             f"{span:.4g} s needs Newmark steps of {dt / sub:.3g} s, {need:.3g} steps for "
             f"{chain.n} links ({work:.3g} link-steps, above {MAX_WORK:.0e}); allow a larger "
             "phase_error, give substeps explicitly, shorten the run, excite a narrower band, "
@@ -102,10 +125,11 @@ def newmark_substeps(
     info = {
         "substeps": sub,
         "step": h,
-        "omega_resolved": w,
+        "omega_resolved": w_mode,
+        "omega_forced": w_forced,
         "omega_top": w_top,
         "omega_excitation": w_exc,
-        "phase_error": phase_lag(w, h, span) if w > 0 else 0.0,
+        "phase_error": max(phase_lag(w_mode, h, span), (w_forced * h) ** 2 / 12),
     }
     return sub, info
 

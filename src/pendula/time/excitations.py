@@ -23,14 +23,14 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
-from ..core import validate as v
 from ..core.errors import ParameterError
+from ._excitation import Excitation, check_level, finite, positive, store
+from .sampled import Sampled
 
 __all__ = [
     "Excitation",
@@ -46,82 +46,12 @@ __all__ = [
 Array = NDArray[np.float64]
 
 
-def _finite(name: str, value: Any) -> float:
-    """``value`` as a finite float, or a ParameterError naming ``name``."""
-    if isinstance(value, bool):
-        raise ParameterError(name, "a finite number", value)
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(name, "a finite number", value) from None
-    if not np.isfinite(x):
-        raise ParameterError(name, "a finite number", value)
-    return x
-
-
-def _positive(name: str, value: Any) -> float:
-    if isinstance(value, bool):
-        raise ParameterError(name, "a finite number > 0", value)
-    return v.positive_scalar(name, value)
-
-
-def _check_level(level: Any) -> float:
-    lv = _finite("level", level)
-    if not 0 < lv < 1:
-        raise ParameterError("level", "in (0, 1) (a fraction of the spectrum's peak)", level)
-    return lv
-
-
-def _set(obj: Any, name: str, value: float) -> None:
-    object.__setattr__(obj, name, value)
-
-
-class Excitation:
-    """Base class: a cart motion ``x(t)``. Subclasses define :meth:`_pva` and
-    :meth:`max_frequency` (the base class's is ``inf``: an unknown band)."""
-
-    def _pva(self, t: Array) -> tuple[Array, Array, Array]:  # pragma: no cover - abstract
-        raise NotImplementedError
-
-    def max_frequency(self, level: float = 1e-3) -> float:
-        """Frequency, Hz, above which the cart acceleration's spectrum stays below ``level``
-        times its peak (``inf`` when unknown)."""
-        _check_level(level)
-        return float("inf")
-
-    def position(self, t: ArrayLike) -> Array:
-        """Cart position, m."""
-        return self._pva(np.asarray(t, dtype=float))[0]
-
-    def velocity(self, t: ArrayLike) -> Array:
-        """Cart velocity, m/s."""
-        return self._pva(np.asarray(t, dtype=float))[1]
-
-    def acceleration(self, t: ArrayLike) -> Array:
-        """Cart acceleration, m/s^2."""
-        return self._pva(np.asarray(t, dtype=float))[2]
-
-    def spectrum(
-        self, t: ArrayLike, of: str = "acceleration"
-    ) -> tuple[Array, NDArray[np.complex128]]:
-        """One-sided spectrum of ``of`` ("position", "velocity", "acceleration") sampled on
-        the uniform grid ``t``: ``(frequencies in Hz, complex amplitudes * dt)``."""
-        tt = np.asarray(t, dtype=float)
-        dt = float(tt[1] - tt[0])
-        sig = dict(zip(("position", "velocity", "acceleration"), self._pva(tt), strict=True))[of]
-        freqs = np.asarray(np.fft.rfftfreq(tt.size, dt), dtype=float)
-        return freqs, np.asarray(np.fft.rfft(sig) * dt, dtype=complex)
-
-    def __call__(self, t: ArrayLike) -> Array:
-        return self.acceleration(t)
-
-
 @dataclass(frozen=True)
 class Rest(Excitation):
     """The cart stays at rest."""
 
     def max_frequency(self, level: float = 1e-3) -> float:
-        _check_level(level)
+        check_level(level)
         return 0.0
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
@@ -138,13 +68,13 @@ class Harmonic(Excitation):
     phase: float = 0.0
 
     def __post_init__(self) -> None:
-        _set(self, "frequency", _positive("frequency", self.frequency))
-        _set(self, "amplitude", _finite("amplitude", self.amplitude))
-        _set(self, "phase", _finite("phase", self.phase))
+        store(self, "frequency", positive("frequency", self.frequency))
+        store(self, "amplitude", finite("amplitude", self.amplitude))
+        store(self, "phase", finite("phase", self.phase))
 
     def max_frequency(self, level: float = 1e-3) -> float:
         """The tone's frequency."""
-        _check_level(level)
+        check_level(level)
         return float(self.frequency)
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
@@ -166,10 +96,10 @@ class ToneBurst(Excitation):
     t0: float = 0.0
 
     def __post_init__(self) -> None:
-        _set(self, "f0", _positive("f0", self.f0))
-        _set(self, "cycles", _positive("cycles", self.cycles))
-        _set(self, "amplitude", _finite("amplitude", self.amplitude))
-        _set(self, "t0", _finite("t0", self.t0))
+        store(self, "f0", positive("f0", self.f0))
+        store(self, "cycles", positive("cycles", self.cycles))
+        store(self, "amplitude", finite("amplitude", self.amplitude))
+        store(self, "t0", finite("t0", self.t0))
 
     @property
     def duration(self) -> float:
@@ -182,7 +112,7 @@ class ToneBurst(Excitation):
         ``6 a w0 (pi/T)^2``), ``6 f0^2 / (pi N^3 f^2)`` for ``N`` cycles (the lobes hold
         within 12 bins of ``f0``; the tail is taken 10 % wide). Checked against the FFT of
         the burst for 1 to 40 cycles (``tests/test_time_excitations.py``)."""
-        lv = _check_level(level)
+        lv = check_level(level)
         n = self.cycles
         r = 1.0
         for _ in range(40):  # fixed point of r = 1 + (r^2 / (pi level))^(1/3) / N
@@ -219,10 +149,10 @@ class Sweep(Excitation):
     kind: str = "linear"
 
     def __post_init__(self) -> None:
-        _set(self, "f_start", _positive("f_start", self.f_start))
-        _set(self, "f_end", _positive("f_end", self.f_end))
-        _set(self, "duration", _positive("duration", self.duration))
-        _set(self, "amplitude", _finite("amplitude", self.amplitude))
+        store(self, "f_start", positive("f_start", self.f_start))
+        store(self, "f_end", positive("f_end", self.f_end))
+        store(self, "duration", positive("duration", self.duration))
+        store(self, "amplitude", finite("amplitude", self.amplitude))
         if self.kind not in ("linear", "log"):
             raise ParameterError("kind", "'linear' or 'log'", self.kind)
 
@@ -230,7 +160,7 @@ class Sweep(Excitation):
         """The sweep's top frequency, or where the tail of its abrupt start and end falls to
         ``level`` of the stationary-phase peak ``a w^2 / (2 sqrt(rate))``: the jumps of the
         acceleration ``J`` and of the jerk ``Jk`` at both ends give ``J / w + Jk / w^2``."""
-        lv = _check_level(level)
+        lv = check_level(level)
         f0, f1, T = self.f_start, self.f_end, self.duration
         rate = abs(f1 - f0) / T if self.kind == "linear" else abs(np.log(f1 / f0)) / T * f1
         rate = max(rate, 1 / T**2)  # a constant tone: peak ~ a w^2 T / 2
@@ -290,10 +220,10 @@ class Pulse(Excitation):
     t0: float | None = None
 
     def __post_init__(self) -> None:
-        _set(self, "f_peak", _positive("f_peak", self.f_peak))
-        _set(self, "amplitude", _finite("amplitude", self.amplitude))
+        store(self, "f_peak", positive("f_peak", self.f_peak))
+        store(self, "amplitude", finite("amplitude", self.amplitude))
         if self.t0 is not None:
-            _set(self, "t0", _finite("t0", self.t0))
+            store(self, "t0", finite("t0", self.t0))
 
     @property
     def sigma(self) -> float:
@@ -306,7 +236,7 @@ class Pulse(Excitation):
     def max_frequency(self, level: float = 1e-3) -> float:
         """Where the acceleration spectrum ``(f/f_peak)^2 exp(1 - (f/f_peak)^2)`` (1 at the
         peak) falls to ``level`` (3.18 ``f_peak`` at 1e-3)."""
-        lv = _check_level(level)
+        lv = check_level(level)
         r2 = 1.0
         for _ in range(60):  # r^2 = 1 + ln(1/level) + ln(r^2), increasing to the root
             r2 = 1 + np.log(1 / lv) + np.log(max(r2, 1.0))
@@ -331,10 +261,10 @@ class PointToPoint(Excitation):
     t0: float = 0.0
 
     def __post_init__(self) -> None:
-        _set(self, "distance", _positive("distance", self.distance))
-        _set(self, "v_max", _positive("v_max", self.v_max))
-        _set(self, "a_max", _positive("a_max", self.a_max))
-        _set(self, "t0", _finite("t0", self.t0))
+        store(self, "distance", positive("distance", self.distance))
+        store(self, "v_max", positive("v_max", self.v_max))
+        store(self, "a_max", positive("a_max", self.a_max))
+        store(self, "t0", finite("t0", self.t0))
 
     @property
     def profile(self) -> tuple[float, float, float]:
@@ -354,7 +284,7 @@ class PointToPoint(Excitation):
         """The acceleration jumps by ``a_max`` four times: its spectrum falls as
         ``4 a_max / (2 pi f)`` against a peak of about ``a_max t_accel``, so it is below
         ``level`` of the peak above ``2 / (pi t_accel level)``."""
-        lv = _check_level(level)
+        lv = check_level(level)
         return float(2 / (np.pi * self.profile[0] * lv))
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
@@ -375,97 +305,6 @@ class PointToPoint(Excitation):
         x[p3], xd[p3], xdd[p3] = x2 + vt * r - a * r * r / 2, vt - a * r, -a
         x[tau >= 2 * ta + tc] = self.distance
         return x, xd, xdd
-
-
-class Sampled(Excitation):
-    """A user's sampled cart motion: ``values`` of ``kind`` ("position" or "acceleration")
-    at times ``t``. Positions are interpolated by a cubic spline (velocity and acceleration
-    from its derivatives); accelerations linearly, integrated from rest. Every sample must
-    be finite (a NaN raises ParameterError naming its index)."""
-
-    def __init__(self, t: ArrayLike, values: ArrayLike, kind: str = "position") -> None:
-        from scipy.interpolate import CubicSpline
-
-        tt = v.finite_array("t", t)
-        vals = v.finite_array("values", values)
-        if tt.ndim != 1 or vals.shape != tt.shape or tt.size < 4:
-            raise ParameterError("t, values", "1-D arrays of the same length >= 4")
-        if not np.all(np.diff(tt) > 0):
-            raise ParameterError("t", "strictly increasing")
-        if kind not in ("position", "acceleration"):
-            raise ParameterError("kind", "'position' or 'acceleration'", kind)
-        self.kind = kind
-        self.t = tt
-        if kind == "position":
-            self._spline = CubicSpline(tt, vals)
-        else:
-            from scipy.integrate import cumulative_trapezoid
-
-            vel = cumulative_trapezoid(vals, tt, initial=0.0)
-            pos = cumulative_trapezoid(vel, tt, initial=0.0)
-            self._acc = vals
-            self._vel = vel
-            self._pos = pos
-
-    @classmethod
-    def from_csv(cls, path: str | Path, kind: str = "position") -> Sampled:
-        """Read two columns (time in s, value) from a CSV file.
-
-        One header line is allowed (the first non-empty line, if it is not numeric); blank
-        lines and lines starting with ``#`` are skipped. Every other row must hold two finite
-        numbers: a NaN, an empty field or text raises ParameterError naming the file and
-        line (rows are never dropped silently)."""
-        p = Path(path)
-        if not p.is_file():
-            raise ParameterError("path", "an existing CSV file", str(p))
-        try:
-            text = p.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ParameterError("path", "a readable UTF-8 CSV file", str(p), str(exc)) from None
-        rows: list[tuple[float, float]] = []
-        first = True
-        for lineno, raw in enumerate(text.splitlines(), start=1):
-            line = raw.strip()
-            if not line or line.startswith("#"):
-                continue
-            fields = [f.strip() for f in line.split(",")]
-            try:
-                row = (float(fields[0]), float(fields[1]))
-            except (ValueError, IndexError):
-                if first:  # the header
-                    first = False
-                    continue
-                raise ParameterError(f"{p} line {lineno}", "two numbers (t, value)", line) from None
-            first = False
-            if not np.isfinite(row).all():
-                raise ParameterError(f"{p} line {lineno}", "two finite numbers (t, value)", line)
-            rows.append(row)
-        if len(rows) < 4:
-            raise ParameterError("path", "a CSV file of at least 4 rows (t, value)", str(p))
-        data = np.array(rows)
-        return cls(data[:, 0], data[:, 1], kind=kind)
-
-    def max_frequency(self, level: float = 1e-3) -> float:
-        """The Nyquist frequency of the samples, ``1 / (2 min dt)``: the interpolant holds
-        nothing the samples resolve above it (its kinks add a tail falling as ``1/f^2``)."""
-        _check_level(level)
-        return float(0.5 / np.min(np.diff(self.t)))
-
-    def _pva(self, t: Array) -> tuple[Array, Array, Array]:
-        inside = (t >= self.t[0]) & (t <= self.t[-1])
-        if self.kind == "position":
-            tc = np.clip(t, self.t[0], self.t[-1])
-            x = self._spline(tc)
-            xd = np.where(inside, self._spline(tc, 1), 0.0)
-            xdd = np.where(inside, self._spline(tc, 2), 0.0)
-            return x, xd, xdd
-        x = np.interp(t, self.t, self._pos)
-        xd = np.where(inside, np.interp(t, self.t, self._vel), 0.0)
-        xdd = np.where(inside, np.interp(t, self.t, self._acc), 0.0)
-        return x, xd, xdd
-
-    def __repr__(self) -> str:
-        return f"Sampled({self.t.size} samples of {self.kind}, {self.t[0]:g}..{self.t[-1]:g} s)"
 
 
 def as_excitation(obj: Any) -> Excitation:

@@ -121,17 +121,21 @@ def simulate(
         Inner steps per output interval. Newmark: default chosen for ``phase_error``;
         RK4: default 1.
     phase_error : float
-        Newmark's bound on the accumulated phase error, rad, in [1e-9, 0.5] (default 1e-3:
-        about 0.1 % of the response). The inner step ``h`` keeps
-        ``T w^3 h^2 / 12 <= phase_error`` over the run's span ``T`` at the highest
-        frequency ``w`` that matters: the excitation's band edge
-        (:meth:`Excitation.max_frequency` at the level ``phase_error``) capped at the chain's
-        top natural frequency, or the top frequency when the chain starts away from rest.
-        Newmark lags the phase of a mode by ``w h - 2 arctan(w h / 2) ~ (w h)^3 / 12`` per
-        step (the period error ``(w h)^2 / 12``): the old default of one step per output at
-        ``w h = 0.3`` was a full radian off after 10 s at 13 rad/s. ``info`` reports the
-        substeps and the predicted phase error; a run needing more than
-        :data:`pendula.time._newmark.MAX_WORK` link-steps is refused.
+        Newmark's bound on the phase error, rad, in [1e-9, 0.5] (default 1e-3: about 0.1 %
+        of the response). Newmark lags the phase of a mode at ``w`` by
+        ``w h - 2 arctan(w h / 2) ~ (w h)^3 / 12`` per step of ``h`` (its period error is
+        ``(w h)^2 / 12``), so ``T w^3 h^2 / 12`` over a run of ``T`` s, and errs on a forced
+        response at ``w`` by ``(w h)^2 / 12``. The inner step keeps both below
+        ``phase_error``: the accumulated lag at the highest natural frequency below the
+        excitation's band edge (:meth:`Excitation.max_frequency` at the level
+        ``phase_error``; the top frequency when the band reaches past it or the chain starts
+        away from rest), the forced error at the band edge (at most the top frequency). The
+        old default, one step per output, was a full radian off after 10 s at
+        ``w dt = 0.3``, ``w = 13`` rad/s; now 32 substeps give 9.3e-4 there (measured, a
+        single pendulum against its closed form). ``info`` reports the substeps, the
+        frequencies and the predicted phase error; a run needing more than
+        :data:`pendula.time._newmark.MAX_WORK` link-steps is refused (TooLargeError). The
+        scheme is solved for the accelerations, so it stays second order down to ~1e-10.
     progress : callable, optional
         Called as ``progress(done, total)`` (linear Newmark runs).
 

@@ -65,7 +65,7 @@ class Simulation(Result):
     @property
     def energy(self) -> Array:
         """Kinetic plus gravitational energy of the masses, J (constant for a nonlinear
-        run with the cart at rest and no damping)."""
+        run with the cart at rest and no damping; decreasing with joint dampers or drag)."""
         phi, dphi, ell = self.angles, self.angular_velocities, self.lengths
         vx = self.cart_velocity[:, None] - np.cumsum(ell * dphi * np.cos(phi), axis=1)
         vy = np.cumsum(ell * dphi * np.sin(phi), axis=1)
