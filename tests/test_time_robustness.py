@@ -148,7 +148,7 @@ def test_csv_header_comments_and_latin1(tmp_path) -> None:  # type: ignore[no-un
 
 def test_memory_guards(monkeypatch: pytest.MonkeyPatch) -> None:
     big = Chain.uniform(10**6, mass=1.0, length=1.0)
-    with pytest.raises(TooLargeError, match="GiB"):
+    with pytest.raises(TooLargeError, match="GiB.*fewer samples"):
         big.simulate(np.linspace(0, 1, 1001))
     from pendula.core import units
 
@@ -163,7 +163,7 @@ def test_memory_guards(monkeypatch: pytest.MonkeyPatch) -> None:
 def test_dispersion_memory_guard() -> None:
     from pendula import dispersion
 
-    with pytest.raises(TooLargeError, match="nbeta=1000000000"):
+    with pytest.raises(TooLargeError, match=r"nbeta=1000000000.*GiB.*fewer wavenumbers"):
         dispersion(Chain.from_ratios(20, mu=0.25, rho=1e3), nbeta=1e9)
 
 

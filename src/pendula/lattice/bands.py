@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..core import validate as v
+from ..core.errors import TooLargeError
 from ..core.results import Result
 from ..core.units import check_memory, check_unit, to_rad_s
 
@@ -238,7 +239,11 @@ def dispersion(chain: Any, nbeta: int = 201) -> Dispersion:
     nbeta = v.positive_int("nbeta", nbeta, minimum=2)
     p = int(np.size(lat.cell_masses))
     # the complex cell matrices (K, the scaled A and LAPACK's copy) and the branches
-    check_memory(8.0 * nbeta * (6 * p * p + 2 * p + 2), f"dispersion (nbeta={nbeta}, {p} branches)")
+    try:
+        check_memory(8.0 * nbeta * (6 * p * p + 2 * p + 2), f"dispersion (nbeta={nbeta})")
+    except TooLargeError as exc:
+        msg = str(exc).split("; use the")[0]
+        raise TooLargeError(f"{msg}; ask for fewer wavenumbers (nbeta)") from None
     beta = np.linspace(0.0, np.pi, nbeta)
     w = bloch_frequencies(lat, beta)
     edges = _edges(lat)

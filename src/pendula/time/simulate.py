@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..core import validate as v
-from ..core.errors import ParameterError
+from ..core.errors import ParameterError, TooLargeError
 from ..core.units import check_memory
 from ..model.damping import Damping, as_damping
 from ._integrate import ivp, rk4
@@ -65,13 +65,25 @@ def _initial(name: str, value: Any, n: int) -> Array:
     return out
 
 
+def _memory(nbytes: float, what: str, remedy: str) -> None:
+    """:func:`check_memory` with the remedy that fits a simulation."""
+    try:
+        check_memory(nbytes, what)
+    except TooLargeError as exc:
+        raise TooLargeError(str(exc).split("; use the")[0] + "; " + remedy) from None
+
+
 def _grid(t: ArrayLike, n: int) -> Array:
     try:
         size = int(np.size(t))
     except (TypeError, ValueError):  # pragma: no cover - numpy sizes anything
         size = 0
     # outputs: angles, velocities and their offset forms, plus the cart's three signals
-    check_memory(8.0 * size * (4 * n + 8), f"simulate ({size} samples x {n} links)")
+    _memory(
+        8.0 * size * (4 * n + 8),
+        f"simulate ({size} samples x {n} links)",
+        "store fewer samples (a coarser or shorter t; the inner step does not depend on it)",
+    )
     tt = v.finite_array("t", t)
     if tt.ndim != 1 or tt.size < 2:
         raise ParameterError("t", "a 1-D grid of at least 2 times", f"{tt.size} values")
@@ -190,7 +202,11 @@ def simulate(
         raise ParameterError("damping", "joint dampers and drag only for nonlinear runs")
     if method == "rk4":  # the cart's acceleration and velocity at every half step
         nbytes = 8.0 * tt.size * (4 * n + 8 + 4 * (sub_in or 1))
-        check_memory(nbytes, f"simulate ({tt.size} samples x {n} links, rk4 half steps)")
+        _memory(
+            nbytes,
+            f"simulate ({tt.size} samples x {n} links, rk4 half steps)",
+            'fewer substeps or samples, or method="dop853"',
+        )
     info: dict[str, Any] = {}
     dt = float(tt[1] - tt[0])
     if method == "newmark":
