@@ -3,9 +3,6 @@
 API: the exception type (a ``ValueError`` subclass of pendula's) and a one-line message
 that names the parameter. CLI: exit code 2, one line on stderr naming the option (or the
 file and key), no traceback, and no file written or changed.
-
-Cases whose fix belongs to another part of the package are marked ``xfail(strict=True)``
-with the reason; they turn into passing cases (and must be unmarked) once fixed.
 """
 
 from __future__ import annotations
@@ -29,15 +26,6 @@ from pendula.time import excitations as ex
 
 _register()
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-
-TIME = "time helper: excitation/simulate parameters not validated yet"
-FREQ = "freq helper: frequencies whose square overflows give NaN"
-HANG = "time helper: rtol=nan hangs DOP853 (not run: it would hang the suite)"
-DRAG = "freq helper: analyses do not check Damping.drag against the chain yet"
-
-
-def xfail(reason: str, run: bool = True) -> pytest.MarkDecorator:
-    return pytest.mark.xfail(strict=True, reason=reason, run=run)
 
 
 # ---------------------------------------------------------------------- bad files
@@ -230,35 +218,30 @@ API: list[Any] = [
         ParameterError,
         "amplitude",
         id="harm-amplitude-nan",
-        marks=xfail(TIME),
     ),
     pytest.param(
         lambda: ex.Harmonic(frequency=1.0, phase=np.inf),
         ParameterError,
         "phase",
         id="harm-phase-inf",
-        marks=xfail(TIME),
     ),
     pytest.param(
         lambda: ex.ToneBurst(f0=1.0, amplitude=np.inf),
         ParameterError,
         "amplitude",
         id="burst-amplitude-inf",
-        marks=xfail(TIME),
     ),
     pytest.param(
         lambda: ex.ToneBurst(f0=1.0, t0=np.nan),
         ParameterError,
         "t0",
         id="burst-t0-nan",
-        marks=xfail(TIME),
     ),
     pytest.param(
         lambda: ex.PointToPoint(1.0, 1.0, 1.0, t0=np.inf),
         ParameterError,
         "t0",
         id="p2p-t0-inf",
-        marks=xfail(TIME),
     ),
     # simulate
     pytest.param(lambda: C6.simulate([0.0, np.nan]), ParameterError, "t[1]", id="sim-t-nan"),
@@ -276,21 +259,18 @@ API: list[Any] = [
         ParameterError,
         "atol",
         id="sim-atol<0",
-        marks=xfail(TIME),
     ),
     pytest.param(
         lambda: C6.simulate([0.0, 0.1], method="dop853", rtol="x"),
         ParameterError,
         "rtol",
         id="sim-rtol-text",
-        marks=xfail(TIME),
     ),
     pytest.param(
         lambda: C6.simulate([0.0, 0.1], method="dop853", rtol=np.nan),
         ParameterError,
         "rtol",
         id="sim-rtol-nan",
-        marks=xfail(HANG, run=False),
     ),
     # saving
     pytest.param(

@@ -1,6 +1,13 @@
 """Cart excitations: prescribed cart motions with consistent position, velocity and
 acceleration (SI units: m, m/s, m/s^2; times in s, frequencies in Hz).
 
+Every excitation knows the band it drives: :meth:`Excitation.max_frequency` is the frequency
+(Hz) above which the spectrum of the cart's acceleration stays below ``level`` times its
+peak (closed-form envelopes of each shape, on the safe side). The linear integrator chooses
+its step from it (see :func:`pendula.simulate`). Every parameter is checked on construction:
+a NaN or infinite amplitude, phase or start time raises
+:class:`~pendula.core.errors.ParameterError` naming it.
+
 Examples
 --------
 >>> import numpy as np
@@ -9,19 +16,21 @@ Examples
 >>> t = np.linspace(0, 3, 7)
 >>> bool(np.allclose(b.position(t)[[0, -1]], 0.0))
 True
+>>> round(b.max_frequency(), 2)   # Hz: the -60 dB edge of the acceleration spectrum
+8.6
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
-from ..core import validate as v
 from ..core.errors import ParameterError
+from ._excitation import Excitation, check_level, finite, positive, store
+from .sampled import Sampled
 
 __all__ = [
     "Excitation",
@@ -37,42 +46,13 @@ __all__ = [
 Array = NDArray[np.float64]
 
 
-class Excitation:
-    """Base class: a cart motion ``x(t)``. Subclasses define :meth:`_pva`."""
-
-    def _pva(self, t: Array) -> tuple[Array, Array, Array]:  # pragma: no cover - abstract
-        raise NotImplementedError
-
-    def position(self, t: ArrayLike) -> Array:
-        """Cart position, m."""
-        return self._pva(np.asarray(t, dtype=float))[0]
-
-    def velocity(self, t: ArrayLike) -> Array:
-        """Cart velocity, m/s."""
-        return self._pva(np.asarray(t, dtype=float))[1]
-
-    def acceleration(self, t: ArrayLike) -> Array:
-        """Cart acceleration, m/s^2."""
-        return self._pva(np.asarray(t, dtype=float))[2]
-
-    def spectrum(
-        self, t: ArrayLike, of: str = "acceleration"
-    ) -> tuple[Array, NDArray[np.complex128]]:
-        """One-sided spectrum of ``of`` ("position", "velocity", "acceleration") sampled on
-        the uniform grid ``t``: ``(frequencies in Hz, complex amplitudes * dt)``."""
-        tt = np.asarray(t, dtype=float)
-        dt = float(tt[1] - tt[0])
-        sig = dict(zip(("position", "velocity", "acceleration"), self._pva(tt), strict=True))[of]
-        freqs = np.asarray(np.fft.rfftfreq(tt.size, dt), dtype=float)
-        return freqs, np.asarray(np.fft.rfft(sig) * dt, dtype=complex)
-
-    def __call__(self, t: ArrayLike) -> Array:
-        return self.acceleration(t)
-
-
 @dataclass(frozen=True)
 class Rest(Excitation):
     """The cart stays at rest."""
+
+    def max_frequency(self, level: float = 1e-3) -> float:
+        check_level(level)
+        return 0.0
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
         z = np.zeros_like(t)
@@ -88,7 +68,14 @@ class Harmonic(Excitation):
     phase: float = 0.0
 
     def __post_init__(self) -> None:
-        v.positive_scalar("frequency", self.frequency)
+        store(self, "frequency", positive("frequency", self.frequency))
+        store(self, "amplitude", finite("amplitude", self.amplitude))
+        store(self, "phase", finite("phase", self.phase))
+
+    def max_frequency(self, level: float = 1e-3) -> float:
+        """The tone's frequency."""
+        check_level(level)
+        return float(self.frequency)
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
         w = 2 * np.pi * self.frequency
@@ -109,12 +96,30 @@ class ToneBurst(Excitation):
     t0: float = 0.0
 
     def __post_init__(self) -> None:
-        v.positive_scalar("f0", self.f0)
-        v.positive_scalar("cycles", self.cycles)
+        store(self, "f0", positive("f0", self.f0))
+        store(self, "cycles", positive("cycles", self.cycles))
+        store(self, "amplitude", finite("amplitude", self.amplitude))
+        store(self, "t0", finite("t0", self.t0))
 
     @property
     def duration(self) -> float:
         return self.cycles / self.f0
+
+    def max_frequency(self, level: float = 1e-3) -> float:
+        """The larger of two envelopes of the acceleration spectrum relative to its peak:
+        the Hann window's lobes, ``(f/f0)^2 / (pi k^3)`` at ``k = (f - f0) T`` bins, and the
+        tail of the two kinks of the acceleration at the burst's ends (the jerk jumps by
+        ``6 a w0 (pi/T)^2``), ``6 f0^2 / (pi N^3 f^2)`` for ``N`` cycles (the lobes hold
+        within 12 bins of ``f0``; the tail is taken 10 % wide). Checked against the FFT of
+        the burst for 1 to 40 cycles (``tests/test_time_excitations.py``)."""
+        lv = check_level(level)
+        n = self.cycles
+        r = 1.0
+        for _ in range(40):  # fixed point of r = 1 + (r^2 / (pi level))^(1/3) / N
+            r = 1 + (r * r / (np.pi * lv)) ** (1 / 3) / n
+        lobe = r if (r - 1) * n <= 12 else 1.0  # the lobes' envelope holds near f0 only
+        tail = 1.1 * float(np.sqrt(6 / (np.pi * n**3 * lv)))
+        return float(self.f0 * max(lobe, tail))
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
         T, w = self.duration, 2 * np.pi * self.f0
@@ -144,32 +149,55 @@ class Sweep(Excitation):
     kind: str = "linear"
 
     def __post_init__(self) -> None:
-        v.positive_scalar("f_start", self.f_start)
-        v.positive_scalar("f_end", self.f_end)
-        v.positive_scalar("duration", self.duration)
+        store(self, "f_start", positive("f_start", self.f_start))
+        store(self, "f_end", positive("f_end", self.f_end))
+        store(self, "duration", positive("duration", self.duration))
+        store(self, "amplitude", finite("amplitude", self.amplitude))
         if self.kind not in ("linear", "log"):
             raise ParameterError("kind", "'linear' or 'log'", self.kind)
 
-    def _pva(self, t: Array) -> tuple[Array, Array, Array]:
+    def max_frequency(self, level: float = 1e-3) -> float:
+        """The sweep's top frequency, or where the tail of its abrupt start and end falls to
+        ``level`` of the stationary-phase peak ``a w^2 / (2 sqrt(rate))``: the jumps of the
+        acceleration ``J`` and of the jerk ``Jk`` at both ends give ``J / w + Jk / w^2``."""
+        lv = check_level(level)
+        f0, f1, T = self.f_start, self.f_end, self.duration
+        rate = abs(f1 - f0) / T if self.kind == "linear" else abs(np.log(f1 / f0)) / T * f1
+        rate = max(rate, 1 / T**2)  # a constant tone: peak ~ a w^2 T / 2
+        top = max(f0, f1)
+        w = 2 * np.pi * top
+        peak = abs(self.amplitude) * w * w / (2 * np.sqrt(rate))
+        if peak == 0:
+            return float(top)
+        ends = np.array([0.0, T])
+        jump = float(np.abs(self._pva(ends)[2]).sum())
+        jerk = float(np.abs(self._jerk(ends)).sum())
+        lp = lv * peak  # solve lp w^2 = jump w + jerk
+        wt = (jump + np.sqrt(jump * jump + 4 * lp * jerk)) / (2 * lp)
+        return float(max(top, 1.25 * wt / (2 * np.pi)))  # the tail taken 25 % wide
+
+    def _phase(self, t: Array) -> tuple[Array, Array, Array, Array]:
         f0, f1, T = self.f_start, self.f_end, self.duration
         tc = np.clip(t, 0, T)
         if self.kind == "linear":
             k = (f1 - f0) / T
             theta = 2 * np.pi * (f0 * tc + k * tc**2 / 2)
             dtheta = 2 * np.pi * (f0 + k * tc)
-            ddtheta = np.full_like(tc, 2 * np.pi * k)
-        else:
-            r = np.log(f1 / f0) / T
-            if abs(r) < 1e-300:
-                theta, dtheta, ddtheta = (
-                    2 * np.pi * f0 * tc,
-                    np.full_like(tc, 2 * np.pi * f0),
-                    0 * tc,
-                )
-            else:
-                theta = 2 * np.pi * f0 * (np.exp(r * tc) - 1) / r
-                dtheta = 2 * np.pi * f0 * np.exp(r * tc)
-                ddtheta = r * dtheta
+            return theta, dtheta, np.full_like(tc, 2 * np.pi * k), 0 * tc
+        r = np.log(f1 / f0) / T
+        if abs(r) < 1e-300:
+            return 2 * np.pi * f0 * tc, np.full_like(tc, 2 * np.pi * f0), 0 * tc, 0 * tc
+        dtheta = 2 * np.pi * f0 * np.exp(r * tc)
+        return 2 * np.pi * f0 * (np.exp(r * tc) - 1) / r, dtheta, r * dtheta, r * r * dtheta
+
+    def _jerk(self, t: Array) -> Array:
+        th, d1, d2, d3 = self._phase(t)
+        s, c = np.sin(th), np.cos(th)
+        return np.asarray(self.amplitude * (-c * d1**3 - 3 * s * d1 * d2 + c * d3))
+
+    def _pva(self, t: Array) -> tuple[Array, Array, Array]:
+        T = self.duration
+        theta, dtheta, ddtheta, _ = self._phase(t)
         a = self.amplitude
         s, c = np.sin(theta), np.cos(theta)
         on = (t >= 0) & (t <= T)
@@ -192,7 +220,10 @@ class Pulse(Excitation):
     t0: float | None = None
 
     def __post_init__(self) -> None:
-        v.positive_scalar("f_peak", self.f_peak)
+        store(self, "f_peak", positive("f_peak", self.f_peak))
+        store(self, "amplitude", finite("amplitude", self.amplitude))
+        if self.t0 is not None:
+            store(self, "t0", finite("t0", self.t0))
 
     @property
     def sigma(self) -> float:
@@ -201,6 +232,15 @@ class Pulse(Excitation):
     @property
     def center(self) -> float:
         return 5 * self.sigma if self.t0 is None else float(self.t0)
+
+    def max_frequency(self, level: float = 1e-3) -> float:
+        """Where the acceleration spectrum ``(f/f_peak)^2 exp(1 - (f/f_peak)^2)`` (1 at the
+        peak) falls to ``level`` (3.18 ``f_peak`` at 1e-3)."""
+        lv = check_level(level)
+        r2 = 1.0
+        for _ in range(60):  # r^2 = 1 + ln(1/level) + ln(r^2), increasing to the root
+            r2 = 1 + np.log(1 / lv) + np.log(max(r2, 1.0))
+        return float(self.f_peak * np.sqrt(r2))
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
         s = self.sigma
@@ -221,9 +261,10 @@ class PointToPoint(Excitation):
     t0: float = 0.0
 
     def __post_init__(self) -> None:
-        v.positive_scalar("distance", self.distance)
-        v.positive_scalar("v_max", self.v_max)
-        v.positive_scalar("a_max", self.a_max)
+        store(self, "distance", positive("distance", self.distance))
+        store(self, "v_max", positive("v_max", self.v_max))
+        store(self, "a_max", positive("a_max", self.a_max))
+        store(self, "t0", finite("t0", self.t0))
 
     @property
     def profile(self) -> tuple[float, float, float]:
@@ -238,6 +279,13 @@ class PointToPoint(Excitation):
     def duration(self) -> float:
         ta, tc, _ = self.profile
         return 2 * ta + tc
+
+    def max_frequency(self, level: float = 1e-3) -> float:
+        """The acceleration jumps by ``a_max`` four times: its spectrum falls as
+        ``4 a_max / (2 pi f)`` against a peak of about ``a_max t_accel``, so it is below
+        ``level`` of the peak above ``2 / (pi t_accel level)``."""
+        lv = check_level(level)
+        return float(2 / (np.pi * self.profile[0] * lv))
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
         ta, tc, vt = self.profile
@@ -257,59 +305,6 @@ class PointToPoint(Excitation):
         x[p3], xd[p3], xdd[p3] = x2 + vt * r - a * r * r / 2, vt - a * r, -a
         x[tau >= 2 * ta + tc] = self.distance
         return x, xd, xdd
-
-
-class Sampled(Excitation):
-    """A user's sampled cart motion: ``values`` of ``kind`` ("position" or "acceleration")
-    at times ``t``. Positions are interpolated by a cubic spline (velocity and acceleration
-    from its derivatives); accelerations linearly, integrated from rest."""
-
-    def __init__(self, t: ArrayLike, values: ArrayLike, kind: str = "position") -> None:
-        from scipy.interpolate import CubicSpline
-
-        tt = v.finite_array("t", t)
-        vals = v.finite_array("values", values)
-        if tt.ndim != 1 or vals.shape != tt.shape or tt.size < 4:
-            raise ParameterError("t, values", "1-D arrays of the same length >= 4")
-        if not np.all(np.diff(tt) > 0):
-            raise ParameterError("t", "strictly increasing")
-        if kind not in ("position", "acceleration"):
-            raise ParameterError("kind", "'position' or 'acceleration'", kind)
-        self.kind = kind
-        self.t = tt
-        if kind == "position":
-            self._spline = CubicSpline(tt, vals)
-        else:
-            from scipy.integrate import cumulative_trapezoid
-
-            vel = cumulative_trapezoid(vals, tt, initial=0.0)
-            pos = cumulative_trapezoid(vel, tt, initial=0.0)
-            self._acc = vals
-            self._vel = vel
-            self._pos = pos
-
-    @classmethod
-    def from_csv(cls, path: str | Path, kind: str = "position") -> Sampled:
-        """Read two columns (time in s, value) from a CSV file (a header line is skipped)."""
-        # every cell a finite number: an empty, text or NaN cell is an error naming its line
-        _, data = v.numeric_csv("path", path, min_columns=2, min_rows=4)
-        return cls(data[:, 0], data[:, 1], kind=kind)
-
-    def _pva(self, t: Array) -> tuple[Array, Array, Array]:
-        inside = (t >= self.t[0]) & (t <= self.t[-1])
-        if self.kind == "position":
-            tc = np.clip(t, self.t[0], self.t[-1])
-            x = self._spline(tc)
-            xd = np.where(inside, self._spline(tc, 1), 0.0)
-            xdd = np.where(inside, self._spline(tc, 2), 0.0)
-            return x, xd, xdd
-        x = np.interp(t, self.t, self._pos)
-        xd = np.where(inside, np.interp(t, self.t, self._vel), 0.0)
-        xdd = np.where(inside, np.interp(t, self.t, self._acc), 0.0)
-        return x, xd, xdd
-
-    def __repr__(self) -> str:
-        return f"Sampled({self.t.size} samples of {self.kind}, {self.t[0]:g}..{self.t[-1]:g} s)"
 
 
 def as_excitation(obj: Any) -> Excitation:
