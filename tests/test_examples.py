@@ -23,3 +23,26 @@ def test_example_runs(script: str, tmp_path) -> None:  # type: ignore[no-untyped
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "wrote" in proc.stdout
     assert any(tmp_path.glob("*.png"))
+
+
+def test_readme_tour_runs(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """The README's API tour, as a user would paste it, runs and its comments hold."""
+    readme = (EXAMPLES.parent / "README.md").read_text()
+    tour = readme.split("## A tour of the API", 1)[1].split("```python", 1)[1].split("```")[0]
+    checks = (
+        "\nassert chain.sturm_count(2.0, unit='Omega') == 8"
+        "\nb = frf.isolation_bands(threshold_db=-40)"
+        "\nassert [x.kind for x in b] == ['bragg'], b"
+        "\nassert abs(b[0].low - 1.409) < 1e-3 and abs(b[0].high - 2.838) < 1e-3, b"
+        "\nassert abs(burst.f0 - 34.7) < 0.05, burst.f0"
+        "\nimport pathlib; assert pathlib.Path('swing.gif').stat().st_size > 0"
+    )
+    script = "import matplotlib\nmatplotlib.use('Agg')\n" + tour + checks
+    proc = subprocess.run(
+        [sys.executable, "-c", script],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=tmp_path,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
