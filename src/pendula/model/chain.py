@@ -38,8 +38,11 @@ if TYPE_CHECKING:  # pragma: no cover - imports for type checkers only
 
 __all__ = ["Chain"]
 
-#: Largest number of links a chain may have (memory for a few arrays of this size).
-MAX_LINKS = 50_000_000
+#: Largest number of links a chain may have. The O(n) analyses of a chain (Sturm counts, its
+#: lowest modes, band gaps, the response of a few masses) peak at about 100 bytes per link
+#: (measured), so about 2 GiB at this size, within :data:`pendula.core.units.MEMORY_LIMIT_BYTES`
+#: (4 GiB); results that grow with n times the frequencies are checked against that limit.
+MAX_LINKS = 20_000_000
 
 
 def _frozen(a: NDArray[np.float64]) -> NDArray[np.float64]:
