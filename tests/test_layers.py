@@ -26,6 +26,8 @@ LAYERS = [
     "lattice",
     "frequency",
     "time",
+    "motion",
+    "design",
     "plotting",
     "report",
     "paper",

@@ -14,6 +14,8 @@ The package is layered; each layer imports only from the layers above it in this
 ``pendula.lattice``       the equivalent lattice, Bloch bands, gaps of finite chains
 ``pendula.frequency``     frequency responses, poles and zeros, fields, closed forms
 ``pendula.time``          excitations, linear and nonlinear simulation, 2D FFT
+``pendula.motion``        command shapers and sway-free moves of the cart
+``pendula.design``        chains designed for a band, tolerances, disorder
 ``pendula.report``        Markdown/HTML reports, ``analyze``
 ``pendula.plotting``      matplotlib figures of the results
 ``pendula.paper``         the paper's figures and table, on this public API
