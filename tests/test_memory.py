@@ -1,7 +1,8 @@
 """The O(n) analyses of the longest chain pendula accepts stay within the memory limit.
 
-Measured in a fresh interpreter (peak resident memory, ``ru_maxrss``) at a tenth of
-``MAX_LINKS`` and scaled, since they are linear in n; the limit is
+Measured in fresh interpreters (peak resident memory, ``ru_maxrss``) at a twentieth and a
+tenth of ``MAX_LINKS`` and extrapolated linearly (the analyses are O(n); the interpreter,
+numpy, scipy and numba add a constant); the limit is
 :data:`pendula.core.units.MEMORY_LIMIT_BYTES`."""
 
 from __future__ import annotations
@@ -28,9 +29,14 @@ print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)
 
 @pytest.mark.slow
 def test_peak_memory_at_max_links_is_within_the_limit():
-    n = MAX_LINKS // 10
-    out = subprocess.run(
-        [sys.executable, "-c", SCRIPT.format(n=n)], capture_output=True, text=True, check=True
-    )
-    peak = int(out.stdout.split()[-1])
-    assert peak * (MAX_LINKS / n) < MEMORY_LIMIT_BYTES, peak
+    def peak(n: int) -> int:
+        out = subprocess.run(
+            [sys.executable, "-c", SCRIPT.format(n=n)], capture_output=True, text=True, check=True
+        )
+        return int(out.stdout.split()[-1])
+
+    n1, n2 = MAX_LINKS // 20, MAX_LINKS // 10
+    p1, p2 = peak(n1), peak(n2)
+    per_link = (p2 - p1) / (n2 - n1)
+    assert 8 < per_link < 1000, per_link  # a linear, plausible growth (bytes per link)
+    assert p2 + per_link * (MAX_LINKS - n2) < MEMORY_LIMIT_BYTES, (p1, p2, per_link)
