@@ -168,6 +168,15 @@ def experiment_panel(
             unit="Hz",
             note="measured data can be overlaid with --measured",
         ),
+        Row(
+            name,
+            "damping of the simulated transfer functions",
+            "moderate damping",
+            model.damping_label,
+            "note",
+            note="local dampers (joint friction, air drag) keep the gap; modal damping "
+            "(--zeta) would fill it",
+        ),
     ]
     lengths = np.array([0.02, model.length, 0.10, 0.20])
     sens = model.sensitivity(lengths, [model.mass, 10 * model.mass])
