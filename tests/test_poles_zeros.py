@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from pendula import Chain, Damping
+from pendula import Chain, Damping, ParameterError
 from pendula.frequency.export import to_scipy
 from pendula.frequency.poles import pole_zero_map
 from pendula.frequency.zeros import undamped_zeros
@@ -180,3 +180,18 @@ def test_damped_zeros_tend_to_the_undamped_ones(experiment: Chain, damping, outp
         z1 = pole_zero_map(experiment, damping=damping, output=output, mass=mass).zeros
         z1 = z1[np.abs(z1) > 1e-6]
         assert_same(np.sort_complex(z1), np.sort_complex(z0), 1e-6)
+
+
+@pytest.mark.parametrize(
+    "damping", [Damping.joint(1e-3), Damping.rayleigh(alpha=0.1), Damping.modal(0.02)]
+)
+def test_unverified_damped_zeros_are_refused_not_guessed(experiment: Chain, damping) -> None:  # type: ignore[no-untyped-def]
+    """Beyond the small chains where the dense pencil is checked, no zeros are returned by
+    default (the status says so), and asking for them is a clear error."""
+    pz = pole_zero_map(experiment, damping=damping, output="position", mass=11)
+    assert pz.zeros.size == 0 and pz.zeros_status.startswith("not computed")
+    assert pz.poles.size == 2 * experiment.n
+    with pytest.raises(ParameterError, match="zeros"):
+        pole_zero_map(experiment, damping=damping, output="position", mass=11, zeros=True)
+    small = Chain.uniform(3, payload=1.0)
+    assert pole_zero_map(small, damping=damping, output="position", mass=2).zeros_status == "dense"

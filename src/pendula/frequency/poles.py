@@ -135,6 +135,9 @@ class PoleZeroMap(Result):
     """Poles and zeros (complex, rad/s) of a transfer function from the cart's acceleration.
 
     ``equivalent`` holds the poles of the large-payload equivalent system (or is empty).
+    ``zeros_status`` says how far ``zeros`` can be trusted: ``"exact"`` (the sub-chain
+    theorems), ``"dense"`` (a dense pencil, verified for small chains only),
+    ``"not computed"`` (with the reason).
     """
 
     poles: NDArray[np.complex128]
@@ -143,11 +146,12 @@ class PoleZeroMap(Result):
     omega0: float
     output: str
     mass: int
+    zeros_status: str = "exact"
 
     def __repr__(self) -> str:
         return (
-            f"PoleZeroMap({self.poles.size} poles, {self.zeros.size} zeros, "
-            f"{self.output} of mass {self.mass})"
+            f"PoleZeroMap({self.poles.size} poles, {self.zeros.size} zeros "
+            f"({self.zeros_status}), {self.output} of mass {self.mass})"
         )
 
     def to_xarray(self) -> Any:
@@ -161,9 +165,8 @@ class PoleZeroMap(Result):
 
         data = {**part("pole", self.poles), **part("zero", self.zeros)}
         data.update(part("equivalent_pole", self.equivalent))
-        return xr.Dataset(
-            data, attrs={"omega0": self.omega0, "output": self.output, "mass": self.mass}
-        )
+        attrs = {"omega0": self.omega0, "output": self.output, "mass": self.mass}
+        return xr.Dataset(data, attrs={**attrs, "zeros_status": self.zeros_status})
 
     def plot(self, ax: Any = None, *, normalised: bool = True) -> Any:
         """The s-plane chart (the paper's pole panels), axes over ``omega0`` by default."""
@@ -188,6 +191,11 @@ class PoleZeroMap(Result):
         ax.legend(fontsize="small")
         fig.tight_layout()
         return fig
+
+
+#: Largest chain whose zeros with joint dampers, ``alpha`` or modal damping are computed (a
+#: dense pencil, checked against the characteristic polynomial for such small chains).
+MAX_DENSE_ZEROS = 4
 
 
 def pole_zero_map(
@@ -227,6 +235,26 @@ def pole_zero_map(
         raise ParameterError("output", "one of angle, offset, acceleration, position", output)
     want_zeros = (n <= 2000) if zeros is None else zeros
     z = np.zeros(0, dtype=complex)
+    status = "exact" if want_zeros else "not computed: zeros=False or more than 2000 links"
+    unverified = d.zeta > 0 or d.has_joints or d.alpha > 0
+    dense = not d.is_zero and (unverified or output == "offset")
+    if want_zeros and unverified and n > MAX_DENSE_ZEROS:
+        # no algorithm verified there: a clear refusal, never a list with spurious zeros
+        if zeros:
+            raise ParameterError(
+                "zeros",
+                f"False for a chain of more than {MAX_DENSE_ZEROS} links with joint dampers, "
+                "alpha or modal damping (such damped zeros are verified only for small "
+                "chains)",
+                zeros,
+            )
+        want_zeros = False
+        status = (
+            f"not computed: damped zeros of this kind are verified only up to "
+            f"{MAX_DENSE_ZEROS} links"
+        )
+    elif want_zeros and dense:
+        status = "dense"
     if d.is_zero:
         w = chain.modes().omega
         poles = np.concatenate((1j * w, -1j * w))
@@ -258,4 +286,5 @@ def pole_zero_map(
         omega0=chain.omega0,
         output=output,
         mass=m_,
+        zeros_status=status,
     )
