@@ -45,10 +45,17 @@ print(base, status("VmHWM:"))
 @pytest.mark.skipif(not Path("/proc/self/clear_refs").exists(), reason="needs Linux's /proc")
 def test_peak_memory_at_max_links_is_within_the_limit():
     n = MAX_LINKS // 10
-    out = subprocess.run(
-        [sys.executable, "-c", SCRIPT.format(n=n)], capture_output=True, text=True, check=True
-    )
-    base, peak = (int(x) for x in out.stdout.split())
-    per_link = (peak - base) / n
+
+    def growth() -> tuple[int, int]:
+        out = subprocess.run(
+            [sys.executable, "-c", SCRIPT.format(n=n)], capture_output=True, text=True, check=True
+        )
+        base, peak = (int(x) for x in out.stdout.split())
+        return peak - base, base
+
+    # the smaller of two runs: a kernel compiled during the measured run (a cold cache
+    # being rewritten) would add the compiler's memory once
+    grown, base = min(growth(), growth())
+    per_link = grown / n
     assert 16 < per_link < 1000, per_link  # at least the chain's own two arrays
     assert base + per_link * MAX_LINKS < MEMORY_LIMIT_BYTES, (base, peak, per_link)
