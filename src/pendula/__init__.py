@@ -97,6 +97,16 @@ _LAZY: dict[str, tuple[str, str | None]] = {
     "Pulse": ("time.excitations", "Pulse"),
     "PointToPoint": ("time.excitations", "PointToPoint"),
     "Sampled": ("time.excitations", "Sampled"),
+    # design: tolerances and disorder
+    "ToleranceAnalysis": ("design.tolerance", "ToleranceAnalysis"),
+    "tolerance_analysis": ("design.tolerance", "tolerance_analysis"),
+    "LyapunovSpectrum": ("design.disorder", "LyapunovSpectrum"),
+    "lyapunov_exponent": ("design.disorder", "lyapunov_exponent"),
+    "disorder_lyapunov": ("design.disorder", "disorder_lyapunov"),
+    "weak_disorder_lyapunov": ("design.disorder", "weak_disorder_lyapunov"),
+    "DisorderGapMap": ("design.disorder", "DisorderGapMap"),
+    "disorder_gap_map": ("design.disorder", "disorder_gap_map"),
+    "random_chain": ("design.disorder", "random_chain"),
     # reports
     "analyze": ("report.analyze", "analyze"),
     # helpers

@@ -1,0 +1,414 @@
+"""Robustness of a chain to its parts' tolerances, by Monte Carlo.
+
+Every sample draws each link's mass and length from its tolerance (``m_i (1 + t_m xi)``,
+``l_i (1 + t_l xi)``, ``xi`` uniform on [-1, 1] or a standard normal truncated at 3 sigma;
+the payload is kept). All samples are evaluated together by compiled O(n) kernels on the
+beaded string (:mod:`pendula.design._mc_kernels`):
+
+* the payload's acceleration per cart acceleration on a grid over the band (the exact
+  elimination of :func:`pendula.frequency_response`), its worst (highest) level in dB, and,
+  for an undamped chain, the Sturm counts at the band's ends: a mode inside the band makes
+  the worst level infinite;
+* the nominal chain's gap edges (the poles around each gap, :func:`pendula.finite_gaps`),
+  followed in every sample by bisection on Sturm counts for the same mode numbers.
+
+The most sensitive parameters come from a linear regression of the samples on the relative
+perturbations (least squares; the slope is the change per unit relative change of a part).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..core import validate as v
+from ..core.errors import ParameterError
+from ..core.results import Result
+from ..core.units import check_memory, check_unit, from_rad_s, to_rad_s
+from ..model.damping import Damping, as_damping
+from ._mc_kernels import eigenvalue_by_index, payload_levels
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..model.chain import Chain
+
+__all__ = ["ToleranceAnalysis", "tolerance_analysis", "draw_samples", "DISTRIBUTIONS"]
+
+DISTRIBUTIONS = ("uniform", "normal")
+#: Most samples x links x frequencies one analysis evaluates.
+MAX_WORK = 5e10
+
+
+def draw_samples(
+    chain: Chain, mass_tol: float, length_tol: float, distribution: str, samples: int, seed: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """``(masses, lengths, xi_mass, xi_length)``, each of shape (samples, n)."""
+    rng = np.random.default_rng(seed)
+    n = chain.n
+    if distribution == "uniform":
+        xm = rng.uniform(-1.0, 1.0, (samples, n))
+        xl = rng.uniform(-1.0, 1.0, (samples, n))
+    else:
+        xm = np.clip(rng.standard_normal((samples, n)), -3.0, 3.0)
+        xl = np.clip(rng.standard_normal((samples, n)), -3.0, 3.0)
+    return chain.masses * (1 + mass_tol * xm), chain.lengths * (1 + length_tol * xl), xm, xl
+
+
+def _quantile(x: NDArray[np.float64], q: float) -> float:
+    # no interpolation: defined with infinite values (a mode in the band)
+    return float(np.quantile(x, q / 100.0, method="inverted_cdf"))
+
+
+@dataclass(frozen=True, repr=False)
+class ToleranceAnalysis(Result):
+    """Monte Carlo results of :func:`tolerance_analysis`.
+
+    Attributes
+    ----------
+    band : (float, float)
+        The band, in ``unit``; ``frequencies`` the grid over it.
+    worst_db : ndarray (samples,)
+        Highest payload level over the band (acceleration per cart acceleration), dB;
+        ``inf`` where an undamped sample has a mode inside the band.
+    worst_frequency : ndarray (samples,)
+        Where it occurs, in ``unit``.
+    modes_in_band : ndarray of int (samples,)
+        Natural frequencies inside the band (undamped; 0 with damping).
+    gap_lower, gap_upper : ndarray (samples, gaps)
+        The poles around each of the nominal chain's gaps, in ``unit``.
+    nominal_worst_db, nominal_gaps
+        The same for the nominal chain.
+    threshold_db : float or None
+        The spec: ``worst_db <= threshold_db``; ``yield_fraction`` meets it.
+    masses, lengths : ndarray (samples, n)
+        The drawn parts.
+    """
+
+    mass_tol: float
+    length_tol: float
+    distribution: str
+    band: tuple[float, float]
+    unit: str
+    frequencies: NDArray[np.float64]
+    worst_db: NDArray[np.float64]
+    worst_frequency: NDArray[np.float64]
+    modes_in_band: NDArray[np.int64]
+    gap_lower: NDArray[np.float64]
+    gap_upper: NDArray[np.float64]
+    nominal_worst_db: float
+    nominal_gaps: tuple[tuple[float, float], ...]
+    threshold_db: float | None
+    masses: NDArray[np.float64] = field(repr=False)
+    lengths: NDArray[np.float64] = field(repr=False)
+    xi_mass: NDArray[np.float64] = field(repr=False)
+    xi_length: NDArray[np.float64] = field(repr=False)
+    seed: int = 0
+    chain: Any = field(default=None, repr=False, compare=False)
+
+    @property
+    def samples(self) -> int:
+        return int(self.worst_db.size)
+
+    @property
+    def yield_fraction(self) -> float | None:
+        """Fraction of samples with ``worst_db <= threshold_db`` (None without a spec)."""
+        if self.threshold_db is None:
+            return None
+        return float(np.mean(self.worst_db <= self.threshold_db))
+
+    @property
+    def yield_stderr(self) -> float | None:
+        """Binomial standard error of :attr:`yield_fraction`."""
+        y = self.yield_fraction
+        return None if y is None else float(np.sqrt(y * (1 - y) / self.samples))
+
+    def percentiles(self, q: tuple[float, ...] = (5, 50, 95)) -> dict[str, dict[float, float]]:
+        """Percentiles (no interpolation) of ``worst_db`` and of every gap edge."""
+        out = {"worst_db": {p: _quantile(self.worst_db, p) for p in q}}
+        for j in range(self.gap_lower.shape[1]):
+            out[f"gap{j + 1}_lower"] = {p: _quantile(self.gap_lower[:, j], p) for p in q}
+            out[f"gap{j + 1}_upper"] = {p: _quantile(self.gap_upper[:, j], p) for p in q}
+        return out
+
+    def sensitivity(self, quantity: str = "worst_db", top: int = 5) -> list[tuple[str, float]]:
+        """The ``top`` parts that move ``quantity`` most: ``(name, slope)`` with the slope
+        (per unit relative change of the part, from a least-squares fit of the samples)
+        sorted by its contribution ``|slope| x tolerance``. ``quantity``: ``"worst_db"``
+        (finite samples only), ``"gap1_lower"``, ``"gap1_upper"``, ..."""
+        y, names, slopes, tols = self._regression(quantity)
+        order = np.argsort(-np.abs(slopes) * tols)[:top]
+        return [(names[i], float(slopes[i])) for i in order]
+
+    def _regression(
+        self, quantity: str
+    ) -> tuple[NDArray[np.float64], list[str], NDArray[np.float64], NDArray[np.float64]]:
+        if quantity == "worst_db":
+            y = self.worst_db
+        elif quantity.startswith("gap") and quantity.endswith(("_lower", "_upper")):
+            j = int(quantity[3:].split("_")[0]) - 1
+            if not 0 <= j < self.gap_lower.shape[1]:
+                raise ParameterError("quantity", f"gap1 .. gap{self.gap_lower.shape[1]}", quantity)
+            y = (self.gap_lower if quantity.endswith("_lower") else self.gap_upper)[:, j]
+        else:
+            raise ParameterError("quantity", "'worst_db' or 'gapJ_lower' / 'gapJ_upper'", quantity)
+        n = self.masses.shape[1]
+        cols, names, tols = [], [], []
+        if self.mass_tol > 0:
+            cols.append(self.mass_tol * self.xi_mass)
+            names += [f"mass {i + 1}" for i in range(n)]
+            tols += [self.mass_tol] * n
+        if self.length_tol > 0:
+            cols.append(self.length_tol * self.xi_length)
+            names += [f"length {i + 1}" for i in range(n)]
+            tols += [self.length_tol] * n
+        ok = np.isfinite(y)
+        if not cols or ok.sum() <= len(names) + 1:
+            raise ParameterError(
+                "samples", f"more than {len(names) + 1} finite samples for a regression"
+            )
+        X = np.hstack([np.ones((self.samples, 1)), *cols])[ok]
+        coef = np.linalg.lstsq(X, y[ok], rcond=None)[0]
+        return y, names, coef[1:], np.asarray(tols)
+
+    def summary(self) -> dict[str, Any]:
+        """The percentiles, yield and most sensitive parts as plain data (for JSON)."""
+        pct = self.percentiles()
+        out: dict[str, Any] = {
+            "samples": self.samples,
+            "distribution": self.distribution,
+            "mass_tol": self.mass_tol,
+            "length_tol": self.length_tol,
+            "band": list(self.band),
+            "unit": self.unit,
+            "nominal_worst_db": self.nominal_worst_db,
+            "nominal_gaps": [list(g) for g in self.nominal_gaps],
+            "percentiles": {k: {str(p): x for p, x in d.items()} for k, d in pct.items()},
+            "fraction_with_mode_in_band": float(np.mean(self.modes_in_band > 0)),
+            "threshold_db": self.threshold_db,
+            "yield": self.yield_fraction,
+            "yield_stderr": self.yield_stderr,
+        }
+        try:
+            out["most_sensitive"] = [list(x) for x in self.sensitivity("worst_db")]
+        except ParameterError:
+            out["most_sensitive"] = []
+        return out
+
+    def __repr__(self) -> str:
+        med = _quantile(self.worst_db, 50)
+        y = self.yield_fraction
+        ytxt = "" if y is None else f", yield {y:.3f} at {self.threshold_db:g} dB"
+        return (
+            f"ToleranceAnalysis({self.samples} samples, {self.distribution} mass +-"
+            f"{self.mass_tol:g} length +-{self.length_tol:g}, band {self.band[0]:g}-"
+            f"{self.band[1]:g} {self.unit}, median worst {med:.1f} dB{ytxt})"
+        )
+
+    def to_xarray(self) -> Any:
+        import xarray as xr
+
+        return xr.Dataset(
+            {
+                "worst_db": ("sample", self.worst_db, {"units": "dB"}),
+                "worst_frequency": ("sample", self.worst_frequency, {"units": self.unit}),
+                "modes_in_band": ("sample", self.modes_in_band),
+                "gap_lower": (("sample", "gap"), self.gap_lower, {"units": self.unit}),
+                "gap_upper": (("sample", "gap"), self.gap_upper, {"units": self.unit}),
+                "mass": (("sample", "link"), self.masses, {"units": "kg"}),
+                "length": (("sample", "link"), self.lengths, {"units": "m"}),
+            },
+            coords={
+                "sample": np.arange(self.samples),
+                "gap": np.arange(1, self.gap_lower.shape[1] + 1),
+                "link": np.arange(1, self.masses.shape[1] + 1),
+            },
+            attrs={
+                "mass_tol": self.mass_tol,
+                "length_tol": self.length_tol,
+                "distribution": self.distribution,
+                "band_low": self.band[0],
+                "band_high": self.band[1],
+                "unit": self.unit,
+                "nominal_worst_db": self.nominal_worst_db,
+                "threshold_db": "" if self.threshold_db is None else self.threshold_db,
+                "seed": self.seed,
+            },
+        )
+
+    def plot(self, ax: Any = None) -> Any:
+        """Histograms of the worst in-band level and of the gap edges. Returns the figure."""
+        from ..plotting.tolerance import plot_tolerance
+
+        return plot_tolerance(self, ax=ax)
+
+
+def _tolerance(name: str, value: Any, distribution: str) -> float:
+    t = v.nonnegative_scalar(name, value)
+    top = 1.0 if distribution == "uniform" else 1.0 / 3.0
+    if t >= top:
+        raise ParameterError(
+            name, f"a relative tolerance from 0 to below {top:.3g} ({distribution})", value
+        )
+    return t
+
+
+def tolerance_analysis(
+    chain: Chain,
+    mass_tol: float,
+    length_tol: float,
+    distribution: str = "uniform",
+    samples: int = 1000,
+    band: tuple[float, float] = (0.0, 0.0),
+    unit: str = "hz",
+    seed: int = 0,
+    damping: Damping | dict[str, Any] | None = None,
+    threshold_db: float | None = None,
+    points: int = 200,
+) -> ToleranceAnalysis:
+    """Monte Carlo robustness of ``chain`` to its parts' tolerances over a band.
+
+    Parameters
+    ----------
+    chain : Chain
+        The nominal chain (its payload is kept in every sample).
+    mass_tol, length_tol : float
+        Relative tolerances: the half-width for ``"uniform"``, the standard deviation for
+        ``"normal"`` (truncated at 3 sigma, so below 1/3).
+    distribution : {"uniform", "normal"}
+    samples : int
+    band : (float, float)
+        The band to isolate, ``low < high``, in ``unit``.
+    unit : {"hz", "rad/s", "Omega"}
+        ``Omega`` uses the nominal chain's ``omega0``.
+    seed : int
+    damping : Damping, dict or None
+        None or drag: compiled kernels over the samples; joint, Rayleigh or modal damping
+        loop over :func:`pendula.frequency_response` (slower).
+    threshold_db : float, optional
+        The spec for the yield: worst payload level over the band at most this, dB.
+    points : int
+        Frequencies on the grid over the band (ends included).
+
+    Examples
+    --------
+    >>> from pendula import Chain
+    >>> c = Chain.from_ratios(15, mu=0.25, rho=1e3)
+    >>> r = tolerance_analysis(c, 0.02, 0.01, samples=200, band=(1.7, 2.6), unit="Omega",
+    ...                        threshold_db=-100)
+    >>> r.nominal_worst_db < -100, 0.5 < r.yield_fraction <= 1.0
+    (True, True)
+    """
+    from ..model.chain import Chain
+
+    if distribution not in DISTRIBUTIONS:
+        raise ParameterError("distribution", "'uniform' or 'normal'", distribution)
+    mass_tol = _tolerance("mass_tol", mass_tol, distribution)
+    length_tol = _tolerance("length_tol", length_tol, distribution)
+    samples = v.positive_int("samples", samples)
+    points = v.positive_int("points", points, minimum=2)
+    unit = check_unit(unit)
+    try:
+        lo, hi = (float(x) for x in band)
+    except (TypeError, ValueError):
+        raise ParameterError("band", "a pair (low, high)", band) from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
+        raise ParameterError("band", "finite (low, high) with 0 < low < high", band)
+    if threshold_db is not None:
+        threshold_db = v.finite_scalar("threshold_db", threshold_db)
+    seed = int(seed)
+    d = as_damping(damping)
+    n = chain.n
+    check_memory(8.0 * samples * (4 * n + 3 * points), f"{samples} samples of {n} links")
+    if samples * n * points > MAX_WORK:
+        raise ParameterError("samples", f"samples x links x points <= {MAX_WORK:.0e}", samples)
+    freqs = np.linspace(lo, hi, points)
+    w = to_rad_s(freqs, unit, chain.omega0)
+    masses, lengths, xm, xl = draw_samples(chain, mass_tol, length_tol, distribution, samples, seed)
+    beads = masses.copy()
+    beads[:, -1] += chain.payload
+    springs = chain.g * np.cumsum(beads[:, ::-1], axis=1)[:, ::-1] / lengths
+    fast = d.is_zero or (d.has_drag and not d.has_joints and not (d.alpha or d.beta or d.zeta))
+    if fast:
+        drag = d.drag_coefficients(n) if d.has_drag else None
+        db, counts = payload_levels(springs, beads, drag, w)
+        nb_ = payload_levels(
+            chain.linear().springs[None, :], chain.point_masses[None, :], drag, w
+        )
+        nominal_db = nb_[0][0]
+        nom_modes = 0 if drag is not None else int(nb_[1][0, -1] - nb_[1][0, 0])
+        modes = counts[:, -1] - counts[:, 0] if drag is None else np.zeros(samples, np.int64)
+    else:
+        db = np.empty((samples, points))
+        for s in range(samples):
+            c = Chain(masses[s], lengths[s], payload=chain.payload, g=chain.g)
+            r = c.frequency_response(w, "rad/s", "acceleration", damping=d)
+            db[s] = r.db[:, 0]
+        nominal_db = chain.frequency_response(w, "rad/s", "acceleration", damping=d).db[:, 0]
+        modes = np.zeros(samples, np.int64)
+        nom_modes = 0
+    i_worst = np.argmax(db, axis=1)
+    worst = db[np.arange(samples), i_worst]
+    worst = np.where(modes > 0, np.inf, worst)
+    nominal_worst = np.inf if nom_modes > 0 else float(np.max(nominal_db))
+    gl, gu, nominal_gaps = _gap_edges(chain, springs, beads, unit)
+    return ToleranceAnalysis(
+        mass_tol=mass_tol,
+        length_tol=length_tol,
+        distribution=distribution,
+        band=(lo, hi),
+        unit=unit,
+        frequencies=freqs,
+        worst_db=worst,
+        worst_frequency=freqs[i_worst],
+        modes_in_band=np.asarray(modes, dtype=np.int64),
+        gap_lower=gl,
+        gap_upper=gu,
+        nominal_worst_db=float(nominal_worst),
+        nominal_gaps=nominal_gaps,
+        threshold_db=threshold_db,
+        masses=masses,
+        lengths=lengths,
+        xi_mass=xm,
+        xi_length=xl,
+        seed=seed,
+        chain=chain,
+    )
+
+
+def nominal_gap_indices(chain: Chain) -> list[tuple[int, int, float, float]]:
+    """``(index below, index above, edge below, edge above)`` (0-based mode numbers,
+    rad/s) of the poles around each of the chain's gaps (:func:`pendula.finite_gaps`);
+    empty without a payload or a repeating cell."""
+    from ..lattice.bands import MAX_CELL
+    from ..lattice.equivalent import detect_period
+    from ..lattice.maps import finite_gaps
+
+    if chain.payload <= 0 or detect_period(chain.masses, chain.lengths) > MAX_CELL:
+        return []
+    out = []
+    for a, b in finite_gaps(chain).edges:
+        if not (np.isfinite(a) and np.isfinite(b)):
+            continue
+        ia = int(chain.sturm_count(a * (1 + 1e-9))) - 1
+        ib = int(chain.sturm_count(b * (1 - 1e-9)))
+        out.append((ia, ib, float(a), float(b)))
+    return out
+
+
+def _gap_edges(
+    chain: Chain, springs: NDArray[np.float64], beads: NDArray[np.float64], unit: str
+) -> tuple[NDArray[np.float64], NDArray[np.float64], tuple[tuple[float, float], ...]]:
+    idx = nominal_gap_indices(chain)
+    ns = springs.shape[0]
+    gl = np.empty((ns, len(idx)))
+    gu = np.empty((ns, len(idx)))
+    nominal = []
+    for j, (ia, ib, a, b) in enumerate(idx):
+        gl[:, j] = from_rad_s(eigenvalue_by_index(springs, beads, ia), unit, chain.omega0)
+        gu[:, j] = from_rad_s(eigenvalue_by_index(springs, beads, ib), unit, chain.omega0)
+        nominal.append(
+            (float(from_rad_s(a, unit, chain.omega0)), float(from_rad_s(b, unit, chain.omega0)))
+        )
+    return gl, gu, tuple(nominal)
