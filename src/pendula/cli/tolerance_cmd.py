@@ -130,7 +130,9 @@ def tolerance(
     con.print(repr(res))
     for name, pct in res.percentiles().items():
         what = "dB" if name == "worst_db" else res.unit
-        con.print(f"  {name:<12} " + "  ".join(f"p{p:g} {x:.5g}" for p, x in pct.items()) + f" {what}")
+        con.print(
+            f"  {name:<12} " + "  ".join(f"p{p:g} {x:.5g}" for p, x in pct.items()) + f" {what}"
+        )
     con.print(f"  nominal worst {res.nominal_worst_db:.4g} dB")
     frac = summary["fraction_with_mode_in_band"]
     if frac:

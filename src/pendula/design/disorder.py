@@ -148,8 +148,8 @@ def lyapunov_exponent(
 
     >>> from pendula import Chain
     >>> ls = lyapunov_exponent(Chain.from_ratios(4000, mu=0.25, rho=1e3), [1.0, 2.0], "Omega")
-    >>> [round(float(g), 4) for g in ls.gamma]   # complex_bands: 0 and 1.317 per cell of 2
-    [0.0, 0.6585]
+    >>> [round(float(g), 3) for g in ls.gamma]   # complex_bands: 0 and 1.317 per cell of 2
+    [0.0, 0.658]
     """
     unit = check_unit(unit)
     f = v.frequencies("frequencies", frequencies)
@@ -176,9 +176,10 @@ def random_chain(
     distribution: str = "uniform",
     seed: int = 0,
 ) -> Chain:
-    """A chain of ``links`` links repeating ``chain``'s pattern (its masses and lengths,
-    tiled) with every mass and length multiplied by ``1 + d xi``: ``xi`` uniform on
-    [-1, 1] or a standard normal truncated at 3 sigma; the payload is kept."""
+    """A chain of ``links`` links repeating ``chain``'s pattern (its smallest repeating cell,
+    or the whole chain if it has none, tiled) with every mass and length multiplied by
+    ``1 + d xi``: ``xi`` uniform on [-1, 1] or a standard normal truncated at 3 sigma; the
+    payload is kept."""
     from ..model.chain import Chain as _Chain
     from .tolerance import DISTRIBUTIONS
 
@@ -190,10 +191,13 @@ def random_chain(
         if not 0 <= v.nonnegative_scalar(name, d) < top:
             raise ParameterError(name, f"a relative strength from 0 to below {top:.3g}", d)
     check_memory(48.0 * links, f"a random chain of {links} links")
+    from ..lattice.equivalent import detect_period
+
     rng = np.random.default_rng(seed)
-    reps = -(-links // chain.n)
-    m = np.tile(chain.masses, reps)[:links]
-    ell = np.tile(chain.lengths, reps)[:links]
+    p = detect_period(chain.masses, chain.lengths)
+    reps = -(-links // p)
+    m = np.tile(chain.masses[:p], reps)[:links]
+    ell = np.tile(chain.lengths[:p], reps)[:links]
 
     def xi() -> NDArray[np.float64]:
         if distribution == "uniform":

@@ -27,9 +27,10 @@ from numpy.typing import NDArray
 from ..core import validate as v
 from ..core.errors import ParameterError
 from ..core.results import Result
-from ..core.units import check_memory, check_unit, from_rad_s, to_rad_s
+from ..core.units import check_memory, check_unit, to_rad_s
 from ..model.damping import Damping, as_damping
-from ._mc_kernels import eigenvalue_by_index, payload_levels
+from ._gaps import gap_edges
+from ._mc_kernels import payload_levels
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..model.chain import Chain
@@ -170,7 +171,7 @@ class ToleranceAnalysis(Result):
             )
         X = np.hstack([np.ones((self.samples, 1)), *cols])[ok]
         coef = np.linalg.lstsq(X, y[ok], rcond=None)[0]
-        return y, names, coef[1:], np.asarray(tols)
+        return y, names, np.asarray(coef[1:], dtype=float), np.asarray(tols, dtype=float)
 
     def summary(self) -> dict[str, Any]:
         """The percentiles, yield and most sensitive parts as plain data (for JSON)."""
@@ -333,9 +334,7 @@ def tolerance_analysis(
     if fast:
         drag = d.drag_coefficients(n) if d.has_drag else None
         db, counts = payload_levels(springs, beads, drag, w)
-        nb_ = payload_levels(
-            chain.linear().springs[None, :], chain.point_masses[None, :], drag, w
-        )
+        nb_ = payload_levels(chain.linear().springs[None, :], chain.point_masses[None, :], drag, w)
         nominal_db = nb_[0][0]
         nom_modes = 0 if drag is not None else int(nb_[1][0, -1] - nb_[1][0, 0])
         modes = counts[:, -1] - counts[:, 0] if drag is None else np.zeros(samples, np.int64)
@@ -352,7 +351,7 @@ def tolerance_analysis(
     worst = db[np.arange(samples), i_worst]
     worst = np.where(modes > 0, np.inf, worst)
     nominal_worst = np.inf if nom_modes > 0 else float(np.max(nominal_db))
-    gl, gu, nominal_gaps = _gap_edges(chain, springs, beads, unit)
+    gl, gu, nominal_gaps = gap_edges(chain, springs, beads, unit)
     return ToleranceAnalysis(
         mass_tol=mass_tol,
         length_tol=length_tol,
@@ -375,40 +374,3 @@ def tolerance_analysis(
         seed=seed,
         chain=chain,
     )
-
-
-def nominal_gap_indices(chain: Chain) -> list[tuple[int, int, float, float]]:
-    """``(index below, index above, edge below, edge above)`` (0-based mode numbers,
-    rad/s) of the poles around each of the chain's gaps (:func:`pendula.finite_gaps`);
-    empty without a payload or a repeating cell."""
-    from ..lattice.bands import MAX_CELL
-    from ..lattice.equivalent import detect_period
-    from ..lattice.maps import finite_gaps
-
-    if chain.payload <= 0 or detect_period(chain.masses, chain.lengths) > MAX_CELL:
-        return []
-    out = []
-    for a, b in finite_gaps(chain).edges:
-        if not (np.isfinite(a) and np.isfinite(b)):
-            continue
-        ia = int(chain.sturm_count(a * (1 + 1e-9))) - 1
-        ib = int(chain.sturm_count(b * (1 - 1e-9)))
-        out.append((ia, ib, float(a), float(b)))
-    return out
-
-
-def _gap_edges(
-    chain: Chain, springs: NDArray[np.float64], beads: NDArray[np.float64], unit: str
-) -> tuple[NDArray[np.float64], NDArray[np.float64], tuple[tuple[float, float], ...]]:
-    idx = nominal_gap_indices(chain)
-    ns = springs.shape[0]
-    gl = np.empty((ns, len(idx)))
-    gu = np.empty((ns, len(idx)))
-    nominal = []
-    for j, (ia, ib, a, b) in enumerate(idx):
-        gl[:, j] = from_rad_s(eigenvalue_by_index(springs, beads, ia), unit, chain.omega0)
-        gu[:, j] = from_rad_s(eigenvalue_by_index(springs, beads, ib), unit, chain.omega0)
-        nominal.append(
-            (float(from_rad_s(a, unit, chain.omega0)), float(from_rad_s(b, unit, chain.omega0)))
-        )
-    return gl, gu, tuple(nominal)

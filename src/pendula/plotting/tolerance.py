@@ -76,7 +76,7 @@ def plot_lyapunov(ls: LyapunovSpectrum, ax: Any = None) -> Any:
         gaps = []
         inside = ls.periodic_gamma > 0
         edges = np.flatnonzero(np.diff(inside.astype(int)))
-        bounds = [0, *list(edges + 1), inside.size]
+        bounds: list[int] = [0, *(int(e) + 1 for e in edges), int(inside.size)]
         for a, b in zip(bounds[:-1], bounds[1:], strict=True):
             if inside[a]:
                 gaps.append((ls.frequencies[a], ls.frequencies[b - 1]))
