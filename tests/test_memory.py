@@ -58,4 +58,4 @@ def test_peak_memory_at_max_links_is_within_the_limit():
     grown, base = min(growth(), growth())
     per_link = grown / n
     assert 16 < per_link < 1000, per_link  # at least the chain's own two arrays
-    assert base + per_link * MAX_LINKS < MEMORY_LIMIT_BYTES, (base, peak, per_link)
+    assert base + per_link * MAX_LINKS < MEMORY_LIMIT_BYTES, (base, grown, per_link)
