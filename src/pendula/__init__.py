@@ -97,6 +97,14 @@ _LAZY: dict[str, tuple[str, str | None]] = {
     "Pulse": ("time.excitations", "Pulse"),
     "PointToPoint": ("time.excitations", "PointToPoint"),
     "Sampled": ("time.excitations", "Sampled"),
+    # motion
+    "motion": ("motion", None),
+    "Shaper": ("motion.shapers", "Shaper"),
+    "ShapedExcitation": ("motion.shaped", "ShapedExcitation"),
+    "MoveResult": ("motion.move", "MoveResult"),
+    "plan_moves": ("motion.move", "plan_moves"),
+    "minimum_time_move": ("motion.optimal", "minimum_time_move"),
+    "residual_sway": ("motion.residual", "residual_sway"),
     # reports
     "analyze": ("report.analyze", "analyze"),
     # helpers
