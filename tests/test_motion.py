@@ -232,3 +232,40 @@ def test_piecewise_acceleration_kinematics() -> None:
     np.testing.assert_allclose(mv.position(t), [0, 0.125, 0.5, 1.875, 2.0, 2.0])
     np.testing.assert_allclose(mv.velocity(t), [0, 0.5, 1.0, 0.5, 0.0, 0.0])
     np.testing.assert_allclose(mv.acceleration(t), [0, 1, 0, -1, 0, 0])
+
+
+def test_shaper_plot_and_export() -> None:
+    import matplotlib.pyplot as plt
+
+    from pendula import Chain
+
+    c = Chain.from_ratios(8, mu=0.25, rho=100.0)
+    s = Shaper.for_chain(c, "zvd", modes=[0, 1])
+    fig = s.plot(chain=c)
+    assert len(fig.axes[0].child_axes) == 1  # the impulses, inset
+    plt.close(fig)
+    ds = s.to_xarray()
+    np.testing.assert_allclose(ds["amplitude"].values, s.amplitudes)
+    assert ds["amplitude"].sum() == pytest.approx(1.0)
+    assert "zvd" in repr(s)
+
+
+@pytest.mark.parametrize(
+    ("omegas", "zetas", "d"),
+    [([2.0], 0.0, 0), ([2.0], 0.1, 1), ([1.59, 9.96], 0.0, 0), ([1.0, 1.3], [0.05, 0.02], 1)],
+)
+def test_simultaneous_shaper(omegas: list[float], zetas, d: int) -> None:  # type: ignore[no-untyped-def]
+    s = Shaper.simultaneous(omegas, zetas, derivatives=d)
+    zz = np.broadcast_to(np.asarray(zetas, dtype=float), (len(omegas),))
+    conv = Shaper.zvd(omegas[0], zz[0], d) if d else Shaper.zv(omegas[0], zz[0])
+    for w, z in zip(omegas[1:], zz[1:], strict=True):
+        conv = conv * (Shaper.zvd(w, z, d) if d else Shaper.zv(w, z))
+    for w, z in zip(omegas, zz, strict=True):
+        assert s.residual_vibration(w, z) < 1e-9
+        if d:  # zero slope: second-order flat
+            assert s.residual_vibration(w * 1.001, z) < 1e-5
+    assert np.all(s.amplitudes > 0) and s.amplitudes.sum() == pytest.approx(1.0)
+    assert s.duration <= conv.duration * (1 + 2e-3)
+    if len(omegas) == 1:  # one mode: the ZV / ZVD closed-form duration (d + 1) pi / omega_d
+        wd = omegas[0] * np.sqrt(1 - zz[0] ** 2)
+        assert s.duration == pytest.approx((d + 1) * np.pi / wd, rel=2e-3)

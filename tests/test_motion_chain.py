@@ -218,3 +218,12 @@ def test_cli_move_bad_inputs(chain_file: Path, tmp_path: Path, extra: list[str])
     r = CliRunner().invoke(app, ["move", str(chain_file), "--json", *extra])
     assert r.exit_code == 2, r.output
     assert "Traceback" not in r.output
+
+
+def test_simultaneous_for_chain(rigging: Chain) -> None:
+    conv = Shaper.for_chain(rigging, "zvd", excitation=BASE)
+    sim = Shaper.for_chain(rigging, "zvd", excitation=BASE, simultaneous=True)
+    assert sim.duration <= conv.duration * (1 + 2e-3)
+    r0 = residual_sway(rigging, BASE).payload
+    assert residual_sway(rigging, sim.apply(BASE)).payload < 1e-3 * r0
+    print(f"\nsimultaneous ZVD {sim.duration:.3f} s, convolved {conv.duration:.3f} s")

@@ -84,10 +84,15 @@ def shaper_for_chain(
     threshold: float,
     tolerance: float,
     excitation: Excitation | None = None,
+    simultaneous: bool = False,
 ) -> Shaper:
     """See :meth:`pendula.motion.Shaper.for_chain`."""
     idx = select_modes(chain, modes, threshold, excitation)
     wn, zeta = mode_poles(chain, idx, damping)
+    if simultaneous:
+        if kind not in ("zv", "zvd", "zvdd"):
+            raise ParameterError("kind", "zv, zvd or zvdd (with simultaneous=True)", kind)
+        return cls.simultaneous(wn, zeta, derivatives=len(kind) - 2)
     out = None
     for w, z in zip(wn, zeta, strict=True):
         s = cls.single(kind, float(w), float(z), tolerance)

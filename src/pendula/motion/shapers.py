@@ -167,8 +167,11 @@ class Shaper(Result):
         threshold: float = 0.01,
         tolerance: float = 0.05,
         excitation: Excitation | None = None,
+        simultaneous: bool = False,
     ) -> Shaper:
-        """A multi-mode shaper for ``chain``: one ``kind`` shaper per mode, convolved.
+        """A multi-mode shaper for ``chain``: one ``kind`` shaper per mode, convolved (or,
+        with ``simultaneous`` and ``kind`` "zv", "zvd" or "zvdd", the shortest shaper
+        cancelling them all at once, :meth:`simultaneous`).
 
         ``modes``: indices (0 = lowest) of the modes to cancel; default every mode whose
         share of the payload's residual sway after a step in cart acceleration exceeds
@@ -198,6 +201,32 @@ class Shaper(Result):
         if kind in ("ei", "ei2"):
             return cls.ei(omega, zeta, tolerance, humps=1 if kind == "ei" else 2)
         raise ParameterError("kind", "one of zv, zvd, zvdd, ei, ei2", kind)
+
+    @classmethod
+    def simultaneous(
+        cls,
+        omegas: ArrayLike,
+        zetas: ArrayLike | float = 0.0,
+        derivatives: int = 0,
+        grid: int = 200,
+    ) -> Shaper:
+        """The shortest positive shaper on a ``grid`` of equal steps cancelling every mode
+        ``(omegas, zetas)`` at once (``derivatives = 1``: with zero slopes, ZVD-like),
+        solved as a linear program; never longer than the convolved shaper (up to the
+        grid), often much shorter for well-separated modes."""
+        from ._simultaneous import simultaneous_design
+
+        w = v.positive_array("omegas", np.atleast_1d(np.asarray(omegas, dtype=float)))
+        zz = np.broadcast_to(np.asarray(zetas, dtype=float), w.shape)
+        z = np.array([damping_ratio(x) for x in zz])
+        d = v.positive_int("derivatives", derivatives, minimum=0)
+        kind = "zv" if d == 0 else "zv" + "d" * d
+        conv = cls.zvd(float(w[0]), float(z[0]), d) if d else cls.zv(float(w[0]), float(z[0]))
+        for wi, zi in zip(w[1:], z[1:], strict=True):
+            conv = conv.convolve(cls.zvd(wi, zi, d) if d else cls.zv(wi, zi))
+        g = v.positive_int("grid", grid, minimum=8)
+        t, a = simultaneous_design(w, z, d, 1.001 * conv.duration, g)
+        return cls(t, a, f"simultaneous {kind}", w, z)
 
     def convolve(self, other: Shaper) -> Shaper:
         """The convolution of two shapers (cancels the modes of both)."""
