@@ -5,8 +5,8 @@ An unshaped trapezoidal move of 2 m at 0.5 m/s and 0.5 m/s^2, the same move thro
 ZVD and EI shapers designed from the chain's exact modes (every mode with more than 1 % of
 the unshaped move's residual payload sway), and the minimum-time move cancelling the same
 modes. Prints each move's time and residual payload sway (exact modal sum, linear and
-nonlinear simulation) and the shapers' residual sway over the payload range, and writes two
-figures.
+nonlinear simulation), the shapers' residual sway over the payload range and the ZVD
+shaper's sensitivity curve, and writes three figures.
 
 Usage: python crane_move.py [OUTPUT_FOLDER]
 """
@@ -63,6 +63,16 @@ def main(out: Path) -> None:
     p2 = out / "crane_move_payload.png"
     fig2.savefig(p2, dpi=110)
     print(f"wrote {p2}")
+
+    zvd = Shaper.for_chain(chain, "zvd", excitation=base)
+    r, vv = zvd.sensitivity(span=0.3, num=7)
+    print(
+        "ZVD residual vibration at frequency errors -30..30 %: "
+        + ", ".join(f"{100 * x:.2g} %" for x in vv)
+    )
+    p3 = out / "crane_move_shaper.png"
+    zvd.plot(chain=chain).savefig(p3, dpi=110)
+    print(f"wrote {p3}")
 
 
 if __name__ == "__main__":

@@ -149,6 +149,10 @@ def test_payload_sensitivity(rigging: Chain) -> None:
     u = c.simulate(t, mv, phase_error=1e-5).offsets[:, -1]
     assert np.abs(u[t >= mv.duration]).max() == pytest.approx(sens.shaped[-1], rel=0.02)
     assert sens.ratio.max() < 0.05  # ZVD stays below 5 % over 50..200 kg
+    import matplotlib.pyplot as plt
+
+    plt.close(sens.plot())
+    assert sens.to_xarray()["ratio"].shape == (3,)
 
 
 def test_joystick_record_from_csv(rigging: Chain, tmp_path: Path) -> None:
@@ -192,9 +196,16 @@ def test_cli_move_json(chain_file: Path, tmp_path: Path) -> None:
     # the figure exists: refused without --force, replaced with it
     r = CliRunner().invoke(app, [*args, "--png", str(png)])
     assert r.exit_code == 2 and "--force" in r.output
-    r = CliRunner().invoke(app, [*args, "--png", str(png), "--force", "--no-optimal"])
+    gif = tmp_path / "m.gif"
+    r = CliRunner().invoke(
+        app, [*args, "--png", str(png), "--force", "--no-optimal", "--animate", str(gif)]
+    )
     assert r.exit_code == 0, r.output
     assert "wrote" in r.output and "zv" in r.output
+    from PIL import Image
+
+    with Image.open(gif) as im:
+        assert im.n_frames > 10
 
 
 @pytest.mark.parametrize(
@@ -207,6 +218,7 @@ def test_cli_move_json(chain_file: Path, tmp_path: Path) -> None:
         ["--payload-range", "200:50"],
         ["--payload-range", "a:b"],
         ["--png", "out.txt"],
+        ["--animate", "out.mp4"],
     ],
 )
 def test_cli_move_bad_inputs(chain_file: Path, tmp_path: Path, extra: list[str]) -> None:

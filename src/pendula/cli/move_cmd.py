@@ -60,6 +60,10 @@ def move(
             help="Figure to write (.png, .pdf, .svg); default move.png, none with --json."
         ),
     ] = None,
+    animate: Annotated[
+        Path | None,
+        typer.Option(help="GIF of the unshaped and shaped moves side by side (.gif)."),
+    ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON only.")] = False,
     force: ForceOpt = False,
 ) -> None:
@@ -80,7 +84,11 @@ def move(
     prange = parse_range(payload_range)
     if png is None and not as_json:
         png = Path("move.png")
-    check_outputs([("--png", png, FIGURE_SUFFIXES)], inputs=[chain_file], force=force)
+    check_outputs(
+        [("--png", png, FIGURE_SUFFIXES), ("--animate", animate, (".gif",))],
+        inputs=[chain_file],
+        force=force,
+    )
     chain = load(chain_file)
     kinds = () if shaper == "none" else (shaper,)
     res = plan_moves(chain, d, vm, am, shapers=kinds, optimal=optimal, nonlinear=nonlinear)
@@ -98,8 +106,20 @@ def move(
     if png is not None:
         fig = res.plot()
         save_figure(fig, png)
+    if animate is not None:
+        from ..plotting.motion import animate_moves
+        from ..time.simulate import simulate
+
+        t = np.linspace(0.0, float(res.t[-1]), 20 * int(res.t[-1]) + 2)
+        sims = {name: simulate(chain, t, mv) for name, mv in res.excitations.items()}
+        animate_moves(sims, str(animate))
     if as_json:
-        out = {"chain": chain.to_dict(), "moves": rows, "png": None if png is None else str(png)}
+        out = {
+            "chain": chain.to_dict(),
+            "moves": rows,
+            "png": None if png is None else str(png),
+            "animate": None if animate is None else str(animate),
+        }
         if sens is not None:
             out["payload_sensitivity"] = {
                 "payload_kg": sens.payloads.tolist(),
@@ -126,5 +146,6 @@ def move(
         con.print(f"{shaper} designed at {chain.payload:g} kg, residual over the payload range:")
         for m, q in zip(sens.payloads, sens.ratio, strict=True):
             con.print(f"  {m:8.1f} kg  {100 * q:8.3g} %")
-    if png is not None:
-        con.print(f"wrote {png}")
+    for p in (png, animate):
+        if p is not None:
+            con.print(f"wrote {p}")

@@ -50,6 +50,8 @@ class MoveResult(Result):
         Times of the trajectories, s.
     position, velocity, acceleration, sway : ndarray, shape (moves, len(t))
         Cart trajectories and the payload's offset (linear simulation).
+    excitations : dict
+        The moves themselves (``Excitation`` objects, to simulate or animate again).
     """
 
     names: tuple[str, ...]
@@ -65,6 +67,7 @@ class MoveResult(Result):
     sway: Array
     sway_nonlinear: Array | None = None
     info: dict[str, Any] = field(default_factory=dict)
+    excitations: dict[str, Excitation] = field(default_factory=dict, compare=False)
 
     @property
     def payload_residual(self) -> Array:
@@ -193,6 +196,7 @@ def compare_moves(
         sway=sway,
         sway_nonlinear=sway_nl if nonlinear else None,
         info={"modes_rad_s": md.omega[: min(md.omega.size, 10)].tolist(), "window_s": win},
+        excitations=dict(moves),
     )
 
 

@@ -14,7 +14,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..motion.move import MoveResult
     from ..motion.shapers import Shaper
 
-__all__ = ["plot_shaper", "plot_payload_sensitivity", "plot_moves"]
+__all__ = ["plot_shaper", "plot_payload_sensitivity", "plot_moves", "animate_moves"]
 
 
 def plot_shaper(
@@ -26,16 +26,19 @@ def plot_shaper(
     w_hi = (1 + span) * float(shaper.modes.max()) if shaper.modes.size else 10.0
     w = np.linspace(1e-3, w_hi, 1500)
     a.plot(w, 100 * shaper.residual_vibration(w), label=f"{shaper.kind}")
-    for wm in shaper.modes:
-        a.axvline(wm, color="k", lw=0.8, ls="--")
+    for i, wm in enumerate(shaper.modes):
+        a.axvline(wm, color="k", lw=0.8, ls="--", label="design frequencies" if i == 0 else None)
     if chain is not None:
         from ..lattice.maps import finite_gaps
 
-        for wm in chain.modes(k=min(chain.n, 50)).omega:
-            if wm <= w_hi:
-                a.axvline(wm, color="C3", lw=0.8, ls=":")
-        for lo, hi in finite_gaps(chain).edges:
-            a.axvspan(lo, min(hi, w_hi), color="C2", alpha=0.15)
+        shown = [w for w in chain.modes(k=min(chain.n, 50)).omega if w <= w_hi]
+        for i, wm in enumerate(shown):
+            a.axvline(wm, color="C3", lw=0.8, ls=":", label="chain modes" if i == 0 else None)
+        for i, (lo, hi) in enumerate(finite_gaps(chain).edges):
+            if lo < w_hi:
+                a.axvspan(
+                    lo, min(hi, w_hi), color="C2", alpha=0.15, label="gap" if i == 0 else None
+                )
     a.set_xlabel(r"$\omega$ (rad/s)")
     a.set_ylabel("residual vibration V (%)")
     a.set_ylim(0, 105)
@@ -77,3 +80,59 @@ def plot_moves(res: MoveResult, ax: Any = None) -> Any:
     axs[-1].set_xlabel("t (s)")
     axs[0].legend(fontsize="small", loc="lower right")
     return fig
+
+
+def animate_moves(
+    sims: dict[str, Any], path: str, fps: int = 20, scale: float = 1.0, max_frames: int = 400
+) -> Any:
+    """A GIF of several simulations of one chain (``{name: Simulation}`` on one time
+    grid), side by side: one row per move, the chain hanging from its cart, horizontal
+    offsets times ``scale``. Written atomically; returns the path."""
+    use_headless_backend()
+    import matplotlib.pyplot as plt
+
+    from ..core.atomic import atomic_path
+    from .time import _shape, _write_gif
+
+    names = list(sims)
+    first = sims[names[0]]
+    dt = float(np.median(np.diff(first.t))) if first.t.size > 1 else 1.0
+    every = max(round(1.0 / (fps * dt)), -(-first.t.size // max_frames), 1)
+    frames = range(0, first.t.size, every)
+    length = float(np.sum(first.lengths))
+    xs_all = [s.positions for s in sims.values()] + [
+        s.cart_position[:, None] for s in sims.values()
+    ]
+    lo = min(float(x.min()) for x in xs_all) - 0.1 * length
+    hi = max(float(x.max()) for x in xs_all) + 0.1 * length
+    fig, axs = plt.subplots(1, len(names), figsize=(3.2 * len(names), 4.5), sharey=True)
+    axs = np.atleast_1d(axs)
+    artists = []
+    for a, name in zip(axs, names, strict=True):
+        a.set_xlim(lo, hi)
+        a.set_ylim(-1.1 * length, 0.1 * length)
+        a.set_title(name, fontsize="small")
+        a.set_xlabel("x (m)")
+        (line,) = a.plot([], [], "o-", ms=4, lw=1.2, animated=True)
+        (cart,) = a.plot([], [], "s", ms=9, color="k", animated=True)
+        artists.append((line, cart))
+    axs[0].set_ylabel("height (m)")
+    clock = fig.text(0.01, 0.01, "", animated=True)
+    fig.tight_layout()
+
+    def draw(k: int) -> tuple[Any, ...]:
+        out: list[Any] = []
+        for (line, cart), sim in zip(artists, sims.values(), strict=True):
+            xs, ys = _shape(sim, k, scale)
+            line.set_data(xs, ys)
+            cart.set_data([xs[0]], [0.0])
+            out += [line, cart]
+        clock.set_text(f"t = {first.t[k]:.2f} s")
+        return (*out, clock)
+
+    try:
+        with atomic_path(path) as tmp:
+            _write_gif(fig, draw, frames, fps, tmp)
+    finally:
+        plt.close(fig)
+    return path
