@@ -154,7 +154,11 @@ def compare_moves(
 ) -> MoveResult:
     """Simulate each of ``moves`` (finite moves; the first is the reference, usually the
     unshaped one) on a common grid until ``settle`` s (default two lowest periods) after
-    the longest ends; residual sway from the exact modal sum and from the simulations."""
+    the longest ends; residual sway from the exact modal sum (undamped: with ``damping``
+    it is an upper bound) and from the simulations (which use ``damping``). The linear
+    simulation samples the cart's acceleration on the grid, so a move with jumps in its
+    acceleration between grid points (the optimal moves) is simulated to about 1e-4 of
+    the unshaped residual; the modal sum is exact."""
     if not moves:
         raise ParameterError("moves", "at least one named move")
     names = tuple(moves)
