@@ -107,6 +107,14 @@ _LAZY: dict[str, tuple[str, str | None]] = {
     "DisorderGapMap": ("design.disorder", "DisorderGapMap"),
     "disorder_gap_map": ("design.disorder", "disorder_gap_map"),
     "random_chain": ("design.disorder", "random_chain"),
+    # motion
+    "motion": ("motion", None),
+    "Shaper": ("motion.shapers", "Shaper"),
+    "ShapedExcitation": ("motion.shaped", "ShapedExcitation"),
+    "MoveResult": ("motion.move", "MoveResult"),
+    "plan_moves": ("motion.move", "plan_moves"),
+    "minimum_time_move": ("motion.optimal", "minimum_time_move"),
+    "residual_sway": ("motion.residual", "residual_sway"),
     # reports
     "analyze": ("report.analyze", "analyze"),
     # helpers
