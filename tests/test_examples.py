@@ -46,3 +46,22 @@ def test_readme_tour_runs(tmp_path) -> None:  # type: ignore[no-untyped-def]
         cwd=tmp_path,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
+
+
+def _python_blocks() -> list[str]:
+    readme = (EXAMPLES.parent / "README.md").read_text()
+    return [b.split("```")[0] for b in readme.split("```python")[1:]]
+
+
+@pytest.mark.parametrize("k", range(1, len(_python_blocks())))
+def test_readme_snippets_run(k: int, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """The README's other Python snippets run as written (from the project's folder)."""
+    script = "import matplotlib\nmatplotlib.use('Agg')\n" + _python_blocks()[k]
+    proc = subprocess.run(
+        [sys.executable, "-c", script],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=EXAMPLES.parent,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
