@@ -1,9 +1,10 @@
 """The O(n) analyses of the longest chain pendula accepts stay within the memory limit.
 
 Measured in a fresh interpreter at a tenth of ``MAX_LINKS`` and scaled (the analyses are
-O(n)): the kernels are first compiled (or loaded) on a small chain, the peak resident size
-is then reset (Linux's ``/proc/self/clear_refs``), and the growth of the peak over the
-resident size before the chain is built is what the analyses take. The limit is
+O(n)): the analyses first run once at that size (compiling or loading every kernel; their
+arrays are returned to the system when freed), the peak resident size is then reset
+(Linux's ``/proc/self/clear_refs``), and the growth of the peak over the resident size
+before the second run is what the analyses take. The limit is
 :data:`pendula.core.units.MEMORY_LIMIT_BYTES`."""
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ def run(n):
     c.frequency_response([1.0, 2.0], unit="Omega", output="acceleration")
     finite_gaps(c)
 
-run(40)  # compile or load every kernel first
+run({n})  # compile or load every kernel first, at the size measured
 base = status("VmRSS:")
 with open("/proc/self/clear_refs", "w") as f:
     f.write("5")  # reset the peak (VmHWM) to the current resident size
@@ -53,9 +54,7 @@ def test_peak_memory_at_max_links_is_within_the_limit():
         base, peak = (int(x) for x in out.stdout.split())
         return peak - base, base
 
-    # the smaller of two runs: a kernel compiled during the measured run (a cold cache
-    # being rewritten) would add the compiler's memory once
-    grown, base = min(growth(), growth())
+    grown, base = growth()
     per_link = grown / n
     assert 16 < per_link < 1000, per_link  # at least the chain's own two arrays
     assert base + per_link * MAX_LINKS < MEMORY_LIMIT_BYTES, (base, grown, per_link)
