@@ -97,6 +97,12 @@ _LAZY: dict[str, tuple[str, str | None]] = {
     "Pulse": ("time.excitations", "Pulse"),
     "PointToPoint": ("time.excitations", "PointToPoint"),
     "Sampled": ("time.excitations", "Sampled"),
+    # design
+    "DesignSpec": ("design.spec", "DesignSpec"),
+    "design": ("design.optimize", "design"),
+    "Design": ("design.result", "Design"),
+    "DesignInfeasible": ("design.optimize", "DesignInfeasible"),
+    "level_gradient": ("design.gradients", "level_gradient"),
     # reports
     "analyze": ("report.analyze", "analyze"),
     # helpers

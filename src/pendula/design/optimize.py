@@ -1,0 +1,424 @@
+"""``design(spec)``: the chain that minimises the worst response over a band, under the
+spec's constraints.
+
+1. A coarse grid of periodic chains (two-valued cells: one mass and length, then another,
+   repeated) at several numbers of links, each scaled into the bounds, evaluated at once
+   (batched O(n) solves) on the optimiser's grid, and its modes checked: the chains with
+   no mode in the band ("a gap over the band") rank first, by their worst level.
+2. From the best of them, SLSQP in log-parameters on the epigraph form (minimise ``t``,
+   ``t >= L(w_f)`` on the grid), with the exact adjoint gradients
+   (:mod:`pendula.design.gradients`), the total length and mass, and the gap edges (the
+   highest mode below the band and the lowest above stay outside it).
+3. Every candidate (the optimised chains and the seeds) is re-evaluated by the exact FRF of
+   :mod:`pendula.frequency` on a fine grid with the maximum refined, and checked against
+   every constraint; the best is the design. A graded design is therefore never worse than
+   the best periodic chain of the grid.
+
+If no chain of the grid or of the optimisation has a mode-free interval over the band,
+:class:`DesignInfeasible` says so with the nearest achievable band.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import minimize, minimize_scalar
+
+from ..core.errors import PendulaError
+from ..model.chain import Chain
+from .problem import Problem, modes_rad_s
+from .result import Comparison, Constraint, Design
+from .spec import DesignSpec
+
+__all__ = ["design", "DesignInfeasible", "verify_worst", "constraint_report"]
+
+Arr = NDArray[Any]
+ProgressFn = Callable[[int, int], None]
+
+
+class DesignInfeasible(PendulaError):
+    """No chain within the spec's bounds has a gap (no natural frequency) over the band.
+
+    ``nearest`` is the nearest mode-free band found (in the spec's unit) and ``chain`` a
+    chain that has it."""
+
+    def __init__(self, message: str, nearest: tuple[float, float], chain: Chain) -> None:
+        super().__init__(message)
+        self.nearest = nearest
+        self.chain = chain
+
+
+# ---------------------------------------------------------------------- verification
+def _frf_db(spec: DesignSpec, chain: Chain, omegas: Arr) -> Arr:
+    r = chain.frequency_response(
+        omegas, output="acceleration", masses=spec.mass_index(chain.n) + 1,
+        damping=spec.damping_for(chain.n),
+    )  # fmt: skip
+    return np.asarray(r.db[:, 0])
+
+
+def verify_worst(spec: DesignSpec, chain: Chain, points: int = 1501) -> tuple[float, float]:
+    """The worst level (dB) over the band by the exact FRF of :mod:`pendula.frequency` on a
+    fine log grid, its maximum refined by a bounded search; and where (rad/s)."""
+    lo, hi = spec.band_rad_s
+    w = np.geomspace(lo, hi, points)
+    db = _frf_db(spec, chain, w)
+    i = int(np.argmax(db))
+    best_w, best = float(w[i]), float(db[i])
+    if 0 < i < points - 1:
+        res = minimize_scalar(
+            lambda x: -_frf_db(spec, chain, np.array([np.exp(x)]))[0],
+            bounds=(np.log(w[i - 1]), np.log(w[i + 1])), method="bounded",
+            options={"xatol": 1e-10},
+        )  # fmt: skip
+        if -res.fun > best:
+            best, best_w = float(-res.fun), float(np.exp(res.x))
+    return best, best_w
+
+
+def modes_in_band(spec: DesignSpec, chain: Chain) -> int:
+    """Natural frequencies of the undamped chain inside the band (Sturm counts)."""
+    lo, hi = spec.band_rad_s
+    return int(chain.sturm_count(hi) - chain.sturm_count(lo))
+
+
+def constraint_report(spec: DesignSpec, chain: Chain, tol: float = 1e-3) -> tuple[Constraint, ...]:
+    """Every constraint of ``spec`` on ``chain``: value, limit, whether it holds and binds."""
+    out: list[Constraint] = []
+    lo_m, hi_m = spec.mass_bounds
+    lo_l, hi_l = spec.length_bounds
+    eps = 1e-9
+    for name, vals, lo, hi, unit in (
+        ("mass", chain.masses, lo_m, hi_m, "kg"),
+        ("length", chain.lengths, lo_l, hi_l, "m"),
+    ):
+        for i, x in enumerate(vals):
+            x = float(x)
+            ok = lo * (1 - eps) <= x <= hi * (1 + eps)
+            if abs(x / lo - 1) < tol:
+                out.append(Constraint(f"{name} {i + 1} >= {lo:g} {unit}", x, lo, unit, ok, True))
+            elif abs(x / hi - 1) < tol:
+                out.append(Constraint(f"{name} {i + 1} <= {hi:g} {unit}", x, hi, unit, ok, True))
+            elif not ok:
+                out.append(Constraint(f"{name} {i + 1} in bounds", x, hi, unit, False, False))
+    L = chain.total_length
+    out.append(
+        Constraint("total length", L, spec.total_length, "m", L <= spec.total_length * (1 + eps),
+                   L >= spec.total_length * (1 - tol))
+    )  # fmt: skip
+    if spec.total_mass is not None:
+        M = chain.total_mass
+        out.append(
+            Constraint("total mass (payload included)", M, spec.total_mass, "kg",
+                       M <= spec.total_mass * (1 + eps), M >= spec.total_mass * (1 - tol))
+        )  # fmt: skip
+    lo, hi = spec.band_rad_s
+    w = modes_rad_s(chain.masses, chain.lengths, chain.payload, chain.g)
+    below, above = w[w < lo], w[w > hi]
+    inside = int(np.sum((w >= lo) & (w <= hi)))
+    out.append(
+        Constraint("modes inside the band", float(inside), 0.0, "", inside == 0, False)
+    )
+    if below.size:
+        x = float(spec.to_unit(below[-1]))
+        out.append(
+            Constraint("mode below the band", x, spec.band[0], spec.unit, True,
+                       below[-1] >= lo * (1 - tol))
+        )  # fmt: skip
+    if above.size:
+        x = float(spec.to_unit(above[0]))
+        out.append(
+            Constraint("mode above the band", x, spec.band[1], spec.unit, True,
+                       above[0] <= hi * (1 + tol))
+        )  # fmt: skip
+    if spec.catalogue is not None:
+        cat = np.asarray(spec.catalogue)
+        ok = bool(np.all(np.min(np.abs(chain.masses[:, None] / cat[None] - 1), axis=1) < 1e-12))
+        out.append(Constraint("masses from the catalogue", float(ok), 1.0, "", ok, True))
+    return tuple(out)
+
+
+# ---------------------------------------------------------------------- the grid
+def _n_values(spec: DesignSpec) -> list[int]:
+    lo, hi = spec.links
+    if hi - lo < 6:
+        return list(range(lo, hi + 1))
+    return sorted({int(round(x)) for x in np.linspace(lo, hi, 6)})
+
+
+def _fit(values: Arr, lo: float, hi: float, budget: float | None) -> Arr | None:
+    """Scale a row of (B, n) values down into a budget on their sum, within [lo, hi]."""
+    x = np.clip(values, lo, hi)
+    if budget is None:
+        return x
+    for _ in range(4):
+        tot = x.sum(axis=-1, keepdims=True)
+        x = np.clip(x * np.minimum(1.0, budget / tot), lo, hi)
+    return x
+
+
+def _grid(spec: DesignSpec, n: int, cell: int, k: int = 6) -> tuple[Arr, Arr]:
+    """Two-valued periodic chains of ``n`` links (cells of ``cell``), within the bounds."""
+    s = spec
+    if s.catalogue is not None:
+        mv = np.asarray(s.catalogue)
+        if mv.size > k:
+            mv = mv[np.unique(np.linspace(0, mv.size - 1, k).round().astype(int))]
+    else:
+        mv = np.geomspace(*s.mass_bounds, k)
+    ratios = np.geomspace(0.2, 5.0, 5)
+    pos = np.arange(n) % cell == 0  # the first link of each cell carries the first value
+    rows_m, rows_l = [], []
+    for a in mv:
+        for b in mv:
+            for kap in ratios:
+                for fill in (1.0, 0.7):
+                    m = np.where(pos, a, b)
+                    ell = np.where(pos, 1.0, kap)
+                    ell = ell * fill * s.total_length / ell.sum()
+                    rows_m.append(m)
+                    rows_l.append(ell)
+    M = np.array(rows_m)
+    L = np.clip(np.array(rows_l), *s.length_bounds)
+    budget = None if s.total_mass is None else s.total_mass - s.payload
+    if s.catalogue is None:
+        M = _fit(M, *s.mass_bounds, budget)
+    assert M is not None
+    L = _fit(L, *s.length_bounds, s.total_length)
+    assert L is not None
+    ok = L.sum(axis=1) <= s.total_length * (1 + 1e-12)
+    if budget is not None:
+        ok &= M.sum(axis=1) <= budget * (1 + 1e-12)
+    M, L = M[ok], L[ok]
+    _, keep = np.unique(np.round(np.log(np.hstack((M, L))), 9), axis=0, return_index=True)
+    return M[np.sort(keep)], L[np.sort(keep)]
+
+
+def _free_interval(spec: DesignSpec, m: Arr, ell: Arr) -> tuple[float, float]:
+    """The mode-free interval (rad/s) around the band's geometric centre."""
+    w = modes_rad_s(m, ell, spec.payload, spec.g)
+    lo, hi = spec.band_rad_s
+    c = np.sqrt(lo * hi)
+    below, above = w[w < c], w[w >= c]
+    return (float(below[-1]) if below.size else 0.0, float(above[0]) if above.size else np.inf)
+
+
+def _coverage(spec: DesignSpec, a: float, b: float) -> float:
+    lo, hi = spec.band_rad_s
+    x, y = max(a, lo), min(b, hi)
+    return float(np.log(y / x) / np.log(hi / lo)) if y > x else 0.0
+
+
+# ---------------------------------------------------------------------- one start
+def _project(spec: DesignSpec, m: Arr, ell: Arr) -> tuple[Arr, Arr]:
+    """Clip to the bounds and scale into the totals (SLSQP ends within ~1e-10 of them)."""
+    m = np.clip(m, *spec.mass_bounds)
+    ell = _fit(ell[None], *spec.length_bounds, spec.total_length * (1 - 1e-12))[0]  # type: ignore[index]
+    if spec.total_mass is not None:
+        m = _fit(m[None], *spec.mass_bounds, (spec.total_mass - spec.payload) * (1 - 1e-12))[0]  # type: ignore[index]
+    return m, ell
+
+
+def _run(
+    prob: Problem, z0: Arr, history: list[tuple[int, int, float, float]], start: int,
+    analytic: bool = True, maxiter: int = 150, fixed_masses: bool = False,
+) -> Arr:  # fmt: skip
+    k_below = prob.gap_index(z0)
+    lev0, _ = prob.levels(z0, gradient=False)
+    x0 = np.append(z0, lev0.max() + 0.1)
+    cons = prob.constraints(k_below, analytic=analytic)
+    bounds = prob.bounds()
+    if fixed_masses:
+        p = prob.nfree
+        bounds = [(z0[i], z0[i]) for i in range(p)] + bounds[p:]
+    it = [0]
+
+    def callback(x: Arr) -> None:
+        it[0] += 1
+        lev, _ = prob.levels(x[:-1], gradient=False)
+        viol = max(0.0, -min(float(np.min(np.atleast_1d(c["fun"](x)))) for c in cons[1:]))
+        history.append((start, it[0], float(lev.max()), viol))
+
+    res = minimize(
+        lambda x: x[-1], x0,
+        jac=(lambda x: np.eye(x.size)[-1]) if analytic else None,
+        method="SLSQP", bounds=bounds, constraints=cons, callback=callback,
+        options={"maxiter": maxiter, "ftol": 1e-7},
+    )  # fmt: skip
+    return np.asarray(res.x[:-1])
+
+
+# ---------------------------------------------------------------------- design
+def design(
+    spec: DesignSpec, seed: int = 0, progress: ProgressFn | None = None,
+    starts: int = 4, analytic: bool = True,
+) -> Design:  # fmt: skip
+    """The chain that minimises the worst-case level of ``spec``'s output over its band.
+
+    Parameters
+    ----------
+    spec : DesignSpec
+    seed : int
+        Seeds the small random perturbations of the extra starts (reproducible).
+    progress : callable(done, total), optional
+    starts : int
+        Optimisation starts (from the best chains of the coarse periodic grid).
+    analytic : bool
+        Exact adjoint gradients (default); ``False`` lets SLSQP difference the constraints
+        (the baseline of ``benchmarks/bench_design.py``).
+
+    Raises
+    ------
+    DesignInfeasible
+        When no chain found within the bounds has a mode-free interval over the band; the
+        message gives the nearest achievable band.
+
+    Examples
+    --------
+    >>> s = DesignSpec(band=(3, 8), payload=20, links=(3, 3), mass_bounds=(0.5, 8),
+    ...                length_bounds=(0.1, 1.0), total_length=1.5, total_mass=40)
+    >>> d = design(s)
+    >>> bool(d.worst_db < d.single.worst_db)
+    True
+    """
+    if not isinstance(spec, DesignSpec):
+        raise PendulaError("design() needs a DesignSpec")
+    rng = np.random.default_rng(seed)
+    cell = spec.cell if spec.form == "periodic" else 2
+    nvals = _n_values(spec)
+    total = len(nvals) + starts + 2
+    done = 0
+
+    def tick() -> None:
+        nonlocal done
+        done += 1
+        if progress:
+            progress(min(done, total), total)
+
+    seeds: list[tuple[float, int, Arr, Arr]] = []
+    nearest: tuple[float, float, float, Arr, Arr] | None = None
+    for n in nvals:
+        M, L = _grid(spec, n, min(cell, n))
+        if M.shape[0]:
+            prob = Problem(spec, n, None)
+            worst = np.max(prob.batch_levels(M, L), axis=1)
+            for i in np.argsort(worst)[: 40]:
+                a, b = _free_interval(spec, M[i], L[i])
+                cov = _coverage(spec, a, b)
+                gap_ok = cov >= 1.0 - 1e-12
+                seeds.append((float(worst[i]) if gap_ok else np.inf, n, M[i], L[i]))
+                score = cov + 1e-3 * np.log(min(b, 1e300) / max(a, 1e-300))
+                if nearest is None or score > nearest[0]:
+                    nearest = (score, a, b, M[i], L[i])
+        tick()
+    seeds.sort(key=lambda s: s[0])
+    feasible_seeds = [s for s in seeds if np.isfinite(s[0])]
+    # ---- starts: the best seeds, at most two per number of links
+    chosen: list[tuple[float, int, Arr, Arr]] = []
+    per_n: dict[int, int] = {}
+    pool = feasible_seeds or seeds[: starts * 3]
+    for s_ in pool:
+        if per_n.get(s_[1], 0) < 2 and len(chosen) < starts:
+            chosen.append(s_)
+            per_n[s_[1]] = per_n.get(s_[1], 0) + 1
+    history: list[tuple[int, int, float, float]] = []
+    candidates: list[tuple[Chain, str]] = [
+        (Chain(s_[2], s_[3], payload=spec.payload, g=spec.g), "grid") for s_ in chosen
+    ]
+    evaluations = 0
+    for j, (_, n, m0, l0) in enumerate(chosen):
+        prob = Problem(spec, n, spec.cell if spec.form == "periodic" else None)
+        z0 = prob.pack(m0, l0)
+        if j >= 2:  # a perturbed start for diversity (reproducible by seed)
+            z0 = z0 + rng.normal(0.0, 0.05, z0.size)
+            lo_b = np.array([b[0] for b in prob.bounds()[:-1]])
+            hi_b = np.array([b[1] for b in prob.bounds()[:-1]])
+            z0 = np.clip(z0, lo_b, hi_b)
+        z = _run(prob, z0, history, j, analytic=analytic)
+        m, ell = _project(spec, *prob.unpack(z))
+        if spec.catalogue is not None:
+            m = _snap(spec, m)
+            zf = prob.pack(m, ell)
+            z = _run(prob, zf, history, j, analytic=analytic, fixed_masses=True)
+            m2, ell = _project(spec, *prob.unpack(z))
+            m = _snap(spec, m2)
+        evaluations += prob.evaluations
+        candidates.append((Chain(m, ell, payload=spec.payload, g=spec.g), "optimised"))
+        tick()
+    # ---- verification: exact FRF on a fine grid, every constraint, no mode in the band
+    scored: list[tuple[float, float, Chain, str]] = []
+    for ch, kind in candidates:
+        cons = constraint_report(spec, ch)
+        if not all(c.holds for c in cons):
+            continue
+        worst, wf = verify_worst(spec, ch)
+        scored.append((worst, wf, ch, kind))
+    tick()
+    if not scored:
+        assert nearest is not None
+        _, a, b, m, ell = nearest
+        ch = Chain(m, ell, payload=spec.payload, g=spec.g)
+        lo_u = float(spec.to_unit(a)) if a > 0 else 0.0
+        hi_u = float(spec.to_unit(b)) if np.isfinite(b) else np.inf
+        raise DesignInfeasible(
+            f"no chain within the bounds has a gap over {spec.band[0]:g}-{spec.band[1]:g} "
+            f"{spec.unit}: the nearest achievable band is {lo_u:.4g}-{hi_u:.4g} {spec.unit} "
+            f"({ch.n} links, masses {np.round(m, 3).tolist()} kg)",
+            (lo_u, hi_u), ch,
+        )  # fmt: skip
+    scored.sort(key=lambda t: t[0])
+    worst, wf, best, kind = scored[0]
+    best = best.with_(name=spec.name or "design")
+    # ---- comparisons
+    per = [s_ for s_ in feasible_seeds]
+    periodic = None
+    if per:
+        pw = [(verify_worst(spec, Chain(s_[2], s_[3], payload=spec.payload, g=spec.g))[0], s_)
+              for s_ in per[:3]]  # fmt: skip
+        pw.sort(key=lambda t: t[0])
+        s_ = pw[0][1]
+        pc = Chain(s_[2], s_[3], payload=spec.payload, g=spec.g, name="best periodic (grid)")
+        periodic = _compare(spec, pc, "best periodic chain of the grid")
+    uni = Chain.uniform(best.n, mass=float(best.masses.mean()), length=float(best.lengths.mean()),
+                        payload=spec.payload, g=spec.g).with_(name="uniform")  # fmt: skip
+    single = Chain([float(best.masses.sum())], [best.total_length], payload=spec.payload,
+                   g=spec.g, name="single pendulum")  # fmt: skip
+    tick()
+    return Design(
+        spec=spec,
+        chain=best,
+        worst_db=worst,
+        worst_frequency=float(spec.to_unit(wf)),
+        constraints=constraint_report(spec, best),
+        history=tuple(history),
+        origin=kind,
+        periodic=periodic,
+        uniform=_compare(spec, uni, "uniform chain of the same length and mass"),
+        single=_compare(spec, single, "single pendulum of the same length and mass"),
+        evaluations=evaluations,
+        starts=len(chosen),
+    )
+
+
+def _compare(spec: DesignSpec, chain: Chain, label: str) -> Comparison:
+    w, wf = verify_worst(spec, chain, points=801)
+    return Comparison(label=label, chain=chain, worst_db=w, worst_frequency=float(spec.to_unit(wf)))
+
+
+def _snap(spec: DesignSpec, m: Arr) -> Arr:
+    """Each mass to the nearest catalogue mass (in log), lighter ones while the total is over."""
+    cat = np.asarray(spec.catalogue)
+    idx = np.argmin(np.abs(np.log(m[:, None] / cat[None])), axis=1)
+    if spec.total_mass is not None:
+        budget = spec.total_mass - spec.payload
+        order = np.argsort(-cat[idx])
+        j = 0
+        while cat[idx].sum() > budget * (1 + 1e-12) and j < 10 * m.size:
+            i = order[j % m.size]
+            if idx[i] > 0:
+                idx[i] -= 1
+            j += 1
+    return cat[idx]

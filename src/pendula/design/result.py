@@ -1,0 +1,201 @@
+"""The result of :func:`pendula.design`: the chain, its verified worst level, the
+constraints that bind, the convergence history and the comparison with the trivial answers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..core.results import Result
+from ..model.chain import Chain
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .spec import DesignSpec
+
+__all__ = ["Design", "Constraint", "Comparison"]
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """One constraint of the spec on the design: ``value`` against ``limit``; ``holds`` and
+    ``active`` (binding: at the limit within 0.1 %)."""
+
+    name: str
+    value: float
+    limit: float
+    unit: str
+    holds: bool
+    active: bool
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """A reference chain and its worst level over the band (exact FRF, fine grid)."""
+
+    label: str
+    chain: Chain
+    worst_db: float
+    worst_frequency: float
+
+
+@dataclass(frozen=True, repr=False)
+class Design(Result):
+    """A designed chain.
+
+    Attributes
+    ----------
+    spec : DesignSpec
+    chain : Chain
+        The design.
+    worst_db : float
+        Worst level of the spec's output over the band, dB, by the exact FRF of
+        :mod:`pendula.frequency` on a fine grid with its maximum refined (not the
+        optimiser's grid).
+    worst_frequency : float
+        Where it occurs, in the spec's unit.
+    constraints : tuple of Constraint
+        Every constraint, whether it holds and whether it binds.
+    history : tuple of (start, iteration, worst dB on the optimiser's grid, violation)
+    origin : str
+        ``"optimised"`` or ``"grid"`` (a seed of the grid was better).
+    periodic, uniform, single : Comparison
+        The best periodic chain of the coarse grid (None if it had none with a gap over the
+        band), the uniform chain and the single pendulum of the same total length and mass.
+    evaluations : int
+        Level-and-gradient evaluations of the optimiser.
+    starts : int
+    """
+
+    spec: DesignSpec
+    chain: Chain
+    worst_db: float
+    worst_frequency: float
+    constraints: tuple[Constraint, ...]
+    history: tuple[tuple[int, int, float, float], ...]
+    origin: str
+    periodic: Comparison | None
+    uniform: Comparison
+    single: Comparison
+    evaluations: int = 0
+    starts: int = 0
+
+    # ------------------------------------------------------------------ numbers
+    @property
+    def over_single_db(self) -> float:
+        """dB the design adds over the single pendulum (positive: the design is better)."""
+        return self.single.worst_db - self.worst_db
+
+    @property
+    def over_periodic_db(self) -> float | None:
+        """dB the design adds over the best periodic chain of the grid."""
+        return None if self.periodic is None else self.periodic.worst_db - self.worst_db
+
+    @property
+    def over_uniform_db(self) -> float:
+        return self.uniform.worst_db - self.worst_db
+
+    @property
+    def binding(self) -> list[Constraint]:
+        """The constraints at their limits."""
+        return [c for c in self.constraints if c.active]
+
+    def __repr__(self) -> str:
+        return (
+            f"Design({self.chain.n} links, worst {self.worst_db:.2f} dB at "
+            f"{self.worst_frequency:.4g} {self.spec.unit}, {self.over_single_db:+.1f} dB "
+            "over the single pendulum)"
+        )
+
+    def summary(self) -> list[str]:
+        """The report's lines: the design and what it adds over the trivial answers."""
+        s = self.spec
+        c = self.chain
+        lines = [
+            f"band {s.band[0]:g}-{s.band[1]:g} {s.unit}, payload {s.payload:g} kg, "
+            f"{s.form} chain of {s.links[0]}-{s.links[1]} links",
+            f"design: {c.n} links, total length {c.total_length:.4g} m, total mass "
+            f"{c.total_mass:.4g} kg (payload included)",
+            f"worst level over the band {self.worst_db:.2f} dB at {self.worst_frequency:.4g} "
+            f"{s.unit} (exact FRF, fine grid)",
+            f"single pendulum of the same length and mass: {self.single.worst_db:.2f} dB "
+            f"(it isolates above its resonance as (w1/w)^2): the chain adds "
+            f"{self.over_single_db:.1f} dB",
+            f"uniform chain of the same length and mass: {self.uniform.worst_db:.2f} dB: the "
+            f"design adds {self.over_uniform_db:.1f} dB",
+        ]
+        if self.periodic is not None:
+            lines.append(
+                f"best periodic chain of the grid ({self.periodic.chain.n} links): "
+                f"{self.periodic.worst_db:.2f} dB: the design adds {self.over_periodic_db:.1f} dB"
+            )
+        bind = self.binding
+        lines.append(
+            "binding constraints: " + (", ".join(b.name for b in bind) if bind else "none")
+        )
+        return lines
+
+    def table(self) -> list[tuple[int, float, float]]:
+        """``(link, mass kg, length m)`` from the cart down."""
+        return [
+            (i + 1, float(m), float(ell))
+            for i, (m, ell) in enumerate(zip(self.chain.masses, self.chain.lengths, strict=True))
+        ]
+
+    # ------------------------------------------------------------------ data
+    def curves(self, points: int = 800) -> tuple[NDArray[np.float64], dict[str, Any]]:
+        """Frequencies (spec's unit, a decade around the band) and the level (dB) of the
+        design and of each reference chain."""
+        s = self.spec
+        lo, hi = s.band_rad_s
+        w = np.geomspace(lo / 4, hi * 2.5, points)
+        out: dict[str, Any] = {}
+        refs = [("design", self.chain)]
+        refs += [] if self.periodic is None else [("best periodic", self.periodic.chain)]
+        refs += [("uniform", self.uniform.chain), ("single pendulum", self.single.chain)]
+        for label, ch in refs:
+            r = ch.frequency_response(
+                w, output="acceleration", masses=s.mass_index(ch.n) + 1,
+                damping=s.damping_for(ch.n),
+            )  # fmt: skip
+            out[label] = r.db[:, 0]
+        return np.asarray(s.to_unit(w)), out
+
+    def to_xarray(self) -> Any:
+        """The curves (dimension ``frequency``, one variable per chain, dB) and the design's
+        masses and lengths (dimension ``link``)."""
+        import xarray as xr
+
+        f, curves = self.curves()
+        data: dict[str, Any] = {
+            k.replace(" ", "_") + "_db": ("frequency", v, {"units": "dB"}) for k, v in curves.items()
+        }
+        data["mass"] = ("link", self.chain.masses, {"units": "kg"})
+        data["length"] = ("link", self.chain.lengths, {"units": "m"})
+        return xr.Dataset(
+            data,
+            coords={
+                "frequency": ("frequency", f, {"units": self.spec.unit}),
+                "link": ("link", np.arange(1, self.chain.n + 1)),
+            },
+            attrs={
+                "band_low": self.spec.band[0], "band_high": self.spec.band[1],
+                "worst_db": self.worst_db, "worst_frequency": self.worst_frequency,
+                "over_single_db": self.over_single_db,
+            },
+        )  # fmt: skip
+
+    def plot(self, ax: Any = None) -> Any:
+        """FRF of the design beside the best periodic chain, the uniform chain and the
+        single pendulum, the band shaded. Returns the figure."""
+        from ..plotting.design import plot_design
+
+        return plot_design(self, ax=ax)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the design's chain as a chain file (TOML, or JSON by extension)."""
+        return self.chain.save(path)

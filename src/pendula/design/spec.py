@@ -1,0 +1,399 @@
+"""The design specification: the band to isolate and the constraints a chain must meet.
+
+A spec file (TOML) uses the same names as :class:`DesignSpec`:
+
+.. code-block:: toml
+
+    band = [3.0, 8.0]          # the band to isolate, in `unit`
+    unit = "hz"                # "hz", "rad/s" or "Omega" (then give omega0, rad/s)
+    payload = 50.0             # kg, the load at the bottom
+    links = [4, 8]             # number of links, from .. to
+    mass_bounds = [0.2, 10.0]  # kg, each mass
+    length_bounds = [0.05, 0.6]  # m, each link
+    total_length = 2.0         # m, at most (the hook height)
+    total_mass = 80.0          # kg, at most, payload included
+    form = "graded"            # or "periodic" (with cell = p)
+    catalogue = [0.5, 1, 2, 5] # kg, optional: the masses one can buy
+
+    [damping]                  # local damping (keeps the gap); all optional
+    joints = 0.03              # N m s/rad at every joint
+    drag = 5e-4                # N s/m on every mass
+    payload_drag = 0.012       # N s/m added on the payload
+
+Unknown keys, values of the wrong type and inconsistent values are errors whose one-line
+message names the field.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import BaseModel, ConfigDict, ValidationError
+
+from ..core import validate as v
+from ..core.errors import ParameterError, PendulaError
+from ..core.units import check_unit, from_rad_s, to_rad_s
+from ..core.validate import MAX_TEXT_BYTES, decode_text
+from ..model.damping import Damping
+
+__all__ = ["DesignSpec", "SpecFileError", "FORMS", "OUTPUTS"]
+
+FORMS = ("graded", "periodic")
+OUTPUTS = ("acceleration",)
+#: Most links a design may have (the optimiser's cost grows as n per evaluation).
+MAX_DESIGN_LINKS = 200
+
+
+class SpecFileError(PendulaError):
+    """A design spec file is missing, malformed or has unknown or bad keys."""
+
+
+def _pair(name: str, value: Any, positive: bool = True, strict: bool = False) -> tuple[float, float]:
+    if isinstance(value, str) or not hasattr(value, "__len__") or len(value) != 2:
+        raise ParameterError(name, "a pair (low, high)", value)
+    lo = v.real_scalar(f"{name}[0]", value[0], "a finite number")
+    hi = v.real_scalar(f"{name}[1]", value[1], "a finite number")
+    for i, x in enumerate((lo, hi)):
+        if not np.isfinite(x) or (positive and x <= 0):
+            raise ParameterError(f"{name}[{i}]", "a finite number > 0", x)
+    if not (lo < hi if strict else lo <= hi):
+        raise ParameterError(name, f"(low, high) with low {'<' if strict else '<='} high", (lo, hi))
+    return lo, hi
+
+
+@dataclass(frozen=True)
+class DesignSpec:
+    """What a designed chain must do and the constraints it must meet (SI units).
+
+    Parameters
+    ----------
+    band : (low, high)
+        The band of cart vibration to isolate, in ``unit``; ``low < high``.
+    unit : {"hz", "rad/s", "Omega"}
+        Unit of ``band`` (and of the design's reported frequencies). ``"Omega"`` needs
+        ``omega0`` (rad/s).
+    payload : float
+        The load at the bottom, kg (> 0).
+    links : (n_min, n_max)
+        Number of links allowed.
+    mass_bounds, length_bounds : (lo, hi)
+        Bounds on each mass (kg) and each link length (m).
+    total_length : float
+        Largest cart-to-payload length, m (the hook height).
+    total_mass : float, optional
+        Largest mass of the chain *and payload*, kg (default: no limit).
+    form : {"graded", "periodic"}
+        Every mass and length free, or a repeating cell of ``cell`` links.
+    cell : int
+        Links per cell for ``form="periodic"`` (default 2).
+    damping : Damping or dict, optional
+        Joint dampers (N m s/rad, one value for every joint), drag (N s/m, one value for
+        every mass) and ``beta``; a dict may also hold ``payload_drag``.
+    payload_drag : float
+        Drag added on the last mass (the payload), N s/m.
+    output : "acceleration"
+        The mass's horizontal acceleration over the cart's (its position per unit cart
+        displacement).
+    mass : "payload" or int
+        Which mass (1 = top; at most ``links[0]``).
+    catalogue : sequence of float, optional
+        The masses available (kg); the design then uses only these.
+    g : float
+        Gravity, m/s^2.
+    omega0 : float, optional
+        Reference frequency (rad/s) of ``unit="Omega"``.
+    points : int
+        Frequencies of the optimiser's grid over the band.
+
+    Examples
+    --------
+    >>> s = DesignSpec(band=(3, 8), payload=50, links=(4, 6), mass_bounds=(0.2, 10),
+    ...                length_bounds=(0.05, 0.6), total_length=2.0, total_mass=80)
+    >>> s.band_rad_s
+    (18.84955592153876, 50.26548245743669)
+    >>> DesignSpec(band=(8, 3), payload=50, links=(4, 6), mass_bounds=(0.2, 10),
+    ...            length_bounds=(0.05, 0.6), total_length=2.0)
+    Traceback (most recent call last):
+    ...
+    pendula.core.errors.ParameterError: band must be (low, high) with low < high (got (8.0, 3.0))
+    """
+
+    band: tuple[float, float]
+    payload: float
+    links: tuple[int, int]
+    mass_bounds: tuple[float, float]
+    length_bounds: tuple[float, float]
+    total_length: float
+    total_mass: float | None = None
+    unit: str = "hz"
+    form: str = "graded"
+    cell: int = 2
+    damping: Any = None
+    payload_drag: float = 0.0
+    output: str = "acceleration"
+    mass: Any = "payload"
+    catalogue: Any = None
+    g: float = 9.81
+    omega0: float | None = None
+    points: int = 64
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        s = object.__setattr__
+        s(self, "unit", check_unit(self.unit))
+        if self.unit == "Omega":
+            if self.omega0 is None:
+                raise ParameterError("omega0", "a frequency in rad/s (> 0) with unit='Omega'")
+            s(self, "omega0", v.positive_scalar("omega0", self.omega0))
+        band = _pair("band", self.band, positive=True, strict=True)
+        s(self, "band", band)
+        s(self, "payload", v.positive_scalar("payload", self.payload))
+        if isinstance(self.links, str) or not hasattr(self.links, "__len__"):
+            raise ParameterError("links", "a pair (n_min, n_max) of integers", self.links)
+        if len(self.links) != 2:
+            raise ParameterError("links", "a pair (n_min, n_max) of integers", self.links)
+        lo_n = v.positive_int("links[0]", self.links[0])
+        hi_n = v.positive_int("links[1]", self.links[1])
+        if lo_n > hi_n or hi_n > MAX_DESIGN_LINKS:
+            raise ParameterError(
+                "links", f"(n_min, n_max) with 1 <= n_min <= n_max <= {MAX_DESIGN_LINKS}",
+                (lo_n, hi_n),
+            )  # fmt: skip
+        s(self, "links", (lo_n, hi_n))
+        mb = _pair("mass_bounds", self.mass_bounds)
+        lb = _pair("length_bounds", self.length_bounds)
+        s(self, "mass_bounds", mb)
+        s(self, "length_bounds", lb)
+        s(self, "total_length", v.positive_scalar("total_length", self.total_length))
+        if self.total_length < lo_n * lb[0] * (1 - 1e-12):
+            raise ParameterError(
+                "total_length",
+                f">= n_min * length_bounds[0] = {lo_n * lb[0]:g} m (the shortest chain allowed)",
+                self.total_length,
+            )
+        if self.total_mass is not None:
+            tm = v.positive_scalar("total_mass", self.total_mass)
+            least = self.payload + lo_n * mb[0]
+            if tm < least * (1 - 1e-12):
+                raise ParameterError(
+                    "total_mass",
+                    f">= payload + n_min * mass_bounds[0] = {least:g} kg (the lightest chain)",
+                    tm,
+                )
+            s(self, "total_mass", tm)
+        if self.form not in FORMS:
+            raise ParameterError("form", "'graded' or 'periodic'", self.form)
+        s(self, "cell", v.positive_int("cell", self.cell))
+        if self.output not in OUTPUTS:
+            raise ParameterError(
+                "output", "'acceleration' (the mass's over the cart's)", self.output
+            )
+        if isinstance(self.mass, str):
+            if self.mass.strip().lower() != "payload":
+                raise ParameterError("mass", "'payload' or a mass number", self.mass)
+            s(self, "mass", "payload")
+        else:
+            mnum = v.positive_int("mass", self.mass)
+            if mnum > lo_n:
+                raise ParameterError("mass", f"'payload' or a number from 1 to {lo_n}", mnum)
+            s(self, "mass", mnum)
+        s(self, "payload_drag", v.nonnegative_scalar("payload_drag", self.payload_drag))
+        d = self.damping
+        if isinstance(d, dict):
+            d = dict(d)
+            if "payload_drag" in d:
+                s(self, "payload_drag", v.nonnegative_scalar("payload_drag", d.pop("payload_drag")))
+            allowed = {"joints", "drag", "beta"}
+            bad = set(d) - allowed
+            if bad:
+                raise ParameterError(
+                    "damping", "keys joints, drag, beta, payload_drag", sorted(bad)[0]
+                )
+            d = Damping(**d)
+        if d is None:
+            d = Damping()
+        if not isinstance(d, Damping):
+            raise ParameterError("damping", "a Damping, a dict or None", d)
+        if d.zeta or d.alpha:
+            raise ParameterError(
+                "damping",
+                "joint dampers, drag and beta (local models; alpha and modal damping "
+                "couple every mass to the cart and fill the gap)",
+            )
+        if d.joint_values.size != 1 or d.drag_values.size != 1:
+            raise ParameterError("damping", "one joints value and one drag value for every link")
+        s(self, "damping", d)
+        if self.catalogue is not None:
+            cat = np.unique(v.positive_array("catalogue", self.catalogue))
+            inside = cat[(cat >= mb[0]) & (cat <= mb[1])]
+            if inside.size == 0:
+                raise ParameterError("catalogue", f"masses within mass_bounds {mb}", cat.tolist())
+            s(self, "catalogue", tuple(float(x) for x in inside))
+        s(self, "g", v.positive_scalar("g", self.g))
+        pts = v.positive_int("points", self.points)
+        if not 8 <= pts <= 4096:
+            raise ParameterError("points", "an integer from 8 to 4096", pts)
+        s(self, "points", pts)
+        s(self, "name", str(self.name))
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def omega_ref(self) -> float:
+        """The ``omega0`` used to convert ``unit`` (1 when the unit is not Omega)."""
+        return float(self.omega0) if self.omega0 is not None else 1.0
+
+    @property
+    def band_rad_s(self) -> tuple[float, float]:
+        """The band in rad/s."""
+        lo, hi = to_rad_s(np.array(self.band), self.unit, self.omega_ref)
+        return float(lo), float(hi)
+
+    def to_unit(self, omega: Any) -> Any:
+        """Frequencies in rad/s converted to the spec's unit."""
+        return from_rad_s(omega, self.unit, self.omega_ref)
+
+    def grid(self, points: int | None = None) -> NDArray[np.float64]:
+        """The optimiser's frequencies (rad/s): log-spaced over the band, edges included."""
+        lo, hi = self.band_rad_s
+        return np.geomspace(lo, hi, points or self.points)
+
+    def damping_for(self, n: int) -> Damping:
+        """The damping model of a chain of ``n`` links (payload drag on the last mass)."""
+        d = self.damping
+        drag = np.full(n, float(d.drag_values[0]))
+        drag[-1] += self.payload_drag
+        return Damping(joints=float(d.joint_values[0]), drag=drag, beta=d.beta)
+
+    def mass_index(self, n: int) -> int:
+        """0-based index of the output mass in a chain of ``n`` links."""
+        return n - 1 if self.mass == "payload" else int(self.mass) - 1
+
+    def to_dict(self) -> dict[str, Any]:
+        """The spec as plain values (the keys of a spec file)."""
+        d = self.damping
+        out: dict[str, Any] = {
+            "band": list(self.band), "unit": self.unit, "payload": self.payload,
+            "links": list(self.links), "mass_bounds": list(self.mass_bounds),
+            "length_bounds": list(self.length_bounds), "total_length": self.total_length,
+        }  # fmt: skip
+        if self.total_mass is not None:
+            out["total_mass"] = self.total_mass
+        out["form"] = self.form
+        if self.form == "periodic":
+            out["cell"] = self.cell
+        if self.catalogue is not None:
+            out["catalogue"] = list(self.catalogue)
+        out["mass"] = self.mass
+        out["g"] = self.g
+        if self.omega0 is not None:
+            out["omega0"] = self.omega0
+        out["damping"] = {
+            "joints": float(d.joint_values[0]),
+            "drag": float(d.drag_values[0]),
+            "beta": d.beta,
+            "payload_drag": self.payload_drag,
+        }
+        return out
+
+    # ------------------------------------------------------------------ files
+    @classmethod
+    def from_file(cls, path: str | Path) -> DesignSpec:
+        """Read a spec from a TOML file (see the module docstring); raises
+        :class:`SpecFileError` naming the file and the key."""
+        p = Path(path)
+        if not p.is_file():
+            raise SpecFileError(f"spec file {'is a folder' if p.is_dir() else 'not found'}: {p}")
+        if p.stat().st_size > MAX_TEXT_BYTES:
+            raise SpecFileError(f"{p}: too large for a spec file")
+        text, problem = decode_text(p.read_bytes())
+        if text is None:
+            raise SpecFileError(f"{p}: not a UTF-8 text file: {problem}")
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise SpecFileError(f"{p}: not valid TOML: {exc}") from None
+        return cls.from_dict(data, source=str(p))
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], source: str = "spec") -> DesignSpec:
+        """Build a spec from parsed TOML (strict: unknown keys and wrong types refused)."""
+        try:
+            f = _SpecFile.model_validate(data)
+        except ValidationError as exc:
+            raise SpecFileError(_first_error(exc, source)) from None
+        kw = f.model_dump(exclude_none=True)
+        damping = kw.pop("damping", None)
+        try:
+            return cls(**kw, damping=damping)
+        except ParameterError as exc:
+            raise SpecFileError(f"{source}: {exc}") from None
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+
+class _DampingTable(_Strict):
+    joints: float = 0.0
+    drag: float = 0.0
+    beta: float = 0.0
+    payload_drag: float = 0.0
+
+
+class _SpecFile(_Strict):
+    name: str = ""
+    description: str = ""
+    band: tuple[float, float]
+    unit: str = "hz"
+    payload: float
+    links: tuple[int, int]
+    mass_bounds: tuple[float, float]
+    length_bounds: tuple[float, float]
+    total_length: float
+    total_mass: float | None = None
+    form: str = "graded"
+    cell: int = 2
+    damping: _DampingTable | None = None
+    output: str = "acceleration"
+    mass: str | int = "payload"
+    catalogue: list[float] | None = None
+    g: float = 9.81
+    omega0: float | None = None
+    points: int = 64
+
+    def model_dump(self, **kw: Any) -> dict[str, Any]:  # type: ignore[override]
+        out = super().model_dump(**kw)
+        out.pop("description", None)
+        return out
+
+
+_WANT = {
+    "int_type": "an integer",
+    "float_type": "a number",
+    "list_type": "a list",
+    "tuple_type": "a pair [low, high]",
+    "string_type": "text",
+    "model_type": "a table of keys",
+    "too_short": "a pair [low, high]",
+    "too_long": "a pair [low, high]",
+}
+
+
+def _first_error(exc: ValidationError, source: str) -> str:
+    e = exc.errors()[0]
+    loc = [p for p in e["loc"] if isinstance(p, int) or p not in ("int", "str")]
+    key = ""
+    for p in loc:
+        key += f"[{p}]" if isinstance(p, int) else (f".{p}" if key else str(p))
+    if e["type"] == "extra_forbidden":
+        return f"{source}: unknown key '{key}'"
+    if e["type"] == "missing":
+        return f"{source}: key '{key}' is required"
+    want = _WANT.get(e["type"], e["msg"])
+    got = repr(e.get("input"))
+    return f"{source}: key '{key}' must be {want} (got {got[:40]})"
