@@ -99,7 +99,7 @@ _LAZY: dict[str, tuple[str, str | None]] = {
     "Sampled": ("time.excitations", "Sampled"),
     # design
     "DesignSpec": ("design.spec", "DesignSpec"),
-    "design": ("design.optimize", "design"),
+    "design": ("design", None),  # the package, callable as design.optimize.design
     "Design": ("design.result", "Design"),
     "DesignInfeasible": ("design.optimize", "DesignInfeasible"),
     "level_gradient": ("design.gradients", "level_gradient"),

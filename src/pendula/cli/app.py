@@ -149,7 +149,7 @@ def modes(
 
 def _register() -> None:
     # Commands of other modules register themselves on import.
-    from . import analysis_cmds, bands_cmd, paper_cmds, simulate_cmd  # noqa: F401
+    from . import analysis_cmds, bands_cmd, design_cmd, paper_cmds, simulate_cmd  # noqa: F401
 
 
 def main() -> None:

@@ -348,12 +348,12 @@ class _DampingTable(_Strict):
 class _SpecFile(_Strict):
     name: str = ""
     description: str = ""
-    band: tuple[float, float]
+    band: list[float]
     unit: str = "hz"
     payload: float
-    links: tuple[int, int]
-    mass_bounds: tuple[float, float]
-    length_bounds: tuple[float, float]
+    links: list[int]
+    mass_bounds: list[float]
+    length_bounds: list[float]
     total_length: float
     total_mass: float | None = None
     form: str = "graded"

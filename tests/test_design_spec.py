@@ -1,0 +1,129 @@
+"""DesignSpec: construction, spec files (strict), and one-line errors naming the field."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from pendula import DesignSpec, ParameterError
+from pendula.design.spec import SpecFileError
+
+GOOD = """
+name = "crane"
+band = [3.0, 8.0]
+unit = "hz"
+payload = 50.0
+links = [4, 8]
+mass_bounds = [0.2, 10.0]
+length_bounds = [0.05, 0.6]
+total_length = 2.0
+total_mass = 80.0
+form = "graded"
+
+[damping]
+joints = 0.03
+drag = 5e-4
+payload_drag = 0.012
+"""
+
+BASE = dict(
+    band=(3.0, 8.0), payload=50.0, links=(4, 8), mass_bounds=(0.2, 10.0),
+    length_bounds=(0.05, 0.6), total_length=2.0, total_mass=80.0,
+)  # fmt: skip
+
+
+def test_spec_file_reads_every_key(tmp_path: Path) -> None:
+    p = tmp_path / "s.toml"
+    p.write_text(GOOD)
+    s = DesignSpec.from_file(p)
+    assert s.band == (3.0, 8.0) and s.links == (4, 8) and s.payload_drag == 0.012
+    d = s.damping_for(5)
+    assert d.drag_coefficients(5).tolist() == [5e-4] * 4 + [5e-4 + 0.012]
+    assert float(d.joint_values[0]) == 0.03
+    assert DesignSpec.from_dict(s.to_dict() | {"name": "crane"}) == s
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        ({"band": (8.0, 3.0)}, "band"),
+        ({"band": (0.0, 3.0)}, "band[0]"),
+        ({"mass_bounds": (-1.0, 2.0)}, "mass_bounds[0]"),
+        ({"length_bounds": (0.1, -0.6)}, "length_bounds[1]"),
+        ({"mass_bounds": (3.0, 2.0)}, "mass_bounds"),
+        ({"total_length": 0.1}, "total_length"),
+        ({"total_mass": 50.5}, "total_mass"),
+        ({"links": (5, 3)}, "links"),
+        ({"links": (0, 3)}, "links[0]"),
+        ({"form": "random"}, "form"),
+        ({"output": "angle"}, "output"),
+        ({"mass": 9}, "mass"),
+        ({"unit": "Omega"}, "omega0"),
+        ({"unit": "furlong"}, "unit"),
+        ({"catalogue": [20.0, 30.0]}, "catalogue"),
+        ({"damping": {"zeta": 0.02}}, "damping"),
+        ({"damping": {"joints": [0.1, 0.2]}}, "damping"),
+        ({"payload": -1.0}, "payload"),
+    ],
+)
+def test_bad_specs_name_the_field(change: dict, field: str) -> None:  # type: ignore[type-arg]
+    with pytest.raises(ParameterError) as exc:
+        DesignSpec(**(BASE | change))
+    assert str(exc.value).startswith(field + " ") and "\n" not in str(exc.value)
+
+
+BAD_FILES = {
+    "unknown key": ("colour = 'red'\n", "unknown key 'colour'"),
+    "unknown damping key": ("[damping]\nzeta = 0.1\n", "unknown key 'damping.zeta'"),
+    "reversed band": ("band = [8.0, 3.0]\n", "band must be"),
+    "negative bound": ("mass_bounds = [-0.2, 10.0]\n", "mass_bounds[0] must be"),
+    "short total length": ("total_length = 0.1\n", "total_length must be"),
+    "text number": ("payload = '50'\n", "key 'payload' must be a number"),
+    "bool links": ("links = [true, 8]\n", "key 'links[0]' must be an integer"),
+}
+
+
+def _with(line: str) -> str:
+    key = line.split("=")[0].strip().strip("[]")
+    kept = [ln for ln in GOOD.splitlines() if not ln.startswith(key + " ")]
+    if line.startswith("[damping]"):
+        kept = kept[: kept.index("[damping]")]
+    return line + "\n".join(kept) + "\n"
+
+
+@pytest.mark.parametrize("case", list(BAD_FILES))
+def test_bad_spec_files(case: str, tmp_path: Path) -> None:
+    line, message = BAD_FILES[case]
+    p = tmp_path / "s.toml"
+    p.write_text(_with(line) if not line.startswith("[") else GOOD.split("[damping]")[0] + line)
+    with pytest.raises(SpecFileError) as exc:
+        DesignSpec.from_file(p)
+    assert message in str(exc.value) and str(p) in str(exc.value)
+
+
+@pytest.mark.parametrize("case", ["unknown key", "reversed band", "short total length"])
+def test_bad_spec_on_the_command_line(case: str, tmp_path: Path) -> None:
+    line, message = BAD_FILES[case]
+    p = tmp_path / "s.toml"
+    p.write_text(_with(line))
+    proc = subprocess.run(
+        [sys.executable, "-m", "pendula", "design", str(p), "--out", str(tmp_path / "o")],
+        capture_output=True, text=True, cwd=tmp_path,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    err = proc.stderr.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
+    assert not (tmp_path / "o").exists()
+
+
+def test_missing_and_folder_spec_files(tmp_path: Path) -> None:
+    with pytest.raises(SpecFileError, match="not found"):
+        DesignSpec.from_file(tmp_path / "nope.toml")
+    with pytest.raises(SpecFileError, match="folder"):
+        DesignSpec.from_file(tmp_path)
+    (tmp_path / "bad.toml").write_text("band = [")
+    with pytest.raises(SpecFileError, match="not valid TOML"):
+        DesignSpec.from_file(tmp_path / "bad.toml")
