@@ -22,7 +22,8 @@ DESIGN_FILES = ("design.toml", "frf.png", "design.nc", "report.md", "report.html
 def design(
     spec_file: Annotated[Path, typer.Argument(help="Design spec (TOML).")],
     out: Annotated[
-        Path, typer.Option("--out", help="Folder for design.toml, frf.png, design.nc, report.md/.html.")
+        Path,
+        typer.Option("--out", help="Folder for design.toml, frf.png, design.nc, report.md/.html."),
     ] = Path("pendula-design"),
     seed: Annotated[int, typer.Option("--seed", help="Seed of the perturbed starts.")] = 0,
     force: ForceOpt = False,
@@ -75,10 +76,15 @@ def design(
     panels = [
         Panel("spec", "the specification", text=spec_text),
         Panel("design", "the designed chain, from the cart down", text="\n".join(rows)),
-        Panel("frf", "response of the design and of the trivial answers", figure=fig,
-              text="\n".join(comp)),  # fmt: skip
-        Panel("constraints", "constraints (binding: at the limit within 0.1 %)",
-              text="\n".join(cons)),  # fmt: skip
+        Panel(
+            "frf",
+            "response of the design and of the trivial answers",
+            figure=fig,
+            text="\n".join(comp),
+        ),  # fmt: skip
+        Panel(
+            "constraints", "constraints (binding: at the limit within 0.1 %)", text="\n".join(cons)
+        ),  # fmt: skip
     ]
     write_report(out, panels, f"pendula design: {spec.name or spec_file.name}", d.summary(),
                  notes_title="Summary", notes_first=True)  # fmt: skip

@@ -221,7 +221,9 @@ def string_levels(
         cw = iw * cj
         term = -cw * (phiL * psY + psL * phiY) * inv_l
         nxt = np.zeros_like(term)
-        nxt[..., :-1] = (cw[..., 1:] * (psY[..., 1:] * phiL[..., :-1] + psL[..., 1:] * phiY[..., :-1])) * inv_l[..., :-1]
+        nxt[..., :-1] = (
+            cw[..., 1:] * (psY[..., 1:] * phiL[..., :-1] + psL[..., 1:] * phiY[..., :-1])
+        ) * inv_l[..., :-1]
         dXdl = dXdl - (term + nxt)
     with np.errstate(divide="ignore", invalid="ignore"):
         rel_m = (dXdm / Xq[..., None]).real * DB

@@ -119,9 +119,7 @@ def constraint_report(spec: DesignSpec, chain: Chain, tol: float = 1e-3) -> tupl
     w = modes_rad_s(chain.masses, chain.lengths, chain.payload, chain.g)
     below, above = w[w < lo], w[w > hi]
     inside = int(np.sum((w >= lo) & (w <= hi)))
-    out.append(
-        Constraint("modes inside the band", float(inside), 0.0, "", inside == 0, False)
-    )
+    out.append(Constraint("modes inside the band", float(inside), 0.0, "", inside == 0, False))
     if below.size:
         x = float(spec.to_unit(below[-1]))
         out.append(
@@ -149,7 +147,7 @@ def _n_values(spec: DesignSpec) -> list[int]:
     return sorted({int(round(x)) for x in np.linspace(lo, hi, 6)})
 
 
-def _fit(values: Arr, lo: float, hi: float, budget: float | None) -> Arr | None:
+def _fit(values: Arr, lo: float, hi: float, budget: float | None) -> Arr:
     """Scale a row of (B, n) values down into a budget on their sum, within [lo, hi]."""
     x = np.clip(values, lo, hi)
     if budget is None:
@@ -186,9 +184,7 @@ def _grid(spec: DesignSpec, n: int, cell: int, k: int = 6) -> tuple[Arr, Arr]:
     budget = None if s.total_mass is None else s.total_mass - s.payload
     if s.catalogue is None:
         M = _fit(M, *s.mass_bounds, budget)
-    assert M is not None
     L = _fit(L, *s.length_bounds, s.total_length)
-    assert L is not None
     ok = L.sum(axis=1) <= s.total_length * (1 + 1e-12)
     if budget is not None:
         ok &= M.sum(axis=1) <= budget * (1 + 1e-12)
@@ -216,9 +212,9 @@ def _coverage(spec: DesignSpec, a: float, b: float) -> float:
 def _project(spec: DesignSpec, m: Arr, ell: Arr) -> tuple[Arr, Arr]:
     """Clip to the bounds and scale into the totals (SLSQP ends within ~1e-10 of them)."""
     m = np.clip(m, *spec.mass_bounds)
-    ell = _fit(ell[None], *spec.length_bounds, spec.total_length * (1 - 1e-12))[0]  # type: ignore[index]
+    ell = _fit(ell[None], *spec.length_bounds, spec.total_length * (1 - 1e-12))[0]
     if spec.total_mass is not None:
-        m = _fit(m[None], *spec.mass_bounds, (spec.total_mass - spec.payload) * (1 - 1e-12))[0]  # type: ignore[index]
+        m = _fit(m[None], *spec.mass_bounds, (spec.total_mass - spec.payload) * (1 - 1e-12))[0]
     return m, ell
 
 
@@ -305,7 +301,7 @@ def design(
         if M.shape[0]:
             prob = Problem(spec, n, None)
             worst = np.max(prob.batch_levels(M, L), axis=1)
-            for i in np.argsort(worst)[: 40]:
+            for i in np.argsort(worst)[:40]:
                 a, b = _free_interval(spec, M[i], L[i])
                 cov = _coverage(spec, a, b)
                 gap_ok = cov >= 1.0 - 1e-12
@@ -319,9 +315,10 @@ def design(
     # ---- starts: the best seeds, at most two per number of links
     chosen: list[tuple[float, int, Arr, Arr]] = []
     per_n: dict[int, int] = {}
+    cap = max(2, -(-starts // len(nvals)))
     pool = feasible_seeds or seeds[: starts * 3]
     for s_ in pool:
-        if per_n.get(s_[1], 0) < 2 and len(chosen) < starts:
+        if per_n.get(s_[1], 0) < cap and len(chosen) < starts:
             chosen.append(s_)
             per_n[s_[1]] = per_n.get(s_[1], 0) + 1
     history: list[tuple[int, int, float, float]] = []
@@ -363,9 +360,13 @@ def design(
         ch = Chain(m, ell, payload=spec.payload, g=spec.g)
         lo_u = float(spec.to_unit(a)) if a > 0 else 0.0
         hi_u = float(spec.to_unit(b)) if np.isfinite(b) else np.inf
+        where = (
+            f"{lo_u:.4g}-{hi_u:.4g} {spec.unit}" if np.isfinite(hi_u)
+            else f"above {lo_u:.4g} {spec.unit} (above every mode)"
+        )  # fmt: skip
         raise DesignInfeasible(
             f"no chain within the bounds has a gap over {spec.band[0]:g}-{spec.band[1]:g} "
-            f"{spec.unit}: the nearest achievable band is {lo_u:.4g}-{hi_u:.4g} {spec.unit} "
+            f"{spec.unit}: the nearest achievable band is {where} "
             f"({ch.n} links, masses {np.round(m, 3).tolist()} kg)",
             (lo_u, hi_u), ch,
         )  # fmt: skip

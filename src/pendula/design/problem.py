@@ -41,9 +41,7 @@ def modes_rad_s(m: Arr, ell: Arr, payload: float, g: float) -> Arr:
     return np.sqrt(np.maximum(lam, 0.0))
 
 
-def string_eigen(
-    m: Arr, ell: Arr, payload: float, g: float, index: int
-) -> tuple[float, Arr, Arr]:
+def string_eigen(m: Arr, ell: Arr, payload: float, g: float, index: int) -> tuple[float, Arr, Arr]:
     """Eigenvalue ``index`` (0-based, ascending) of the string, ``lambda = omega^2``, and
     its derivatives with respect to the masses and the lengths."""
     k, mb = _springs(m, ell, payload, g)
@@ -182,7 +180,9 @@ class Problem:
             if not 0 <= index < self.n:
                 continue
 
-            def gap_fun(x: Arr, index: int = index, sign: float = sign, edge: float = edge) -> float:
+            def gap_fun(
+                x: Arr, index: int = index, sign: float = sign, edge: float = edge
+            ) -> float:
                 m, ell = self.unpack(x[:-1])
                 lam, _, _ = string_eigen(m, ell, s.payload, s.g, index)
                 return float(sign * (np.log(max(lam, 1e-300)) - 2 * np.log(edge)))

@@ -172,7 +172,8 @@ class Design(Result):
 
         f, curves = self.curves()
         data: dict[str, Any] = {
-            k.replace(" ", "_") + "_db": ("frequency", v, {"units": "dB"}) for k, v in curves.items()
+            k.replace(" ", "_") + "_db": ("frequency", v, {"units": "dB"})
+            for k, v in curves.items()
         }
         data["mass"] = ("link", self.chain.masses, {"units": "kg"})
         data["length"] = ("link", self.chain.lengths, {"units": "m"})

@@ -53,7 +53,9 @@ class SpecFileError(PendulaError):
     """A design spec file is missing, malformed or has unknown or bad keys."""
 
 
-def _pair(name: str, value: Any, positive: bool = True, strict: bool = False) -> tuple[float, float]:
+def _pair(
+    name: str, value: Any, positive: bool = True, strict: bool = False
+) -> tuple[float, float]:
     if isinstance(value, str) or not hasattr(value, "__len__") or len(value) != 2:
         raise ParameterError(name, "a pair (low, high)", value)
     lo = v.real_scalar(f"{name}[0]", value[0], "a finite number")
@@ -366,7 +368,7 @@ class _SpecFile(_Strict):
     omega0: float | None = None
     points: int = 64
 
-    def model_dump(self, **kw: Any) -> dict[str, Any]:  # type: ignore[override]
+    def model_dump(self, **kw: Any) -> dict[str, Any]:
         out = super().model_dump(**kw)
         out.pop("description", None)
         return out

@@ -1,0 +1,51 @@
+"""Design the chain between a gantry crane's trolley and its hook load (pendula.design).
+
+The trolley vibrates at 3-8 Hz; the hook hangs 2 m below it with a 20 kg load; the chain may
+add at most 30 kg, each mass 0.2-8 kg, each link 5-80 cm (examples/gantry_design.toml).
+``pendula.design`` finds the graded chain that minimises the load's worst acceleration over
+the band, verifies it with the exact FRF on a fine grid, and compares it with the trivial
+answer, a single pendulum of the same length and mass (which already isolates above its
+resonance as (w1/w)^2), with the uniform chain and with the best periodic chain.
+
+Why the constraints make it hard: a Bragg gap from 3 to 8 Hz needs a contrast of at least
+(8/3)^2 = 7 between neighbouring stiffness-to-mass ratios (the case-II gap runs from
+sqrt(2) to sqrt(2/mu) omega0), and its lower edge at 3 Hz needs heavy beads on long links
+(omega0^2 = g m_t / (l m)): within 2 m and 30 kg of chain the gap cannot be placed by
+periodicity alone, and the design trades the mass and length budget between the stages.
+
+Run: python examples/gantry_design.py [output folder]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import pendula  # noqa: E402
+
+out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
+out.mkdir(parents=True, exist_ok=True)
+spec = pendula.DesignSpec.from_file(Path(__file__).with_name("gantry_design.toml"))
+t0 = time.perf_counter()
+d = pendula.design(spec, seed=0)
+print(f"designed in {time.perf_counter() - t0:.1f} s ({d.starts} starts, {d.evaluations} "
+      "level-and-gradient evaluations)")  # fmt: skip
+for line in d.summary():
+    print(line)
+print("link  mass (kg)  length (m)")
+for i, m, ell in d.table():
+    print(f"{i:4d}  {m:9.3f}  {ell:10.3f}")
+lo, hi = spec.band
+print(
+    f"a Bragg gap over {lo:g}-{hi:g} Hz needs a contrast of at least {(hi / lo) ** 2:.1f}; "
+    "the binding constraints above show what limits the design"
+)
+fig = d.plot()
+fig.savefig(out / "gantry_design.png", dpi=120)
+d.save(out / "gantry_design_chain.toml")
+print(f"wrote {out / 'gantry_design.png'} and {out / 'gantry_design_chain.toml'}")

@@ -1,0 +1,155 @@
+"""design(): every design verified by an independent FRF on a fine grid, every constraint
+checked independently, a graded design never worse than a brute-force periodic grid,
+infeasible specs said plainly, the catalogue and the result object."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+import pendula
+from pendula import Chain, DesignSpec, load_chain
+from pendula.design.optimize import DesignInfeasible, design
+
+SMALL = dict(
+    band=(3.0, 8.0), payload=20.0, links=(3, 4), mass_bounds=(0.3, 10.0),
+    length_bounds=(0.05, 1.0), total_length=2.0, total_mass=40.0,
+    damping={"joints": 0.03, "drag": 5e-4, "payload_drag": 0.012},
+)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def small() -> pendula.design.result.Design:
+    return design(DesignSpec(**SMALL))
+
+
+@pytest.fixture(scope="module")
+def small_periodic() -> pendula.design.result.Design:
+    return design(DesignSpec(**(SMALL | {"form": "periodic", "cell": 2, "links": (4, 6)})))
+
+
+def _fine_worst(spec: DesignSpec, chain: Chain, points: int = 8001) -> tuple[float, float]:
+    """The worst level on a fine linear grid (not the optimiser's log grid), exact FRF."""
+    f = np.linspace(*spec.band, points)
+    r = chain.frequency_response(
+        f, unit=spec.unit, output="acceleration", masses="payload",
+        damping=spec.damping_for(chain.n),
+    )  # fmt: skip
+    i = int(np.argmax(r.db[:, 0]))
+    return float(r.db[i, 0]), float(f[i])
+
+
+def _check_constraints(spec: DesignSpec, chain: Chain) -> None:
+    tol = 1e-9
+    assert spec.links[0] <= chain.n <= spec.links[1]
+    assert np.all(chain.masses >= spec.mass_bounds[0] * (1 - tol))
+    assert np.all(chain.masses <= spec.mass_bounds[1] * (1 + tol))
+    assert np.all(chain.lengths >= spec.length_bounds[0] * (1 - tol))
+    assert np.all(chain.lengths <= spec.length_bounds[1] * (1 + tol))
+    assert chain.total_length <= spec.total_length * (1 + tol)
+    if spec.total_mass is not None:
+        assert chain.total_mass <= spec.total_mass * (1 + tol)
+    assert chain.payload == spec.payload
+    lo, hi = spec.band
+    assert chain.sturm_count(hi, unit="hz") == chain.sturm_count(lo, unit="hz")  # a gap
+
+
+@pytest.mark.parametrize("which", ["small", "small_periodic"])
+def test_design_verified_on_a_fine_grid(which: str, request: pytest.FixtureRequest) -> None:
+    d = request.getfixturevalue(which)
+    worst, _ = _fine_worst(d.spec, d.chain)
+    assert worst <= d.worst_db + 0.1
+    assert worst >= d.worst_db - 0.1
+    assert d.spec.band[0] <= d.worst_frequency <= d.spec.band[1]
+    _check_constraints(d.spec, d.chain)
+    assert all(c.holds for c in d.constraints)
+    for ref in (d.single, d.uniform, d.periodic):
+        assert ref is not None
+        w, _ = _fine_worst(d.spec, ref.chain)
+        assert abs(w - ref.worst_db) < 0.1
+
+
+def test_periodic_form_is_periodic(small_periodic) -> None:  # type: ignore[no-untyped-def]
+    c = small_periodic.chain
+    assert np.array_equal(c.masses[2:], c.masses[:-2])
+    assert np.array_equal(c.lengths[2:], c.lengths[:-2])
+
+
+def test_graded_never_worse_than_a_brute_force_periodic_grid(small) -> None:  # type: ignore[no-untyped-def]
+    """Every two-valued periodic chain of a grid within the same constraints, evaluated on
+    its own fine grid by the exact FRF: none beats the graded design."""
+    spec = small.spec
+    values = np.geomspace(*spec.mass_bounds, 7)
+    best = np.inf
+    for n in range(spec.links[0], spec.links[1] + 1):
+        for a, b in itertools.product(values, values):
+            masses = np.where(np.arange(n) % 2 == 0, a, b)
+            if masses.sum() + spec.payload > spec.total_mass:
+                continue
+            for kappa in (0.1, 0.3, 1.0, 3.0, 10.0):
+                ell = np.where(np.arange(n) % 2 == 0, 1.0, kappa)
+                ell = ell * spec.total_length / ell.sum()
+                lo_l, hi_l = spec.length_bounds
+                if ell.min() < lo_l or ell.max() > hi_l:
+                    continue
+                c = Chain(masses, ell, payload=spec.payload)
+                if c.sturm_count(spec.band[1], unit="hz") != c.sturm_count(spec.band[0], unit="hz"):
+                    continue
+                best = min(best, _fine_worst(spec, c, 801)[0])
+    assert np.isfinite(best)
+    assert small.worst_db <= best + 0.1
+    assert small.over_single_db > 0
+
+
+def test_infeasible_spec_names_the_nearest_band() -> None:
+    base = Chain([1.0, 1.0], [0.5, 0.5], payload=10.0)
+    w2 = float(base.modes().hz[1])
+    spec = DesignSpec(
+        band=(0.9 * w2, 1.1 * w2), payload=10.0, links=(2, 2), mass_bounds=(1.0, 1.02),
+        length_bounds=(0.5, 0.51), total_length=1.1,
+    )  # fmt: skip
+    with pytest.raises(DesignInfeasible) as exc:
+        design(spec)
+    msg = str(exc.value)
+    assert "no chain within the bounds has a gap" in msg and "nearest achievable band" in msg
+    lo, hi = exc.value.nearest
+    hi = min(hi, 1e6)  # inf: above every mode
+    ch = exc.value.chain
+    assert ch.sturm_count(hi * 0.999, unit="hz") == ch.sturm_count(lo * 1.001, unit="hz")
+    assert isinstance(exc.value, pendula.PendulaError)
+
+
+def test_catalogue_masses_only() -> None:
+    cat = [0.5, 1.0, 2.0, 5.0, 10.0]
+    d = design(DesignSpec(**(SMALL | {"catalogue": cat, "links": (3, 3)})))
+    assert set(d.chain.masses.tolist()) <= set(cat)
+    _check_constraints(d.spec, d.chain)
+    worst, _ = _fine_worst(d.spec, d.chain)
+    assert abs(worst - d.worst_db) <= 0.1
+
+
+def test_result_object(small, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import matplotlib
+
+    matplotlib.use("Agg")
+    p = small.save(tmp_path / "d.toml")
+    assert load_chain(p) == small.chain
+    ds = small.to_xarray()
+    assert {"design_db", "single_pendulum_db", "uniform_db", "mass", "length"} <= set(ds)
+    assert ds.attrs["worst_db"] == small.worst_db
+    fig = small.plot()
+    assert len(fig.axes[0].lines) >= 4
+    text = "\n".join(small.summary())
+    assert f"{small.over_single_db:.1f} dB" in text and "binding constraints" in text
+    assert small.history and small.history[0][1] == 1
+    assert small.table()[0][0] == 1 and len(small.table()) == small.chain.n
+    # the single pendulum has the design's length and mass
+    assert small.single.chain.total_length == pytest.approx(small.chain.total_length)
+    assert small.single.chain.total_mass == pytest.approx(small.chain.total_mass)
+
+
+def test_seeded_design_is_reproducible(small) -> None:  # type: ignore[no-untyped-def]
+    again = pendula.design(DesignSpec(**SMALL), seed=0)
+    assert again.chain == small.chain and again.worst_db == small.worst_db
