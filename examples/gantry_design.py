@@ -7,11 +7,14 @@ the band, verifies it with the exact FRF on a fine grid, and compares it with th
 answer, a single pendulum of the same length and mass (which already isolates above its
 resonance as (w1/w)^2), with the uniform chain and with the best periodic chain.
 
-Why the constraints make it hard: a Bragg gap from 3 to 8 Hz needs a contrast of at least
-(8/3)^2 = 7 between neighbouring stiffness-to-mass ratios (the case-II gap runs from
-sqrt(2) to sqrt(2/mu) omega0), and its lower edge at 3 Hz needs heavy beads on long links
-(omega0^2 = g m_t / (l m)): within 2 m and 30 kg of chain the gap cannot be placed by
-periodicity alone, and the design trades the mass and length budget between the stages.
+Why the constraints make it hard: the band is wide (8/3 = 2.7), so a Bragg gap over it needs
+a contrast of at least (8/3)^2 = 7 between neighbouring stiffness-to-mass ratios (the
+case-II gap runs from sqrt(2) to sqrt(2/mu) omega0), and its lower edge at 3 Hz needs heavy
+beads on long links (omega0^2 = g m_t / (l m)), while 2 m of hook height and 30 kg of chain
+allow neither many long links nor many heavy beads. The design (printed below with its
+modes) resolves it by putting the band in the widest mode-free interval it can make: the
+lower modes well below 3 Hz, the next one pushed just above 8 Hz, with the heavy beads and
+long links at the bounds (the binding constraints).
 
 Run: python examples/gantry_design.py [output folder]
 """
@@ -41,6 +44,11 @@ print("link  mass (kg)  length (m)")
 for i, m, ell in d.table():
     print(f"{i:4d}  {m:9.3f}  {ell:10.3f}")
 lo, hi = spec.band
+modes = d.chain.modes().hz
+print(
+    "modes below the band: " + ", ".join(f"{x:.2f}" for x in modes[modes < lo]) + " Hz; "
+    f"the next above it: {modes[modes > hi][0]:.2f} Hz" if (modes > hi).any() else ""
+)
 print(
     f"a Bragg gap over {lo:g}-{hi:g} Hz needs a contrast of at least {(hi / lo) ** 2:.1f}; "
     "the binding constraints above show what limits the design"

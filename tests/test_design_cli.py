@@ -1,0 +1,72 @@
+"""``pendula design SPEC.toml``: the chain file, the figure, the data and the report; the
+output policy (--force, inputs never replaced); infeasible specs exit 2 with one line."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from pendula import DesignSpec, load_chain
+
+SPEC = """
+name = "small crane"
+band = [3.0, 8.0]
+payload = 20.0
+links = [3, 3]
+mass_bounds = [0.3, 10.0]
+length_bounds = [0.05, 1.0]
+total_length = 1.5
+total_mass = 40.0
+
+[damping]
+joints = 0.03
+drag = 5e-4
+payload_drag = 0.012
+"""
+
+
+def _run(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "pendula", "design", *args],
+        capture_output=True, text=True, cwd=cwd,
+    )  # fmt: skip
+
+
+def test_design_command_writes_the_design_and_report(tmp_path: Path) -> None:
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SPEC)
+    proc = _run(str(spec), "--out", "out", "--seed", "1", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    out = tmp_path / "out"
+    for name in ("design.toml", "frf.png", "design.nc", "report.md", "report.html"):
+        assert (out / name).stat().st_size > 0, name
+    chain = load_chain(out / "design.toml")
+    s = DesignSpec.from_file(spec)
+    assert chain.n == 3 and chain.payload == 20.0
+    assert chain.total_length <= s.total_length * (1 + 1e-9)
+    assert np.all(chain.masses >= 0.3 * (1 - 1e-9))
+    report = (out / "report.md").read_text()
+    for text in ("single pendulum", "uniform", "binding constraints", "| link | mass (kg)"):
+        assert text in report
+    assert "<img src='frf.png'" in (out / "report.html").read_text()
+    assert "wrote" in proc.stdout
+    # a second run refuses to replace the outputs unless --force
+    again = _run(str(spec), "--out", "out", cwd=tmp_path)
+    assert again.returncode == 2 and "--force" in again.stderr
+    assert _run(str(spec), "--out", "out", "--force", cwd=tmp_path).returncode == 0
+
+
+def test_infeasible_spec_exits_2_with_the_nearest_band(tmp_path: Path) -> None:
+    spec = tmp_path / "spec.toml"
+    text = SPEC.replace("links = [3, 3]", "links = [2, 2]")
+    text = text.replace("mass_bounds = [0.3, 10.0]", "mass_bounds = [1.0, 1.01]")
+    text = text.replace("length_bounds = [0.05, 1.0]", "length_bounds = [0.5, 0.505]")
+    text = text.replace("band = [3.0, 8.0]", "band = [0.3, 3.0]")
+    spec.write_text(text)
+    proc = _run(str(spec), "--out", "out", cwd=tmp_path)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "nearest achievable band" in lines[0]
