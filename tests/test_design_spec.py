@@ -59,6 +59,7 @@ def test_spec_file_reads_every_key(tmp_path: Path) -> None:
         ({"links": (5, 3)}, "links"),
         ({"links": (0, 3)}, "links[0]"),
         ({"form": "random"}, "form"),
+        ({"form": "periodic", "cell": 5}, "cell"),
         ({"output": "angle"}, "output"),
         ({"mass": 9}, "mass"),
         ({"unit": "Omega"}, "omega0"),

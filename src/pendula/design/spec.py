@@ -191,6 +191,10 @@ class DesignSpec:
         if self.form not in FORMS:
             raise ParameterError("form", "'graded' or 'periodic'", self.form)
         s(self, "cell", v.positive_int("cell", self.cell))
+        if self.form == "periodic" and self.cell > lo_n:
+            raise ParameterError(
+                "cell", f"at most links[0] = {lo_n} for a periodic chain", self.cell
+            )
         if self.output not in OUTPUTS:
             raise ParameterError(
                 "output", "'acceleration' (the mass's over the cart's)", self.output
