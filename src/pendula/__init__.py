@@ -97,6 +97,13 @@ _LAZY: dict[str, tuple[str, str | None]] = {
     "Pulse": ("time.excitations", "Pulse"),
     "PointToPoint": ("time.excitations", "PointToPoint"),
     "Sampled": ("time.excitations", "Sampled"),
+    # design
+    "design": ("design", None),
+    "design_chain": ("design.optimize", "design"),
+    "DesignSpec": ("design.spec", "DesignSpec"),
+    "Design": ("design.result", "Design"),
+    "DesignInfeasible": ("design.optimize", "DesignInfeasible"),
+    "level_gradient": ("design.gradients", "level_gradient"),
     # design: tolerances and disorder
     "ToleranceAnalysis": ("design.tolerance", "ToleranceAnalysis"),
     "tolerance_analysis": ("design.tolerance", "tolerance_analysis"),

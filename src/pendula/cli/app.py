@@ -152,6 +152,7 @@ def _register() -> None:
     from . import (  # noqa: F401
         analysis_cmds,
         bands_cmd,
+        design_cmd,
         move_cmd,
         paper_cmds,
         simulate_cmd,
