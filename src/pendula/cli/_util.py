@@ -68,7 +68,8 @@ def fail(message: str) -> None:
 
 
 def handles_errors(func: F) -> F:
-    """Turn pendula's input errors into a one-line message and exit code 2."""
+    """Turn pendula's input errors into a one-line message and exit code 2; close the
+    figures the command made (it has saved what it writes)."""
 
     @wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
@@ -81,6 +82,9 @@ def handles_errors(func: F) -> F:
                 os.fsdecode(f) for f in (exc.filename, exc.filename2) if f is not None
             )
             fail(f"{exc.strerror or exc}: {where}" if where else str(exc.strerror or exc))
+        finally:
+            if "matplotlib.pyplot" in sys.modules:
+                sys.modules["matplotlib.pyplot"].close("all")
 
     return wrapper  # type: ignore[return-value]
 
