@@ -40,4 +40,5 @@ def plot_design(design: Design, ax: Any = None) -> Any:
     )
     ax.legend(fontsize="small")
     ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
     return fig
