@@ -26,20 +26,19 @@ message names the field.
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import BaseModel, ConfigDict, ValidationError
+from pydantic import ValidationError
 
 from ..core import validate as v
 from ..core.errors import ParameterError, PendulaError
 from ..core.units import check_unit, from_rad_s, to_rad_s
-from ..core.validate import MAX_TEXT_BYTES, decode_text
 from ..model.damping import Damping
+from ..model.io import StrictModel, read_table
 
 __all__ = ["DesignSpec", "SpecFileError", "FORMS", "OUTPUTS"]
 
@@ -312,17 +311,7 @@ class DesignSpec:
         """Read a spec from a TOML file (see the module docstring); raises
         :class:`SpecFileError` naming the file and the key."""
         p = Path(path)
-        if not p.is_file():
-            raise SpecFileError(f"spec file {'is a folder' if p.is_dir() else 'not found'}: {p}")
-        if p.stat().st_size > MAX_TEXT_BYTES:
-            raise SpecFileError(f"{p}: too large for a spec file")
-        text, problem = decode_text(p.read_bytes())
-        if text is None:
-            raise SpecFileError(f"{p}: not a UTF-8 text file: {problem}")
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise SpecFileError(f"{p}: not valid TOML: {exc}") from None
+        data = read_table(p, "spec file", SpecFileError)
         return cls.from_dict(data, source=str(p))
 
     @classmethod
@@ -340,18 +329,14 @@ class DesignSpec:
             raise SpecFileError(f"{source}: {exc}") from None
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
-
-
-class _DampingTable(_Strict):
+class _DampingTable(StrictModel):
     joints: float = 0.0
     drag: float = 0.0
     beta: float = 0.0
     payload_drag: float = 0.0
 
 
-class _SpecFile(_Strict):
+class _SpecFile(StrictModel):
     name: str = ""
     description: str = ""
     band: list[float]

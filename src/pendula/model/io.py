@@ -48,22 +48,32 @@ from ..core.validate import MAX_TEXT_BYTES, decode_text
 if TYPE_CHECKING:  # pragma: no cover
     from .chain import Chain
 
-__all__ = ["load_chain", "save_chain", "chain_from_dict", "chain_to_dict", "toml_string"]
+__all__ = [
+    "load_chain",
+    "save_chain",
+    "chain_from_dict",
+    "chain_to_dict",
+    "toml_string",
+    "read_table",
+    "StrictModel",
+]
 
 
-class _Strict(BaseModel):
-    # strict: no conversion of text to numbers, of booleans to integers, of 3.0 to 3
+class StrictModel(BaseModel):
+    """Base of pendula's file schemas: unknown keys refused, and no conversion of text to
+    numbers, of booleans to integers or of 3.0 to 3."""
+
     model_config = ConfigDict(extra="forbid", strict=True)
 
 
-class _Pattern(_Strict):
+class _Pattern(StrictModel):
     n: int
     masses: list[float] | float = 1.0
     lengths: list[float] | float = 1.0
     payload: float = 0.0
 
 
-class _Ratios(_Strict):
+class _Ratios(StrictModel):
     n: int
     mu: float = 1.0
     kappa: float = 1.0
@@ -72,7 +82,7 @@ class _Ratios(_Strict):
     length: float = 1.0
 
 
-class _ChainFile(_Strict):
+class _ChainFile(StrictModel):
     name: str = ""
     description: str = ""
     g: float = 9.81
@@ -248,15 +258,22 @@ def load_chain(path: str | Path) -> Chain:
         valid chain; the message names the file and the key.
     """
     p = Path(path)
+    return chain_from_dict(read_table(p, "chain file", ChainFileError), source=str(p))
+
+
+def read_table(path: str | Path, what: str, error: type[PendulaError]) -> dict[str, Any]:
+    """The top-level table of a TOML (or, by its suffix, JSON) file of ``what`` (e.g.
+    "chain file"), or ``error`` with one line naming the file: missing, a folder, too
+    large, not UTF-8, not valid TOML/JSON (duplicate JSON keys included), nested too deeply,
+    or not a table."""
+    p = Path(path)
     if not p.is_file():
-        if p.is_dir():
-            raise ChainFileError(f"chain file is a folder: {p}")
-        raise ChainFileError(f"chain file not found: {p}")
+        raise error(f"{what} {'is a folder' if p.is_dir() else 'not found'}: {p}")
     if p.stat().st_size > MAX_TEXT_BYTES:
-        raise ChainFileError(f"{p}: too large for a chain file (over {MAX_TEXT_BYTES} bytes)")
+        raise error(f"{p}: too large for a {what} (over {MAX_TEXT_BYTES} bytes)")
     text, problem = decode_text(p.read_bytes())
     if text is None:
-        raise ChainFileError(f"{p}: not a UTF-8 text file: {problem}")
+        raise error(f"{p}: not a UTF-8 text file: {problem}")
     kind = "JSON" if p.suffix.lower() == ".json" else "TOML"
     try:
         if kind == "JSON":
@@ -264,12 +281,12 @@ def load_chain(path: str | Path) -> Chain:
         else:
             data = tomllib.loads(text)
     except (tomllib.TOMLDecodeError, ValueError) as exc:  # JSONDecodeError is a ValueError
-        raise ChainFileError(f"{p}: not valid {kind}: {exc}") from None
+        raise error(f"{p}: not valid {kind}: {exc}") from None
     except RecursionError:
-        raise ChainFileError(f"{p}: not a chain file: nested too deeply") from None
+        raise error(f"{p}: not a {what}: nested too deeply") from None
     if not isinstance(data, dict):
-        raise ChainFileError(f"{p}: the top level must be a table of keys")
-    return chain_from_dict(data, source=str(p))
+        raise error(f"{p}: the top level must be a table of keys")
+    return data
 
 
 def save_chain(chain: Chain, path: str | Path) -> Path:
