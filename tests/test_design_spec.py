@@ -133,8 +133,6 @@ def test_missing_and_folder_spec_files(tmp_path: Path) -> None:
 def test_a_deeply_nested_spec_file_is_one_line(tmp_path) -> None:  # type: ignore[no-untyped-def]
     """Spec files are read like chain files (pendula.model.io.read_table): nesting that would
     overflow the parser's stack is a clear error, not a RecursionError."""
-    from pendula.design.spec import SpecFileError
-
     p = tmp_path / "deep.toml"
     p.write_text("a = " + "[" * 10_000)
     with pytest.raises(SpecFileError, match="nested too deeply"):
