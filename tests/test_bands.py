@@ -257,3 +257,16 @@ def test_aperiodic_chains(rng) -> None:  # type: ignore[no-untyped-def]
     assert chain.frequency_response([1.0]).gaps == ()
     periodic = Chain.from_ratios(20, mu=0.25, rho=1e3)
     assert periodic.frequency_response([1.0]).gaps == tuple(periodic.band_gaps())
+
+
+def test_a_one_cell_chain_has_each_gap_once():
+    """A chain that is a single cell (any graded chain) has as many lattice gaps as its
+    lattice, each between its own pair of poles (they were all the widest spacing)."""
+    from pendula import band_gaps, finite_gaps
+
+    chain = Chain([1.0, 2.0, 3.0], [1.0, 0.5, 0.7], payload=50.0)
+    w = chain.modes().omega
+    fg = finite_gaps(chain)
+    assert len(band_gaps(chain)) == 2
+    assert fg.edges[0] == pytest.approx((w[0], w[1]), rel=1e-10)
+    assert fg.edges[1] == pytest.approx((w[1], w[2]), rel=1e-10)

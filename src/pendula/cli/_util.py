@@ -96,7 +96,21 @@ def load(path: Path) -> Any:
 
 
 def print_json(data: Any) -> None:
-    print(json.dumps(data, indent=2, default=float))
+    """Print ``data`` as standard JSON: numpy numbers as numbers, and infinities and NaNs
+    (an undamped resonance, a missing gap) as null, which JSON has instead."""
+
+    def plain(x: Any) -> Any:
+        if isinstance(x, dict):
+            return {k: plain(v) for k, v in x.items()}
+        if isinstance(x, list | tuple):
+            return [plain(v) for v in x]
+        if hasattr(x, "tolist") and not isinstance(x, str):
+            return plain(x.tolist())
+        if isinstance(x, float) and not math.isfinite(x):
+            return None
+        return x
+
+    print(json.dumps(plain(data), indent=2, default=float, allow_nan=False))
 
 
 # ---------------------------------------------------------------------- numbers

@@ -259,7 +259,11 @@ def finite_gaps(chain: Chain) -> FiniteGaps:
         isolated = np.zeros(w.size, dtype=bool)
         isolated[1:-1] = (gaps_[:-1] > 4 * delta) & (gaps_[1:] > 4 * delta)
         rest = w[~isolated]
-        j = int(np.argmax(np.diff(rest)))
+        # the pole spacing that covers most of the predicted gap (the widest when none
+        # does): in a short chain the window holds every pole, and the widest spacing
+        # would be the same one for every gap
+        overlap = np.minimum(rest[1:], hi) - np.maximum(rest[:-1], lo)
+        j = int(np.argmax(overlap)) if overlap.max() > 0 else int(np.argmax(np.diff(rest)))
         a, b = float(rest[j]), float(rest[j + 1])
         edges.append((a, b))
         inside.append(w[isolated & (w > a) & (w < b)])

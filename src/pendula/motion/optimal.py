@@ -128,7 +128,13 @@ def minimum_time_move(
         lo, hi = hi, 2 * hi
         best = feasible_move(hi, d, vm, am, poles, ns)
     if best is None:
-        raise ParameterError("steps", "enough steps for a feasible move", ns)
+        periods = PointToPoint(d, vm, am).duration * float(wn.max()) / (2 * np.pi)
+        raise ParameterError(
+            "steps",
+            f"enough acceleration steps to shape the move (it lasts {periods:.3g} periods of "
+            "the fastest mode cancelled; give a few steps per period, or a shorter move)",
+            ns,
+        )
     while hi - lo > tol * hi:
         mid = (lo + hi) / 2
         a = feasible_move(mid, d, vm, am, poles, ns)
