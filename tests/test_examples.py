@@ -55,13 +55,15 @@ def _python_blocks() -> list[str]:
 
 @pytest.mark.parametrize("k", range(1, len(_python_blocks())))
 def test_readme_snippets_run(k: int, tmp_path) -> None:  # type: ignore[no-untyped-def]
-    """The README's other Python snippets run as written (from the project's folder)."""
+    """The README's other Python snippets run as written, in a folder that has the project's
+    examples (they read ``examples/...``; what they save stays in the temporary folder)."""
     script = "import matplotlib\nmatplotlib.use('Agg')\n" + _python_blocks()[k]
+    (tmp_path / "examples").symlink_to(EXAMPLES)
     proc = subprocess.run(
         [sys.executable, "-c", script],
         capture_output=True,
         text=True,
         timeout=600,
-        cwd=EXAMPLES.parent,
+        cwd=tmp_path,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
