@@ -13,8 +13,11 @@ case-II gap runs from sqrt(2) to sqrt(2/mu) omega0), and its lower edge at 3 Hz 
 beads on long links (omega0^2 = g m_t / (l m)), while 2 m of hook height and 30 kg of chain
 allow neither many long links nor many heavy beads. The design (printed below with its
 modes) resolves it by putting the band in the widest mode-free interval it can make: the
-lower modes well below 3 Hz, the next one pushed just above 8 Hz, with the heavy beads and
-long links at the bounds (the binding constraints).
+lower modes well below 3 Hz, the next one pushed above 8 Hz, with the heavy beads and long
+links at the bounds (the binding constraints). The spec's 10 % frequency margin keeps that
+mode at 8.8 Hz, not at the band's edge: without it 2 % mass and 1 % length tolerances put a
+mode inside the band in half of the built chains; with it in none (the tolerance analysis
+printed last), for about 0.5 dB of nominal attenuation.
 
 Run: python examples/gantry_design.py [output folder]
 """
@@ -54,6 +57,15 @@ print(
 print(
     f"a Bragg gap over {lo:g}-{hi:g} Hz needs a contrast of at least {(hi / lo) ** 2:.1f}; "
     "the binding constraints above show what limits the design"
+)
+tol = pendula.tolerance_analysis(
+    d.chain, mass_tol=0.02, length_tol=0.01, band=(lo, hi), unit="hz", samples=2000,
+    threshold_db=-50,
+)  # fmt: skip
+print(
+    f"tolerances 2 % mass, 1 % length (2000 samples, undamped): a mode in the band in "
+    f"{100 * float((tol.modes_in_band > 0).mean()):.1f} %, yield {100 * tol.yield_fraction:.1f} % "
+    f"at -50 dB, 95th percentile of the worst level {tol.percentiles()['worst_db'][95]:.2f} dB"
 )
 fig = d.plot()
 fig.savefig(out / "gantry_design.png", dpi=120)

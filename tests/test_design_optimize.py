@@ -121,6 +121,24 @@ def test_infeasible_spec_names_the_nearest_band() -> None:
     assert isinstance(exc.value, pendula.PendulaError)
 
 
+def test_margin_keeps_every_mode_out_of_the_widened_band() -> None:
+    """With a margin every natural frequency (eigenvalues of the chain, independent of the
+    optimiser's eigen-derivatives) lies outside low/(1+m) .. high*(1+m); the design is
+    verified on a fine grid."""
+    margin = 0.1
+    d = design(DesignSpec(**(SMALL | {"margin": margin})))
+    f = d.chain.modes().hz
+    lo, hi = SMALL["band"]  # type: ignore[misc]
+    assert not np.any((f >= lo / (1 + margin)) & (f <= hi * (1 + margin)))
+    _check_constraints(d.spec, d.chain)
+    assert all(c.holds for c in d.constraints)
+    names = [c.name for c in d.constraints]
+    assert "modes inside the band widened by 10 %" in names
+    worst, _ = _fine_worst(d.spec, d.chain)
+    assert abs(worst - d.worst_db) <= 0.1
+    assert "no mode within" in d.summary()[0]
+
+
 def test_catalogue_masses_only() -> None:
     cat = [0.5, 1.0, 2.0, 5.0, 10.0]
     d = design(DesignSpec(**(SMALL | {"catalogue": cat, "links": (3, 3)})))

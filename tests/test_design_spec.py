@@ -46,6 +46,20 @@ def test_spec_file_reads_every_key(tmp_path: Path) -> None:
     assert DesignSpec.from_dict(s.to_dict() | {"name": "crane"}) == s
 
 
+def test_margin_widens_the_band(tmp_path: Path) -> None:
+    p = tmp_path / "s.toml"
+    p.write_text("margin = 0.1\n" + GOOD)
+    s = DesignSpec.from_file(p)
+    assert s.margin == 0.1
+    lo, hi = s.guard_band
+    assert lo * 1.1 == pytest.approx(3.0, rel=1e-15) and hi == pytest.approx(8.8, rel=1e-15)
+    glo, ghi = s.guard_rad_s
+    assert glo == pytest.approx(2 * 3.141592653589793 * 3.0 / 1.1, rel=1e-14)
+    assert ghi == pytest.approx(2 * 3.141592653589793 * 8.8, rel=1e-14)
+    assert DesignSpec.from_dict(s.to_dict() | {"name": "crane"}) == s
+    assert DesignSpec(**BASE).margin == 0.0 and DesignSpec(**BASE).guard_band == (3.0, 8.0)
+
+
 @pytest.mark.parametrize(
     ("change", "field"),
     [
@@ -68,6 +82,8 @@ def test_spec_file_reads_every_key(tmp_path: Path) -> None:
         ({"damping": {"zeta": 0.02}}, "damping"),
         ({"damping": {"joints": [0.1, 0.2]}}, "damping"),
         ({"payload": -1.0}, "payload"),
+        ({"margin": -0.05}, "margin"),
+        ({"margin": 1.5}, "margin"),
     ],
 )
 def test_bad_specs_name_the_field(change: dict, field: str) -> None:  # type: ignore[type-arg]
@@ -84,6 +100,8 @@ BAD_FILES = {
     "short total length": ("total_length = 0.1\n", "total_length must be"),
     "text number": ("payload = '50'\n", "key 'payload' must be a number"),
     "bool links": ("links = [true, 8]\n", "key 'links[0]' must be an integer"),
+    "negative margin": ("margin = -0.1\n", "margin must be"),
+    "text margin": ("margin = '5%'\n", "key 'margin' must be a number"),
 }
 
 

@@ -8,7 +8,8 @@ spec's constraints.
 2. From the best of them, SLSQP in log-parameters on the epigraph form (minimise ``t``,
    ``t >= L(w_f)`` on the grid), with the exact adjoint gradients
    (:mod:`pendula.design.gradients`), the total length and mass, and the gap edges (the
-   highest mode below the band and the lowest above stay outside it).
+   highest mode below the band and the lowest above stay outside it, widened by the spec's
+   ``margin``).
 3. Every candidate (the optimised chains and the seeds) is re-evaluated by the exact FRF of
    :mod:`pendula.frequency` on a fine grid with the maximum refined, and checked against
    every constraint; the best is the design. A graded design is therefore never worse than
@@ -115,21 +116,23 @@ def constraint_report(spec: DesignSpec, chain: Chain, tol: float = 1e-3) -> tupl
             Constraint("total mass (payload included)", M, spec.total_mass, "kg",
                        M <= spec.total_mass * (1 + eps), M >= spec.total_mass * (1 - tol))
         )  # fmt: skip
-    lo, hi = spec.band_rad_s
+    lo, hi = spec.guard_rad_s  # the band widened by the margin
+    glo, ghi = spec.guard_band
     w = modes_rad_s(chain.masses, chain.lengths, chain.payload, chain.g)
     below, above = w[w < lo], w[w > hi]
     inside = int(np.sum((w >= lo) & (w <= hi)))
-    out.append(Constraint("modes inside the band", float(inside), 0.0, "", inside == 0, False))
+    band = "the band" + (f" widened by {100 * spec.margin:g} %" if spec.margin else "")
+    out.append(Constraint(f"modes inside {band}", float(inside), 0.0, "", inside == 0, False))
     if below.size:
         x = float(spec.to_unit(below[-1]))
         out.append(
-            Constraint("mode below the band", x, spec.band[0], spec.unit, True,
+            Constraint(f"mode below {band}", x, glo, spec.unit, True,
                        below[-1] >= lo * (1 - tol))
         )  # fmt: skip
     if above.size:
         x = float(spec.to_unit(above[0]))
         out.append(
-            Constraint("mode above the band", x, spec.band[1], spec.unit, True,
+            Constraint(f"mode above {band}", x, ghi, spec.unit, True,
                        above[0] <= hi * (1 + tol))
         )  # fmt: skip
     if spec.catalogue is not None:
@@ -203,7 +206,8 @@ def _free_interval(spec: DesignSpec, m: Arr, ell: Arr) -> tuple[float, float]:
 
 
 def _coverage(spec: DesignSpec, a: float, b: float) -> float:
-    lo, hi = spec.band_rad_s
+    """Fraction (in log frequency) of the band widened by the margin free of modes."""
+    lo, hi = spec.guard_rad_s
     x, y = max(a, lo), min(b, hi)
     return float(np.log(y / x) / np.log(hi / lo)) if y > x else 0.0
 
@@ -364,9 +368,13 @@ def design(
             f"{lo_u:.4g}-{hi_u:.4g} {spec.unit}" if np.isfinite(hi_u)
             else f"above {lo_u:.4g} {spec.unit} (above every mode)"
         )  # fmt: skip
+        glo, ghi = spec.guard_band
+        over = f"{glo:.4g}-{ghi:.4g} {spec.unit} (the band widened by {100 * spec.margin:g} %)"
+        if not spec.margin:
+            over = f"{spec.band[0]:g}-{spec.band[1]:g} {spec.unit}"
         raise DesignInfeasible(
-            f"no chain within the bounds has a gap over {spec.band[0]:g}-{spec.band[1]:g} "
-            f"{spec.unit}: the nearest achievable band is {where} "
+            f"no chain within the bounds has a gap over {over}: the nearest achievable "
+            f"band is {where} "
             f"({ch.n} links, masses {np.round(m, 3).tolist()} kg)",
             (lo_u, hi_u), ch,
         )  # fmt: skip

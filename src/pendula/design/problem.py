@@ -4,7 +4,7 @@ Variables ``z = (log masses, log lengths)`` of the free parameters (every link f
 chain, the cell's for a periodic one) and the epigraph variable ``t`` (dB): minimise ``t``
 subject to ``t >= L(w_f)`` at every frequency of the spec's grid, the total length and
 mass, and the gap edges (the highest mode below the band and the lowest above it stay
-outside it; eigenvalue derivatives of the beaded string).
+outside it, widened by the spec's margin; eigenvalue derivatives of the beaded string).
 """
 
 from __future__ import annotations
@@ -142,7 +142,7 @@ class Problem:
         s = self.spec
         p = self.nfree
         cnt = self.P.sum(axis=0)
-        lo, hi = self.spec.band_rad_s
+        lo, hi = self.spec.guard_rad_s  # the band widened by the spec's margin
         out: list[dict[str, Any]] = []
 
         def levels_fun(x: Arr) -> Arr:

@@ -117,7 +117,13 @@ class Design(Result):
         c = self.chain
         lines = [
             f"band {s.band[0]:g}-{s.band[1]:g} {s.unit}, payload {s.payload:g} kg, "
-            f"{s.form} chain of {s.links[0]}-{s.links[1]} links",
+            f"{s.form} chain of {s.links[0]}-{s.links[1]} links"
+            + (
+                f" (no mode within {s.guard_band[0]:.4g}-{s.guard_band[1]:.4g} {s.unit}: "
+                f"margin {100 * s.margin:g} %)"
+                if s.margin
+                else ""
+            ),
             f"design: {c.n} links, total length {c.total_length:.4g} m, total mass "
             f"{c.total_mass:.4g} kg (payload included)",
             f"worst level over the band {self.worst_db:.2f} dB at {self.worst_frequency:.4g} "

@@ -14,6 +14,7 @@ A spec file (TOML) uses the same names as :class:`DesignSpec`:
     total_mass = 80.0          # kg, at most, payload included
     form = "graded"            # or "periodic" (with cell = p)
     catalogue = [0.5, 1, 2, 5] # kg, optional: the masses one can buy
+    margin = 0.05              # relative: no mode within low/1.05 .. high*1.05
 
     [damping]                  # local damping (keeps the gap); all optional
     joints = 0.03              # N m s/rad at every joint
@@ -110,6 +111,10 @@ class DesignSpec:
         Reference frequency (rad/s) of ``unit="Omega"``.
     points : int
         Frequencies of the optimiser's grid over the band.
+    margin : float
+        Relative frequency margin (default 0, at most 1): every natural frequency stays
+        outside the band widened to ``low / (1 + margin) .. high * (1 + margin)``
+        (:attr:`guard_band`), so that the parts' tolerances do not move a mode into it.
 
     Examples
     --------
@@ -143,6 +148,7 @@ class DesignSpec:
     omega0: float | None = None
     points: int = 64
     name: str = ""
+    margin: float = 0.0
 
     def __post_init__(self) -> None:
         s = object.__setattr__
@@ -245,6 +251,10 @@ class DesignSpec:
             raise ParameterError("points", "an integer from 8 to 4096", pts)
         s(self, "points", pts)
         s(self, "name", str(self.name))
+        mg = v.nonnegative_scalar("margin", self.margin)
+        if mg > 1.0:
+            raise ParameterError("margin", "a relative margin from 0 to 1 (e.g. 0.05)", mg)
+        s(self, "margin", mg)
 
     # ------------------------------------------------------------------ derived
     @property
@@ -257,6 +267,23 @@ class DesignSpec:
         """The band in rad/s."""
         lo, hi = to_rad_s(np.array(self.band), self.unit, self.omega_ref)
         return float(lo), float(hi)
+
+    @property
+    def guard_rad_s(self) -> tuple[float, float]:
+        """The band widened by the margin, rad/s: no natural frequency may lie in it."""
+        lo, hi = self.band_rad_s
+        return lo / (1.0 + self.margin), hi * (1.0 + self.margin)
+
+    @property
+    def guard_band(self) -> tuple[float, float]:
+        """The band widened by the margin, in the spec's unit.
+
+        >>> DesignSpec(band=(3, 8), payload=20, links=(4, 6), mass_bounds=(0.2, 10),
+        ...            length_bounds=(0.05, 0.6), total_length=2.0, margin=0.1).guard_band
+        (2.727272727272727, 8.8)
+        """
+        lo, hi = self.band
+        return lo / (1.0 + self.margin), hi * (1.0 + self.margin)
 
     def to_unit(self, omega: Any) -> Any:
         """Frequencies in rad/s converted to the spec's unit."""
@@ -294,6 +321,8 @@ class DesignSpec:
         if self.catalogue is not None:
             out["catalogue"] = list(self.catalogue)
         out["mass"] = self.mass
+        if self.margin:
+            out["margin"] = self.margin
         out["g"] = self.g
         if self.omega0 is not None:
             out["omega0"] = self.omega0
@@ -356,6 +385,7 @@ class _SpecFile(StrictModel):
     g: float = 9.81
     omega0: float | None = None
     points: int = 64
+    margin: float = 0.0
 
     def model_dump(self, **kw: Any) -> dict[str, Any]:
         out = super().model_dump(**kw)
