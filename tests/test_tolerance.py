@@ -81,14 +81,16 @@ def test_yield_and_percentiles_agree_with_an_independent_loop(chain: Chain) -> N
     assert abs(y - y_loop) < 4 * se
 
 
-def test_sensitivity_equals_finite_differences() -> None:
-    """Regression slopes of the lower gap edge at a tiny tolerance are the derivatives by
-    central finite differences on the nominal chain (per unit relative change)."""
+@pytest.mark.parametrize("method", ["gradient", "regression"])
+def test_sensitivity_equals_finite_differences(method: str) -> None:
+    """Slopes of the lower gap edge (exact eigenvalue derivatives, or a regression at a tiny
+    tolerance) are the derivatives by central finite differences on the nominal chain (per
+    unit relative change)."""
     c = Chain.from_ratios(8, mu=0.25, rho=1e3)
     res = tolerance_analysis(c, 1e-4, 1e-4, samples=300, band=BAND, unit="Omega", seed=1,
                              points=2)  # fmt: skip
     ia = int(c.sturm_count(finite_gaps(c).edges[0][0] * 1.000001)) - 1
-    top = res.sensitivity("gap1_lower", top=6)
+    top = res.sensitivity("gap1_lower", top=6, method=method)
     h = 1e-6
     for name, slope in top:
         kind, num = name.split()
@@ -100,6 +102,35 @@ def test_sensitivity_equals_finite_differences() -> None:
             vals.append(Chain(m, ell, payload=c.payload).modes().omega[ia] / c.omega0)
         fd = (vals[0] - vals[1]) / (2 * h)
         assert slope == pytest.approx(fd, rel=2e-3, abs=1e-6 * abs(top[0][1])), name
+
+
+@pytest.mark.parametrize("damping", [None, Damping(drag=0.05), Damping(joints=0.01, drag=0.02)])
+@pytest.mark.parametrize("quantity", ["worst_db", "gap1_lower", "gap1_upper"])
+def test_gradient_sensitivity_equals_the_regression_at_small_tolerances(
+    damping: Damping | None, quantity: str
+) -> None:
+    """The adjoint (worst level) and eigenvalue (gap edges) derivatives of the nominal chain
+    against the least-squares slopes of samples at 1e-5 tolerances: the same parts in the
+    same order, the same slopes to 2e-4 of the largest (measured 3e-5)."""
+    c = Chain.from_ratios(6, mu=0.3, rho=1e3)
+    res = tolerance_analysis(c, 1e-5, 2e-5, samples=200, band=BAND, unit="Omega", seed=2,
+                             damping=damping, points=40)  # fmt: skip
+    grad = res.sensitivity(quantity, top=12, method="gradient")
+    reg = dict(res.sensitivity(quantity, top=12, method="regression"))
+    assert len(grad) == 12 and set(reg) == {name for name, _ in grad}
+    scale = abs(grad[0][1])
+    assert scale > 0
+    for name, slope in grad:
+        assert slope == pytest.approx(reg[name], abs=2e-4 * scale), name
+
+
+def test_gradient_sensitivity_needs_a_finite_nominal_level(chain: Chain) -> None:
+    res = tolerance_analysis(chain, 0.02, 0.01, samples=20, band=(0.9, 1.2), unit="Omega")
+    with pytest.raises(ParameterError, match="method"):
+        res.sensitivity("worst_db")
+    with pytest.raises(ParameterError, match="method"):
+        res.sensitivity("worst_db", method="adjoint")
+    assert res.summary()["most_sensitive"] == []
 
 
 def test_mode_in_band_is_infinite_and_fails_the_spec(chain: Chain) -> None:
@@ -137,6 +168,7 @@ def test_result_object(chain: Chain, tmp_path) -> None:  # type: ignore[no-untyp
     assert len(fig.axes) == 2
     s = res.summary()
     assert s["yield"] == res.yield_fraction and len(s["most_sensitive"]) == 5
+    assert s["sensitivity_method"] == "gradient"
     assert "ToleranceAnalysis(100 samples" in repr(res)
     assert pendula.ToleranceAnalysis is type(res)
     with pytest.raises(dataclass_error()):

@@ -144,6 +144,7 @@ def tolerance(
         )
     if summary["most_sensitive"]:
         parts = ", ".join(f"{n} ({s:+.3g} dB per unit)" for n, s in summary["most_sensitive"])
-        con.print("  most sensitive: " + parts)
+        how = {"gradient": "exact derivatives", "regression": "regression on the samples"}
+        con.print(f"  most sensitive ({how[summary['sensitivity_method']]}): " + parts)
     if png is not None:
         con.print(f"wrote {png}")

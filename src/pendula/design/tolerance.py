@@ -12,8 +12,12 @@ beaded string (:mod:`pendula.design._mc_kernels`):
 * the nominal chain's gap edges (the poles around each gap, :func:`pendula.finite_gaps`),
   followed in every sample by bisection on Sturm counts for the same mode numbers.
 
-The most sensitive parameters come from a linear regression of the samples on the relative
-perturbations (least squares; the slope is the change per unit relative change of a part).
+The most sensitive parameters come from the exact derivatives of the nominal chain (the
+adjoint of the O(n) solve for the worst level, eigenvalue derivatives for the gap edges;
+:mod:`pendula.design._sensitivity`), or from a linear regression of the samples on the
+relative perturbations (``method="regression"``, least squares; it also sees curvature and
+works where the nominal worst level is infinite). Both give the change per unit relative
+change of a part.
 """
 
 from __future__ import annotations
@@ -107,6 +111,7 @@ class ToleranceAnalysis(Result):
     xi_length: NDArray[np.float64] = field(repr=False)
     seed: int = 0
     chain: Any = field(default=None, repr=False, compare=False)
+    damping: Any = field(default=None, repr=False, compare=False)
 
     @property
     def samples(self) -> int:
@@ -133,37 +138,72 @@ class ToleranceAnalysis(Result):
             out[f"gap{j + 1}_upper"] = {p: _quantile(self.gap_upper[:, j], p) for p in q}
         return out
 
-    def sensitivity(self, quantity: str = "worst_db", top: int = 5) -> list[tuple[str, float]]:
+    def sensitivity(
+        self, quantity: str = "worst_db", top: int = 5, method: str = "gradient"
+    ) -> list[tuple[str, float]]:
         """The ``top`` parts that move ``quantity`` most: ``(name, slope)`` with the slope
-        (per unit relative change of the part, from a least-squares fit of the samples)
-        sorted by its contribution ``|slope| x tolerance``. ``quantity``: ``"worst_db"``
-        (finite samples only), ``"gap1_lower"``, ``"gap1_upper"``, ..."""
-        y, names, slopes, tols = self._regression(quantity)
-        order = np.argsort(-np.abs(slopes) * tols)[:top]
+        per unit relative change of the part, sorted by its contribution
+        ``|slope| x tolerance`` (parts with a zero tolerance left out).
+
+        ``quantity``: ``"worst_db"``, ``"gap1_lower"``, ``"gap1_upper"``, ...
+        ``method``: ``"gradient"`` (exact derivatives of the nominal chain: the adjoint of
+        the O(n) solve at the nominal worst frequency of the grid, eigenvalue derivatives
+        for the gap edges) or ``"regression"`` (least squares on the samples; finite
+        samples only). They agree at small tolerances; the regression also sees the
+        curvature of larger ones.
+        """
+        if method not in ("gradient", "regression"):
+            raise ParameterError("method", "'gradient' or 'regression'", method)
+        gap = self._gap(quantity)
+        names, tols, use_m, use_l = self._parts()
+        if method == "regression":
+            slopes = self._regression(quantity, gap, names, use_m, use_l)
+        else:
+            from ._sensitivity import gradient_slopes
+
+            sm, sl = gradient_slopes(self, quantity, gap)
+            slopes = np.concatenate(([sm] if use_m else []) + ([sl] if use_l else []))
+        order = np.argsort(-np.abs(slopes) * tols, kind="stable")[:top]
         return [(names[i], float(slopes[i])) for i in order]
 
-    def _regression(
-        self, quantity: str
-    ) -> tuple[NDArray[np.float64], list[str], NDArray[np.float64], NDArray[np.float64]]:
+    def _gap(self, quantity: str) -> int | None:
         if quantity == "worst_db":
-            y = self.worst_db
-        elif quantity.startswith("gap") and quantity.endswith(("_lower", "_upper")):
-            j = int(quantity[3:].split("_")[0]) - 1
+            return None
+        if quantity.startswith("gap") and quantity.endswith(("_lower", "_upper")):
+            try:
+                j = int(quantity[3:].split("_")[0]) - 1
+            except ValueError:
+                j = -1
             if not 0 <= j < self.gap_lower.shape[1]:
                 raise ParameterError("quantity", f"gap1 .. gap{self.gap_lower.shape[1]}", quantity)
-            y = (self.gap_lower if quantity.endswith("_lower") else self.gap_upper)[:, j]
-        else:
-            raise ParameterError("quantity", "'worst_db' or 'gapJ_lower' / 'gapJ_upper'", quantity)
+            return j
+        raise ParameterError("quantity", "'worst_db' or 'gapJ_lower' / 'gapJ_upper'", quantity)
+
+    def _parts(self) -> tuple[list[str], NDArray[np.float64], bool, bool]:
         n = self.masses.shape[1]
-        cols, names, tols = [], [], []
-        if self.mass_tol > 0:
-            cols.append(self.mass_tol * self.xi_mass)
+        names: list[str] = []
+        tols: list[float] = []
+        use_m, use_l = self.mass_tol > 0, self.length_tol > 0
+        if use_m:
             names += [f"mass {i + 1}" for i in range(n)]
             tols += [self.mass_tol] * n
-        if self.length_tol > 0:
-            cols.append(self.length_tol * self.xi_length)
+        if use_l:
             names += [f"length {i + 1}" for i in range(n)]
             tols += [self.length_tol] * n
+        if not names:
+            raise ParameterError("mass_tol, length_tol", "a tolerance > 0 for a sensitivity")
+        return names, np.asarray(tols, dtype=float), use_m, use_l
+
+    def _regression(
+        self, quantity: str, gap: int | None, names: list[str], use_m: bool, use_l: bool
+    ) -> NDArray[np.float64]:
+        if gap is None:
+            y = self.worst_db
+        else:
+            y = (self.gap_lower if quantity.endswith("_lower") else self.gap_upper)[:, gap]
+        cols = ([self.mass_tol * self.xi_mass] if use_m else []) + (
+            [self.length_tol * self.xi_length] if use_l else []
+        )
         ok = np.isfinite(y)
         if not cols or ok.sum() <= len(names) + 1:
             raise ParameterError(
@@ -171,7 +211,7 @@ class ToleranceAnalysis(Result):
             )
         X = np.hstack([np.ones((self.samples, 1)), *cols])[ok]
         coef = np.linalg.lstsq(X, y[ok], rcond=None)[0]
-        return y, names, np.asarray(coef[1:], dtype=float), np.asarray(tols, dtype=float)
+        return np.asarray(coef[1:], dtype=float)
 
     def summary(self) -> dict[str, Any]:
         """The percentiles, yield and most sensitive parts as plain data (for JSON)."""
@@ -191,10 +231,17 @@ class ToleranceAnalysis(Result):
             "yield": self.yield_fraction,
             "yield_stderr": self.yield_stderr,
         }
-        try:
-            out["most_sensitive"] = [list(x) for x in self.sensitivity("worst_db")]
-        except ParameterError:
-            out["most_sensitive"] = []
+        out["most_sensitive"] = []
+        out["sensitivity_method"] = None
+        for method in ("gradient", "regression"):
+            try:
+                out["most_sensitive"] = [
+                    list(x) for x in self.sensitivity("worst_db", method=method)
+                ]
+            except ParameterError:
+                continue
+            out["sensitivity_method"] = method
+            break
         return out
 
     def __repr__(self) -> str:
@@ -373,4 +420,5 @@ def tolerance_analysis(
         xi_length=xl,
         seed=seed,
         chain=chain,
+        damping=d,
     )
