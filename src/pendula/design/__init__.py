@@ -9,7 +9,7 @@ from __future__ import annotations
 from importlib import import_module
 from typing import Any
 
-__all__ = ["Design", "DesignInfeasible", "DesignSpec", "design", "level_gradient"]
+__all__ = ["Design", "DesignInfeasible", "DesignSpec", "Robustness", "design", "level_gradient"]
 
 # The optimiser loads on first use (scipy.optimize), so that the tolerance and disorder
 # modules of this layer import without it.
@@ -19,6 +19,7 @@ _LAZY = {
     "DesignSpec": ("spec", "DesignSpec"),
     "Design": ("result", "Design"),
     "level_gradient": ("gradients", "level_gradient"),
+    "Robustness": ("robust", "Robustness"),
 }
 
 

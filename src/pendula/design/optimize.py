@@ -32,6 +32,7 @@ from ..core.errors import PendulaError
 from ..model.chain import Chain
 from .problem import Problem, modes_rad_s
 from .result import Comparison, Constraint, Design
+from .robust import Robustness, robust_phase
 from .spec import DesignSpec
 
 __all__ = ["design", "DesignInfeasible", "verify_worst", "constraint_report"]
@@ -225,11 +226,16 @@ def _project(spec: DesignSpec, m: Arr, ell: Arr) -> tuple[Arr, Arr]:
 def _run(
     prob: Problem, z0: Arr, history: list[tuple[int, int, float, float]], start: int,
     analytic: bool = True, maxiter: int = 150, fixed_masses: bool = False,
+    first: dict[str, Any] | None = None,
 ) -> Arr:  # fmt: skip
     k_below = prob.gap_index(z0)
-    lev0, _ = prob.levels(z0, gradient=False)
-    x0 = np.append(z0, lev0.max() + 0.1)
     cons = prob.constraints(k_below, analytic=analytic)
+    if first is not None:  # the robust design's levels over the tail of the samples
+        cons[0] = first
+        lev0 = np.atleast_1d(-first["fun"](np.append(z0, 0.0)))
+    else:
+        lev0, _ = prob.levels(z0, gradient=False)
+    x0 = np.append(z0, lev0.max() + 0.1)
     bounds = prob.bounds()
     if fixed_masses:
         p = prob.nfree
@@ -254,7 +260,7 @@ def _run(
 # ---------------------------------------------------------------------- design
 def design(
     spec: DesignSpec, seed: int = 0, progress: ProgressFn | None = None,
-    starts: int = 4, analytic: bool = True,
+    starts: int = 4, analytic: bool = True, robust: Robustness | None = None,
 ) -> Design:  # fmt: skip
     """The chain that minimises the worst-case level of ``spec``'s output over its band.
 
@@ -269,6 +275,11 @@ def design(
     analytic : bool
         Exact adjoint gradients (default); ``False`` lets SLSQP difference the constraints
         (the baseline of ``benchmarks/bench_design.py``).
+    robust : Robustness, optional
+        Minimise the ``robust.percentile`` of the worst level over a fixed set of
+        perturbed chains (:mod:`pendula.design.robust`) instead of the nominal worst level;
+        the nominal design is one of the candidates, so the result's percentile is never
+        worse than the nominal design's on the same samples.
 
     Raises
     ------
@@ -380,6 +391,12 @@ def design(
         )  # fmt: skip
     scored.sort(key=lambda t: t[0])
     worst, wf, best, kind = scored[0]
+    pct: float | None = None
+    pct_nominal: float | None = None
+    if robust is not None:
+        pct, pct_nominal, best, kind, evals = robust_phase(spec, robust, scored, history)
+        evaluations += evals
+        worst, wf = verify_worst(spec, best)
     best = best.with_(name=spec.name or "design")
     # ---- comparisons
     per = [s_ for s_ in feasible_seeds]
@@ -409,6 +426,9 @@ def design(
         single=_compare(spec, single, "single pendulum of the same length and mass"),
         evaluations=evaluations,
         starts=len(chosen),
+        robust=robust,
+        percentile_db=pct,
+        nominal_percentile_db=pct_nominal,
     )
 
 

@@ -69,6 +69,10 @@ class Design(Result):
     evaluations : int
         Level-and-gradient evaluations of the optimiser.
     starts : int
+    robust : Robustness or None
+        The robust objective, if the design minimised it; then ``percentile_db`` is the
+        design's percentile of the worst level over the perturbed chains and
+        ``nominal_percentile_db`` that of the nominally best chain (same samples).
     """
 
     spec: DesignSpec
@@ -83,6 +87,9 @@ class Design(Result):
     single: Comparison
     evaluations: int = 0
     starts: int = 0
+    robust: Any = None
+    percentile_db: float | None = None
+    nominal_percentile_db: float | None = None
 
     # ------------------------------------------------------------------ numbers
     @property
@@ -138,6 +145,14 @@ class Design(Result):
             lines.append(
                 f"best periodic chain of the grid ({self.periodic.chain.n} links): "
                 f"{self.periodic.worst_db:.2f} dB: the design adds {self.over_periodic_db:.1f} dB"
+            )
+        r = self.robust
+        if r is not None and self.percentile_db is not None:
+            lines.append(
+                f"robust: {r.percentile:g}th percentile of the worst level over {r.samples} "
+                f"chains with {100 * r.mass_tol:g} % mass and {100 * r.length_tol:g} % length "
+                f"tolerances: {self.percentile_db:.2f} dB (the nominally best chain: "
+                f"{self.nominal_percentile_db:.2f} dB)"
             )
         bind = self.binding
         lines.append(

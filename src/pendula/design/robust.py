@@ -1,0 +1,177 @@
+"""Robust design: minimise a high percentile of the worst in-band level over a fixed set of
+Monte Carlo perturbations of the parts (common random numbers).
+
+The perturbations are the relative draws of :func:`pendula.design.tolerance.draw_samples`
+(``m_i (1 + t_m xi)``, ``l_i (1 + t_l xi)``, the same generator and seed), so that
+``tolerance_analysis(design.chain, mass_tol, length_tol, samples=samples, seed=seed)`` sees
+exactly the chains the optimiser saw. The percentile itself is not smooth; each pass takes
+the *tail* (the samples at or above the percentile at the current chain) and minimises the
+worst level over the tail and the grid (an epigraph, with the batched adjoint gradients of
+:func:`pendula.design.gradients.string_levels`: ``dX/dz`` of a perturbed chain is that of
+its own parts, scaled by the same ratio). The candidates (every verified nominal candidate
+and every robust pass) are ranked by the percentile on a fine grid.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..core import validate as v
+from ..core.errors import ParameterError
+from ..model.chain import Chain
+from .gradients import string_levels
+from .problem import Problem
+from .spec import DesignSpec
+from .tolerance import DISTRIBUTIONS, draw_samples
+
+__all__ = ["Robustness", "percentile_db", "sample_worst", "robust_phase"]
+
+Arr = NDArray[Any]
+#: Frequencies of the fine log grid on which candidates are ranked.
+RANK_POINTS = 1200
+
+
+@dataclass(frozen=True)
+class Robustness:
+    """What a robust design minimises: the ``percentile`` of the worst in-band level over
+    ``samples`` chains whose parts deviate by ``mass_tol``, ``length_tol`` (relative;
+    ``distribution`` as in :func:`pendula.tolerance_analysis`, drawn with ``seed``).
+
+    >>> Robustness(0.02, 0.01).percentile
+    90.0
+    """
+
+    mass_tol: float
+    length_tol: float
+    percentile: float = 90.0
+    samples: int = 64
+    seed: int = 0
+    distribution: str = "uniform"
+    passes: int = 2
+
+    def __post_init__(self) -> None:
+        s = object.__setattr__
+        if self.distribution not in DISTRIBUTIONS:
+            raise ParameterError("distribution", "'uniform' or 'normal'", self.distribution)
+        top = 1.0 if self.distribution == "uniform" else 1.0 / 3.0
+        for name in ("mass_tol", "length_tol"):
+            t = v.nonnegative_scalar(name, getattr(self, name))
+            if t >= top:
+                raise ParameterError(name, f"a relative tolerance from 0 to below {top:.3g}", t)
+            s(self, name, t)
+        if self.mass_tol == 0 and self.length_tol == 0:
+            raise ParameterError("mass_tol, length_tol", "a tolerance > 0 for a robust design")
+        p = v.real_scalar("percentile", self.percentile, "a number from 50 to 100")
+        if not 50.0 <= p <= 100.0:
+            raise ParameterError("percentile", "a number from 50 to 100", p)
+        s(self, "percentile", p)
+        smp = v.positive_int("samples", self.samples)
+        if not 8 <= smp <= 4096:
+            raise ParameterError("samples", "an integer from 8 to 4096", smp)
+        s(self, "samples", smp)
+        s(self, "seed", int(self.seed))
+        s(self, "passes", v.positive_int("passes", self.passes))
+
+    def perturb(self, masses: Arr, lengths: Arr) -> tuple[Arr, Arr]:
+        """The ``samples`` perturbed chains ``(masses, lengths)`` (samples, n) of one chain."""
+        ch = Chain(masses, lengths, payload=1.0)
+        m, ell, _, _ = draw_samples(
+            ch, self.mass_tol, self.length_tol, self.distribution, self.samples, self.seed
+        )
+        return m, ell
+
+
+def _quantile(x: Arr, q: float) -> float:
+    return float(np.quantile(x, q / 100.0, method="inverted_cdf"))
+
+
+def sample_worst(spec: DesignSpec, r: Robustness, chain: Chain, points: int = RANK_POINTS) -> Arr:
+    """The worst level (dB) over the band of each perturbed chain, on a fine log grid."""
+    m, ell = r.perturb(chain.masses, chain.lengths)
+    d = spec.damping_for(chain.n)
+    lev, _, _ = string_levels(
+        m, ell, spec.payload, spec.g, spec.grid(points), d.joint_coefficients(chain.n),
+        d.drag_coefficients(chain.n), beta=float(d.beta), mass=spec.mass_index(chain.n),
+        gradient=False,
+    )  # fmt: skip
+    return np.asarray(np.max(np.where(np.isnan(lev), np.inf, lev), axis=1))
+
+
+def percentile_db(spec: DesignSpec, r: Robustness, chain: Chain) -> float:
+    """The robust objective of ``chain``: the percentile of :func:`sample_worst`."""
+    return _quantile(sample_worst(spec, r, chain), r.percentile)
+
+
+def robust_constraint(prob: Problem, r: Robustness, tail: Arr) -> dict[str, Any]:
+    """SLSQP constraint ``t >= L_s(w_f)`` for every sample ``s`` of ``tail`` and grid point."""
+    s = prob.spec
+    ones = np.ones(prob.n)
+    xm_all, xl_all = r.perturb(ones, ones)
+    xm, xl = xm_all[tail], xl_all[tail]
+
+    def lev(x: Arr, gradient: bool) -> tuple[Arr, Arr | None]:
+        m, ell = prob.unpack(x[:-1])
+        M, L = m * xm, ell * xl
+        prob.evaluations += 1
+        out, gm, gl = string_levels(
+            M, L, s.payload, s.g, prob.omegas, prob.joints, prob.drag, beta=prob.beta,
+            mass=prob.q, gradient=gradient,
+        )  # fmt: skip
+        if not gradient:
+            return out.reshape(-1), None
+        assert gm is not None and gl is not None
+        J = np.concatenate(((gm * M[:, None, :]) @ prob.P, (gl * L[:, None, :]) @ prob.P), axis=2)
+        return out.reshape(-1), J.reshape(-1, J.shape[-1])
+
+    def fun(x: Arr) -> Arr:
+        return x[-1] - lev(x, False)[0]
+
+    def jac(x: Arr) -> Arr:
+        _, J = lev(x, True)
+        assert J is not None
+        return np.hstack((-J, np.ones((J.shape[0], 1))))
+
+    return {"type": "ineq", "fun": fun, "jac": jac}
+
+
+def robust_phase(
+    spec: DesignSpec, r: Robustness, scored: list[tuple[float, float, Chain, str]],
+    history: list[tuple[int, int, float, float]], starts: int = 2,
+) -> tuple[float, float, Chain, str, int]:  # fmt: skip
+    """The robust phase: from the best nominal candidates, passes over the samples' tail;
+    every verified candidate ranked by the percentile. Returns (percentile of the chosen,
+    percentile of the nominal design, chain, origin, evaluations)."""
+    from .optimize import _project, _run, _snap, constraint_report
+
+    ranked = [
+        (percentile_db(spec, r, ch), i, ch, kind) for i, (_, _, ch, kind) in enumerate(scored)
+    ]
+    pct_nominal = ranked[0][0]
+    evals = 0
+    order = len(ranked)
+    for j, (_, _, ch, _) in enumerate(scored[:starts]):
+        prob = Problem(spec, ch.n, spec.cell if spec.form == "periodic" else None)
+        z = prob.pack(ch.masses, ch.lengths)
+        for _ in range(r.passes):
+            m, ell = prob.unpack(z)
+            sw = sample_worst(
+                spec, r, Chain(m, ell, payload=spec.payload, g=spec.g), prob.omegas.size
+            )
+            tail = np.flatnonzero(sw >= _quantile(sw, r.percentile))
+            z = _run(prob, z, history, 100 + j, first=robust_constraint(prob, r, tail))
+            m, ell = _project(spec, *prob.unpack(z))
+            if spec.catalogue is not None:
+                m = _snap(spec, m)
+            cand = Chain(m, ell, payload=spec.payload, g=spec.g)
+            if all(c.holds for c in constraint_report(spec, cand)):
+                ranked.append((percentile_db(spec, r, cand), order, cand, "robust"))
+                order += 1
+            z = prob.pack(m, ell)
+        evals += prob.evaluations
+    ranked.sort(key=lambda t: (t[0], t[1]))
+    best = ranked[0]
+    return best[0], pct_nominal, best[2].with_(name=spec.name or "design"), best[3], evals
