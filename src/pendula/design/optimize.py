@@ -8,7 +8,8 @@ spec's constraints.
 2. From the best of them, SLSQP in log-parameters on the epigraph form (minimise ``t``,
    ``t >= L(w_f)`` on the grid), with the exact adjoint gradients
    (:mod:`pendula.design.gradients`), the total length and mass, and the gap edges (the
-   highest mode below the band and the lowest above stay outside it).
+   highest mode below the band and the lowest above stay outside it, widened by the spec's
+   ``margin``).
 3. Every candidate (the optimised chains and the seeds) is re-evaluated by the exact FRF of
    :mod:`pendula.frequency` on a fine grid with the maximum refined, and checked against
    every constraint; the best is the design. A graded design is therefore never worse than
@@ -31,6 +32,7 @@ from ..core.errors import PendulaError
 from ..model.chain import Chain
 from .problem import Problem, modes_rad_s
 from .result import Comparison, Constraint, Design
+from .robust import Robustness, robust_phase
 from .spec import DesignSpec
 
 __all__ = ["design", "DesignInfeasible", "verify_worst", "constraint_report"]
@@ -115,21 +117,23 @@ def constraint_report(spec: DesignSpec, chain: Chain, tol: float = 1e-3) -> tupl
             Constraint("total mass (payload included)", M, spec.total_mass, "kg",
                        M <= spec.total_mass * (1 + eps), M >= spec.total_mass * (1 - tol))
         )  # fmt: skip
-    lo, hi = spec.band_rad_s
+    lo, hi = spec.guard_rad_s  # the band widened by the margin
+    glo, ghi = spec.guard_band
     w = modes_rad_s(chain.masses, chain.lengths, chain.payload, chain.g)
     below, above = w[w < lo], w[w > hi]
     inside = int(np.sum((w >= lo) & (w <= hi)))
-    out.append(Constraint("modes inside the band", float(inside), 0.0, "", inside == 0, False))
+    band = "the band" + (f" widened by {100 * spec.margin:g} %" if spec.margin else "")
+    out.append(Constraint(f"modes inside {band}", float(inside), 0.0, "", inside == 0, False))
     if below.size:
         x = float(spec.to_unit(below[-1]))
         out.append(
-            Constraint("mode below the band", x, spec.band[0], spec.unit, True,
+            Constraint(f"mode below {band}", x, glo, spec.unit, True,
                        below[-1] >= lo * (1 - tol))
         )  # fmt: skip
     if above.size:
         x = float(spec.to_unit(above[0]))
         out.append(
-            Constraint("mode above the band", x, spec.band[1], spec.unit, True,
+            Constraint(f"mode above {band}", x, ghi, spec.unit, True,
                        above[0] <= hi * (1 + tol))
         )  # fmt: skip
     if spec.catalogue is not None:
@@ -203,7 +207,8 @@ def _free_interval(spec: DesignSpec, m: Arr, ell: Arr) -> tuple[float, float]:
 
 
 def _coverage(spec: DesignSpec, a: float, b: float) -> float:
-    lo, hi = spec.band_rad_s
+    """Fraction (in log frequency) of the band widened by the margin free of modes."""
+    lo, hi = spec.guard_rad_s
     x, y = max(a, lo), min(b, hi)
     return float(np.log(y / x) / np.log(hi / lo)) if y > x else 0.0
 
@@ -221,11 +226,16 @@ def _project(spec: DesignSpec, m: Arr, ell: Arr) -> tuple[Arr, Arr]:
 def _run(
     prob: Problem, z0: Arr, history: list[tuple[int, int, float, float]], start: int,
     analytic: bool = True, maxiter: int = 150, fixed_masses: bool = False,
+    first: dict[str, Any] | None = None,
 ) -> Arr:  # fmt: skip
     k_below = prob.gap_index(z0)
-    lev0, _ = prob.levels(z0, gradient=False)
-    x0 = np.append(z0, lev0.max() + 0.1)
     cons = prob.constraints(k_below, analytic=analytic)
+    if first is not None:  # the robust design's levels over the tail of the samples
+        cons[0] = first
+        lev0 = np.atleast_1d(-first["fun"](np.append(z0, 0.0)))
+    else:
+        lev0, _ = prob.levels(z0, gradient=False)
+    x0 = np.append(z0, lev0.max() + 0.1)
     bounds = prob.bounds()
     if fixed_masses:
         p = prob.nfree
@@ -250,7 +260,7 @@ def _run(
 # ---------------------------------------------------------------------- design
 def design(
     spec: DesignSpec, seed: int = 0, progress: ProgressFn | None = None,
-    starts: int = 4, analytic: bool = True,
+    starts: int = 4, analytic: bool = True, robust: Robustness | None = None,
 ) -> Design:  # fmt: skip
     """The chain that minimises the worst-case level of ``spec``'s output over its band.
 
@@ -265,6 +275,11 @@ def design(
     analytic : bool
         Exact adjoint gradients (default); ``False`` lets SLSQP difference the constraints
         (the baseline of ``benchmarks/bench_design.py``).
+    robust : Robustness, optional
+        Minimise the ``robust.percentile`` of the worst level over a fixed set of
+        perturbed chains (:mod:`pendula.design.robust`) instead of the nominal worst level;
+        the nominal design is one of the candidates, so the result's percentile is never
+        worse than the nominal design's on the same samples.
 
     Raises
     ------
@@ -364,14 +379,24 @@ def design(
             f"{lo_u:.4g}-{hi_u:.4g} {spec.unit}" if np.isfinite(hi_u)
             else f"above {lo_u:.4g} {spec.unit} (above every mode)"
         )  # fmt: skip
+        glo, ghi = spec.guard_band
+        over = f"{glo:.4g}-{ghi:.4g} {spec.unit} (the band widened by {100 * spec.margin:g} %)"
+        if not spec.margin:
+            over = f"{spec.band[0]:g}-{spec.band[1]:g} {spec.unit}"
         raise DesignInfeasible(
-            f"no chain within the bounds has a gap over {spec.band[0]:g}-{spec.band[1]:g} "
-            f"{spec.unit}: the nearest achievable band is {where} "
+            f"no chain within the bounds has a gap over {over}: the nearest achievable "
+            f"band is {where} "
             f"({ch.n} links, masses {np.round(m, 3).tolist()} kg)",
             (lo_u, hi_u), ch,
         )  # fmt: skip
     scored.sort(key=lambda t: t[0])
     worst, wf, best, kind = scored[0]
+    pct: float | None = None
+    pct_nominal: float | None = None
+    if robust is not None:
+        pct, pct_nominal, best, kind, evals = robust_phase(spec, robust, scored, history)
+        evaluations += evals
+        worst, wf = verify_worst(spec, best)
     best = best.with_(name=spec.name or "design")
     # ---- comparisons
     per = [s_ for s_ in feasible_seeds]
@@ -401,6 +426,9 @@ def design(
         single=_compare(spec, single, "single pendulum of the same length and mass"),
         evaluations=evaluations,
         starts=len(chosen),
+        robust=robust,
+        percentile_db=pct,
+        nominal_percentile_db=pct_nominal,
     )
 
 
