@@ -171,3 +171,13 @@ def test_result_object(small, tmp_path) -> None:  # type: ignore[no-untyped-def]
 def test_seeded_design_is_reproducible(small) -> None:  # type: ignore[no-untyped-def]
     again = pendula.design_chain(DesignSpec(**SMALL), seed=0)
     assert again.chain == small.chain and again.worst_db == small.worst_db
+
+
+def test_a_band_below_every_mode_is_refused_not_reported_as_a_design() -> None:
+    """A mode-free band below the lowest mode is not isolation (the payload follows the
+    cart, 0 dB): the spec is refused, naming where isolation starts."""
+    spec = DesignSpec(**(SMALL | {"band": (0.01, 0.02)}))
+    with pytest.raises(DesignInfeasible, match="isolation starts above the lowest mode") as e:
+        design(spec)
+    w1 = float(e.value.chain.modes(k=1).hz[0])
+    assert e.value.nearest[0] == pytest.approx(w1) and w1 > 0.02

@@ -398,6 +398,16 @@ def design(
         evaluations += evals
         worst, wf = verify_worst(spec, best)
     best = best.with_(name=spec.name or "design")
+    if worst >= 0.0:
+        # mode-free is not isolated: a band below every mode moves the payload with the cart
+        w1 = float(spec.to_unit(best.modes(k=1).omega[0]))
+        raise DesignInfeasible(
+            f"no chain within the bounds isolates {spec.band[0]:g}-{spec.band[1]:g} "
+            f"{spec.unit}: the best reaches {worst:+.1f} dB there (the payload follows the "
+            f"cart); isolation starts above the lowest mode, {w1:.4g} {spec.unit} for that "
+            "chain",
+            (w1, float("inf")), best,
+        )  # fmt: skip
     # ---- comparisons
     per = [s_ for s_ in feasible_seeds]
     periodic = None
