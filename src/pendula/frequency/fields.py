@@ -107,7 +107,8 @@ def steady_state(
     unit = check_unit(unit)
     w = float(to_rad_s(float(frequency), unit, chain.omega0))
     idx = np.arange(chain.n)
-    out = _responses(chain, np.array([w]), idx, as_damping(damping), equivalent, None)
+    keys = ("angle_x", "offset_x", "position_x")
+    out = _responses(chain, np.array([w]), idx, as_damping(damping), equivalent, None, keys)
     return SteadyState(
         frequency=float(frequency),
         unit=unit,

@@ -119,7 +119,8 @@ def response_per_acceleration(
     """Angles and offsets per unit cart acceleration at masses ``idx`` (0-based, ascending),
     two complex arrays of shape (frequency, len(idx)); infinite at an undamped resonance and,
     with drag, at zero frequency."""
-    out = _responses(chain, omegas, idx, as_damping(damping), equivalent, progress, chunk)
+    d = as_damping(damping)
+    out = _responses(chain, omegas, idx, d, equivalent, progress, ("angle", "offset"), chunk)
     return out["angle"], out["offset"]
 
 
@@ -130,10 +131,11 @@ def _responses(
     d: Damping,
     equivalent: bool,
     progress: ProgressFn | None,
+    keys: tuple[str, ...],
     chunk: int = 256,
 ) -> dict[str, Any]:
-    """Every output per unit cart acceleration (keys angle, offset, position) and per unit
-    displacement (keys ``*_x``), plus ``resonant``."""
+    """The outputs named in ``keys``: per unit cart acceleration (angle, offset, position)
+    or per unit displacement (``*_x``), plus ``resonant``. Only those are formed."""
     if equivalent and not d.is_zero:
         raise ParameterError("damping", "None for the equivalent (large-payload) system")
     nf = omegas.size
@@ -148,12 +150,15 @@ def _responses(
             if progress:
                 progress(min(start + chunk, nf), nf)
         with np.errstate(divide="ignore", invalid="ignore"):
-            X = 1.0 + w2 * u
-            return {
-                "angle": phi, "offset": u, "position": X / -w2,
-                "angle_x": -w2 * phi, "offset_x": -w2 * u, "position_x": X,
-                "resonant": ~np.isfinite(phi).all(axis=1),
+            forms = {
+                "angle": lambda: phi, "offset": lambda: u,
+                "position": lambda: (1.0 + w2 * u) / -w2,
+                "angle_x": lambda: -w2 * phi, "offset_x": lambda: -w2 * u,
+                "position_x": lambda: 1.0 + w2 * u,
             }  # fmt: skip
+            out: dict[str, Any] = {key: forms[key]() for key in keys}
+        out["resonant"] = ~np.isfinite(phi).all(axis=1)
+        return out
     X = np.empty((nf, idx.size), dtype=complex)
     u = np.empty_like(X)
     phi = np.empty_like(X)
@@ -163,23 +168,31 @@ def _responses(
         X[sl], u[sl], phi[sl], res[sl] = string_response(chain, omegas[sl], idx, d)
         if progress:
             progress(min(start + chunk, nf), nf)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        out = {
-            "angle_x": phi, "offset_x": u, "position_x": X,
-            "angle": phi / -w2, "offset": u / -w2, "position": X / -w2,
-        }  # fmt: skip
+    per_x = {"angle": phi, "offset": u, "position": X}
     dc = omegas == 0
-    if dc.any():
-        # the static limit per unit acceleration: every link tilts by A / g; drag has no
-        # steady state under a constant acceleration (the cart's speed grows without bound)
-        static = np.inf if d.has_drag else 1.0 / chain.g
-        out["angle"][dc] = static
-        out["offset"][dc] = static * np.cumsum(chain.lengths)[idx] if not d.has_drag else np.inf
-        out["position"][dc] = -np.inf
-    if res.any():
-        for key, val in out.items():
+    # the static limit per unit acceleration: every link tilts by A / g; drag has no
+    # steady state under a constant acceleration (the cart's speed grows without bound)
+    static = np.inf if d.has_drag else 1.0 / chain.g
+    dc_value = {
+        "angle": static,
+        "offset": static * np.cumsum(chain.lengths)[idx] if not d.has_drag else np.inf,
+        "position": -np.inf,
+    }
+    out = {}
+    for key in keys:
+        name = key.removesuffix("_x")
+        if key.endswith("_x"):
+            val = per_x[name]
+        else:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                val = per_x[name] / -w2
+            if dc.any():
+                val[dc] = dc_value[name]
+        if res.any():
+            val = val.copy() if val is per_x[name] else val  # keep the solve's arrays
             v_ = val[res]
-            out[key][res] = np.where(v_ == 0, 0.0, np.copysign(np.inf, v_.real) + 0j)
+            val[res] = np.where(v_ == 0, 0.0, np.copysign(np.inf, v_.real) + 0j)
+        out[key] = val
     out["resonant"] = res
     return out
 
@@ -371,12 +384,12 @@ def frequency_response(
     order = np.argsort(mass_ids, kind="stable")
     idx = mass_ids[order] - 1
     check_memory(16.0 * 8 * f.size * idx.size, f"a response of {f.size} x {idx.size}")
-    out = _responses(chain, w, idx, as_damping(damping), equivalent, progress)
-    inv = np.empty_like(order)
-    inv[order] = np.arange(order.size)
     key = "position" if output in ("position", "acceleration") else output
     if output == "acceleration" or input == "displacement":
         key += "_x"
+    out = _responses(chain, w, idx, as_damping(damping), equivalent, progress, (key,))
+    inv = np.empty_like(order)
+    inv[order] = np.arange(order.size)
     resp = out[key][:, inv]
     return FrequencyResponse(
         gaps=_known_gaps(chain),
