@@ -1,4 +1,7 @@
-"""Design a crane chain that isolates its hook load from trolley vibration.
+"""Crane isolation: a gap over the trolley's vibration
+===================================================
+
+Design a crane chain that isolates its hook load from trolley vibration.
 
 A trolley vibrates at 12-18 Hz (a drive's gear mesh, say). Which mass ratio of a 12-link
 chain (0.25 m links, 100 kg load) puts that whole band inside a Bragg gap, with a 5 %

@@ -1,4 +1,7 @@
-"""Moving a crane's load without sway: a three-link rigging (hook block on the hoist rope,
+"""Moving a crane's load without sway
+==================================
+
+A three-link rigging (hook block on the hoist rope,
 a spreader, the slings) with a payload of 50 to 200 kg (designed at 100 kg).
 
 An unshaped trapezoidal move of 2 m at 0.5 m/s and 0.5 m/s^2, the same move through ZV,

@@ -1,4 +1,7 @@
-"""Design the chain between a gantry crane's trolley and its hook load (pendula.design).
+"""Designing a gantry crane's chain for a band
+===========================================
+
+Design the chain between a gantry crane's trolley and its hook load (pendula.design).
 
 The trolley vibrates at 3-8 Hz; the hook hangs 2 m below it with a 20 kg load; the chain may
 add at most 30 kg, each mass 0.2-8 kg, each link 5-80 cm (examples/gantry_design.toml).
@@ -36,7 +39,8 @@ import pendula  # noqa: E402
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
 out.mkdir(parents=True, exist_ok=True)
-spec = pendula.DesignSpec.from_file(Path(__file__).with_name("gantry_design.toml"))
+here = Path(__file__).parent if "__file__" in globals() else Path.cwd()  # sphinx-gallery: cwd
+spec = pendula.DesignSpec.from_file(here / "gantry_design.toml")
 t0 = time.perf_counter()
 d = pendula.design_chain(spec, seed=0)
 print(f"designed in {time.perf_counter() - t0:.1f} s ({d.starts} starts, {d.evaluations} "

@@ -1,4 +1,7 @@
-"""A large swing: the full nonlinear equations against the linear model, and energy
+"""A large swing: nonlinear against linear
+=======================================
+
+A large swing: the full nonlinear equations against the linear model, and energy
 conservation with the cart at rest.
 
 Run: python examples/nonlinear_swing.py [output folder]

@@ -1,4 +1,7 @@
-"""A chain whose cell has three links: find its two band gaps, check them against the
+"""A three-link cell: two gaps and their isolation
+===============================================
+
+A chain whose cell has three links: find its two band gaps, check them against the
 finite chain and predict the isolation from the complex band structure.
 
 Run: python examples/three_link_cell.py [output folder]

@@ -8,11 +8,13 @@ payload. One elimination per frequency (tridiagonal for no damping, drag and Ray
 damping, pentadiagonal with joint dampers; modal superposition for a modal damping ratio),
 frequencies in parallel. Outputs per mass ``i``:
 
+==================  ==============================================================
 ``"angle"``         phi_i (rad)
 ``"offset"``        u_i = sum_{j<=i} l_j phi_j, horizontal offset from the cart (m)
 ``"position"``      X_i = x - u_i, absolute horizontal position (m)
 ``"acceleration"``  X_i'' / x'', the ratio of the mass's to the cart's horizontal
                     acceleration (the paper's experiment); the same for either input.
+==================  ==============================================================
 
 each per unit cart ``"displacement"`` (default) or ``"acceleration"``.
 
