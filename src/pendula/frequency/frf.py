@@ -305,6 +305,12 @@ class FrequencyResponse(Result):
             f"{self.frequencies[-1]:.4g} {self.unit})"
         )
 
+    def _repr_html_(self) -> str:
+        """The response's levels per mass, with its curve, as a compact HTML table (notebooks)."""
+        from ..core.html import frf_html
+
+        return frf_html(self)
+
     def to_xarray(self) -> Any:
         """An :class:`xarray.Dataset` (frequency first) with the complex response, its
         magnitude in dB and its phase."""

@@ -144,6 +144,12 @@ class BandGaps:
         unit = check_unit(unit)
         return {"rad/s": list(self.rad_s), "hz": self.hz, "Omega": self.Omega}[unit]
 
+    def _repr_html_(self) -> str:
+        """The gaps in every unit as a compact HTML table (notebooks)."""
+        from ..core.html import band_gaps_html
+
+        return band_gaps_html(self)
+
 
 def _edges(lattice: EquivalentLattice) -> NDArray[np.float64]:
     w = bloch_frequencies(lattice, np.array([0.0, np.pi]))

@@ -419,3 +419,9 @@ class Chain:
             phase_error=phase_error,
             progress=progress,
         )
+
+    def _repr_html_(self) -> str:
+        """The chain as a compact HTML table (notebooks)."""
+        from ..core.html import chain_html
+
+        return chain_html(self)

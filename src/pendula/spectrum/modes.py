@@ -79,6 +79,12 @@ class Modes(Result):
         more = ", ..." if self.omega.size > 6 else ""
         return f"Modes(k={self.omega.size}, Omega=[{shown}{more}], omega0={self.omega0:.4g} rad/s)"
 
+    def _repr_html_(self) -> str:
+        """The natural frequencies, with a pole chart, as a compact HTML table (notebooks)."""
+        from ..core.html import modes_html
+
+        return modes_html(self)
+
     def to_xarray(self) -> Any:
         """An :class:`xarray.Dataset` with the frequencies (and shapes) on a ``mode`` axis."""
         import xarray as xr

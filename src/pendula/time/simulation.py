@@ -97,6 +97,13 @@ class Simulation(Result):
             f"{self.angles.shape[1]} links)"
         )
 
+    def _repr_html_(self) -> str:
+        """The run and its largest swings as a compact HTML table, with the payload's offset
+        against time (notebooks)."""
+        from ..core.html import simulation_html
+
+        return simulation_html(self)
+
     def to_xarray(self) -> Any:
         import xarray as xr
 
