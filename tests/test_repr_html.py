@@ -220,6 +220,8 @@ def test_simulation(nonlinear: bool) -> None:
     s = np.sin(sim.angles) if nonlinear else sim.angles
     u = (s * 0.3).sum(axis=1)
     assert close(kv["max |payload offset| (m)"], float(np.abs(u).max()), rel=1e-5)
+    x = sim.cart_position - u
+    assert close(kv["payload travel (m)"], float(x.max() - x.min()), rel=1e-5)
     assert close(kv["cart travel (m)"], float(sim.cart_position.max() - sim.cart_position.min()))
 
 

@@ -300,6 +300,7 @@ def simulation_html(sim: Any) -> str:
             ("links", angles.shape[1]),
             ("max |angle| (rad)", float(np.abs(angles).max()) if angles.size else ""),
             ("max |payload offset| (m)", float(np.abs(offsets[:, -1]).max()) if t.size else ""),
+            ("payload travel (m)", float(np.ptp(sim.positions[:, -1])) if t.size else ""),
             ("cart travel (m)", float(np.ptp(sim.cart_position)) if t.size else ""),
         ]
     )
