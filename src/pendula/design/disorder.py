@@ -87,7 +87,7 @@ class LyapunovSpectrum(Result):
 
     def isolation_db(self, links: int) -> NDArray[np.float64]:
         """Typical attenuation of ``links`` links, dB (<= 0): ``-8.686 links gamma``."""
-        return -20 * np.log10(np.e) * links * self.gamma
+        return -20.0 / np.log(10.0) * links * self.gamma
 
     def __repr__(self) -> str:
         return (

@@ -26,14 +26,16 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize, minimize_scalar
+from scipy.optimize import minimize
 
 from ..core.errors import PendulaError
 from ..model.chain import Chain
-from .problem import Problem, modes_rad_s
-from .result import Comparison, Constraint, Design
+from .problem import Problem
+from .result import Comparison, Design
 from .robust import Robustness, robust_phase
+from .seeds import coverage, free_interval, n_values, periodic_grid, project, snap
 from .spec import DesignSpec
+from .verify import constraint_report, verify_worst
 
 __all__ = ["design", "DesignInfeasible", "verify_worst", "constraint_report"]
 
@@ -53,176 +55,7 @@ class DesignInfeasible(PendulaError):
         self.chain = chain
 
 
-# ---------------------------------------------------------------------- verification
-def _frf_db(spec: DesignSpec, chain: Chain, omegas: Arr) -> Arr:
-    r = chain.frequency_response(
-        omegas, output="acceleration", masses=spec.mass_index(chain.n) + 1,
-        damping=spec.damping_for(chain.n),
-    )  # fmt: skip
-    return np.asarray(r.db[:, 0])
-
-
-def verify_worst(spec: DesignSpec, chain: Chain, points: int = 1501) -> tuple[float, float]:
-    """The worst level (dB) over the band by the exact FRF of :mod:`pendula.frequency` on a
-    fine log grid, its maximum refined by a bounded search; and where (rad/s)."""
-    lo, hi = spec.band_rad_s
-    w = np.geomspace(lo, hi, points)
-    db = _frf_db(spec, chain, w)
-    i = int(np.argmax(db))
-    best_w, best = float(w[i]), float(db[i])
-    if 0 < i < points - 1:
-        res = minimize_scalar(
-            lambda x: -_frf_db(spec, chain, np.array([np.exp(x)]))[0],
-            bounds=(np.log(w[i - 1]), np.log(w[i + 1])), method="bounded",
-            options={"xatol": 1e-10},
-        )  # fmt: skip
-        if -res.fun > best:
-            best, best_w = float(-res.fun), float(np.exp(res.x))
-    return best, best_w
-
-
-def modes_in_band(spec: DesignSpec, chain: Chain) -> int:
-    """Natural frequencies of the undamped chain inside the band (Sturm counts)."""
-    lo, hi = spec.band_rad_s
-    return int(chain.sturm_count(hi) - chain.sturm_count(lo))
-
-
-def constraint_report(spec: DesignSpec, chain: Chain, tol: float = 1e-3) -> tuple[Constraint, ...]:
-    """Every constraint of ``spec`` on ``chain``: value, limit, whether it holds and binds."""
-    out: list[Constraint] = []
-    lo_m, hi_m = spec.mass_bounds
-    lo_l, hi_l = spec.length_bounds
-    eps = 1e-9
-    for name, vals, lo, hi, unit in (
-        ("mass", chain.masses, lo_m, hi_m, "kg"),
-        ("length", chain.lengths, lo_l, hi_l, "m"),
-    ):
-        for i, x in enumerate(vals):
-            x = float(x)
-            ok = lo * (1 - eps) <= x <= hi * (1 + eps)
-            if abs(x / lo - 1) < tol:
-                out.append(Constraint(f"{name} {i + 1} >= {lo:g} {unit}", x, lo, unit, ok, True))
-            elif abs(x / hi - 1) < tol:
-                out.append(Constraint(f"{name} {i + 1} <= {hi:g} {unit}", x, hi, unit, ok, True))
-            elif not ok:
-                out.append(Constraint(f"{name} {i + 1} in bounds", x, hi, unit, False, False))
-    L = chain.total_length
-    out.append(
-        Constraint("total length", L, spec.total_length, "m", L <= spec.total_length * (1 + eps),
-                   L >= spec.total_length * (1 - tol))
-    )  # fmt: skip
-    if spec.total_mass is not None:
-        M = chain.total_mass
-        out.append(
-            Constraint("total mass (payload included)", M, spec.total_mass, "kg",
-                       M <= spec.total_mass * (1 + eps), M >= spec.total_mass * (1 - tol))
-        )  # fmt: skip
-    lo, hi = spec.guard_rad_s  # the band widened by the margin
-    glo, ghi = spec.guard_band
-    w = modes_rad_s(chain.masses, chain.lengths, chain.payload, chain.g)
-    below, above = w[w < lo], w[w > hi]
-    inside = int(np.sum((w >= lo) & (w <= hi)))
-    band = "the band" + (f" widened by {100 * spec.margin:g} %" if spec.margin else "")
-    out.append(Constraint(f"modes inside {band}", float(inside), 0.0, "", inside == 0, False))
-    if below.size:
-        x = float(spec.to_unit(below[-1]))
-        out.append(
-            Constraint(f"mode below {band}", x, glo, spec.unit, True,
-                       below[-1] >= lo * (1 - tol))
-        )  # fmt: skip
-    if above.size:
-        x = float(spec.to_unit(above[0]))
-        out.append(
-            Constraint(f"mode above {band}", x, ghi, spec.unit, True,
-                       above[0] <= hi * (1 + tol))
-        )  # fmt: skip
-    if spec.catalogue is not None:
-        cat = np.asarray(spec.catalogue)
-        ok = bool(np.all(np.min(np.abs(chain.masses[:, None] / cat[None] - 1), axis=1) < 1e-12))
-        out.append(Constraint("masses from the catalogue", float(ok), 1.0, "", ok, True))
-    return tuple(out)
-
-
-# ---------------------------------------------------------------------- the grid
-def _n_values(spec: DesignSpec) -> list[int]:
-    lo, hi = spec.links
-    if hi - lo < 6:
-        return list(range(lo, hi + 1))
-    return sorted({int(round(x)) for x in np.linspace(lo, hi, 6)})
-
-
-def _fit(values: Arr, lo: float, hi: float, budget: float | None) -> Arr:
-    """Scale a row of (B, n) values down into a budget on their sum, within [lo, hi]."""
-    x = np.clip(values, lo, hi)
-    if budget is None:
-        return x
-    for _ in range(4):
-        tot = x.sum(axis=-1, keepdims=True)
-        x = np.clip(x * np.minimum(1.0, budget / tot), lo, hi)
-    return x
-
-
-def _grid(spec: DesignSpec, n: int, cell: int, k: int = 6) -> tuple[Arr, Arr]:
-    """Two-valued periodic chains of ``n`` links (cells of ``cell``), within the bounds."""
-    s = spec
-    if s.catalogue is not None:
-        mv = np.asarray(s.catalogue)
-        if mv.size > k:
-            mv = mv[np.unique(np.linspace(0, mv.size - 1, k).round().astype(int))]
-    else:
-        mv = np.geomspace(*s.mass_bounds, k)
-    ratios = np.geomspace(0.2, 5.0, 5)
-    pos = np.arange(n) % cell == 0  # the first link of each cell carries the first value
-    rows_m, rows_l = [], []
-    for a in mv:
-        for b in mv:
-            for kap in ratios:
-                for fill in (1.0, 0.7):
-                    m = np.where(pos, a, b)
-                    ell = np.where(pos, 1.0, kap)
-                    ell = ell * fill * s.total_length / ell.sum()
-                    rows_m.append(m)
-                    rows_l.append(ell)
-    M = np.array(rows_m)
-    L = np.clip(np.array(rows_l), *s.length_bounds)
-    budget = None if s.total_mass is None else s.total_mass - s.payload
-    if s.catalogue is None:
-        M = _fit(M, *s.mass_bounds, budget)
-    L = _fit(L, *s.length_bounds, s.total_length)
-    ok = L.sum(axis=1) <= s.total_length * (1 + 1e-12)
-    if budget is not None:
-        ok &= M.sum(axis=1) <= budget * (1 + 1e-12)
-    M, L = M[ok], L[ok]
-    _, keep = np.unique(np.round(np.log(np.hstack((M, L))), 9), axis=0, return_index=True)
-    return M[np.sort(keep)], L[np.sort(keep)]
-
-
-def _free_interval(spec: DesignSpec, m: Arr, ell: Arr) -> tuple[float, float]:
-    """The mode-free interval (rad/s) around the band's geometric centre."""
-    w = modes_rad_s(m, ell, spec.payload, spec.g)
-    lo, hi = spec.band_rad_s
-    c = np.sqrt(lo * hi)
-    below, above = w[w < c], w[w >= c]
-    return (float(below[-1]) if below.size else 0.0, float(above[0]) if above.size else np.inf)
-
-
-def _coverage(spec: DesignSpec, a: float, b: float) -> float:
-    """Fraction (in log frequency) of the band widened by the margin free of modes."""
-    lo, hi = spec.guard_rad_s
-    x, y = max(a, lo), min(b, hi)
-    return float(np.log(y / x) / np.log(hi / lo)) if y > x else 0.0
-
-
 # ---------------------------------------------------------------------- one start
-def _project(spec: DesignSpec, m: Arr, ell: Arr) -> tuple[Arr, Arr]:
-    """Clip to the bounds and scale into the totals (SLSQP ends within ~1e-10 of them)."""
-    m = np.clip(m, *spec.mass_bounds)
-    ell = _fit(ell[None], *spec.length_bounds, spec.total_length * (1 - 1e-12))[0]
-    if spec.total_mass is not None:
-        m = _fit(m[None], *spec.mass_bounds, (spec.total_mass - spec.payload) * (1 - 1e-12))[0]
-    return m, ell
-
-
 def _run(
     prob: Problem, z0: Arr, history: list[tuple[int, int, float, float]], start: int,
     analytic: bool = True, maxiter: int = 150, fixed_masses: bool = False,
@@ -299,7 +132,7 @@ def design(
         raise PendulaError("design() needs a DesignSpec")
     rng = np.random.default_rng(seed)
     cell = spec.cell if spec.form == "periodic" else 2
-    nvals = _n_values(spec)
+    nvals = n_values(spec)
     total = len(nvals) + starts + 2
     done = 0
 
@@ -312,13 +145,13 @@ def design(
     seeds: list[tuple[float, int, Arr, Arr]] = []
     nearest: tuple[float, float, float, Arr, Arr] | None = None
     for n in nvals:
-        M, L = _grid(spec, n, min(cell, n))
+        M, L = periodic_grid(spec, n, min(cell, n))
         if M.shape[0]:
             prob = Problem(spec, n, None)
             worst = np.max(prob.batch_levels(M, L), axis=1)
             for i in np.argsort(worst)[:40]:
-                a, b = _free_interval(spec, M[i], L[i])
-                cov = _coverage(spec, a, b)
+                a, b = free_interval(spec, M[i], L[i])
+                cov = coverage(spec, a, b)
                 gap_ok = cov >= 1.0 - 1e-12
                 seeds.append((float(worst[i]) if gap_ok else np.inf, n, M[i], L[i]))
                 score = cov + 1e-3 * np.log(min(b, 1e300) / max(a, 1e-300))
@@ -350,13 +183,13 @@ def design(
             hi_b = np.array([b[1] for b in prob.bounds()[:-1]])
             z0 = np.clip(z0, lo_b, hi_b)
         z = _run(prob, z0, history, j, analytic=analytic)
-        m, ell = _project(spec, *prob.unpack(z))
+        m, ell = project(spec, *prob.unpack(z))
         if spec.catalogue is not None:
-            m = _snap(spec, m)
+            m = snap(spec, m)
             zf = prob.pack(m, ell)
             z = _run(prob, zf, history, j, analytic=analytic, fixed_masses=True)
-            m2, ell = _project(spec, *prob.unpack(z))
-            m = _snap(spec, m2)
+            m2, ell = project(spec, *prob.unpack(z))
+            m = snap(spec, m2)
         evaluations += prob.evaluations
         candidates.append((Chain(m, ell, payload=spec.payload, g=spec.g), "optimised"))
         tick()
@@ -445,19 +278,3 @@ def design(
 def _compare(spec: DesignSpec, chain: Chain, label: str) -> Comparison:
     w, wf = verify_worst(spec, chain, points=801)
     return Comparison(label=label, chain=chain, worst_db=w, worst_frequency=float(spec.to_unit(wf)))
-
-
-def _snap(spec: DesignSpec, m: Arr) -> Arr:
-    """Each mass to the nearest catalogue mass (in log), lighter ones while the total is over."""
-    cat = np.asarray(spec.catalogue)
-    idx = np.argmin(np.abs(np.log(m[:, None] / cat[None])), axis=1)
-    if spec.total_mass is not None:
-        budget = spec.total_mass - spec.payload
-        order = np.argsort(-cat[idx])
-        j = 0
-        while cat[idx].sum() > budget * (1 + 1e-12) and j < 10 * m.size:
-            i = order[j % m.size]
-            if idx[i] > 0:
-                idx[i] -= 1
-            j += 1
-    return cat[idx]

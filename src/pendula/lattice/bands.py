@@ -298,7 +298,7 @@ class ComplexBands(Result):
 
     def isolation_db(self, ncells: int) -> NDArray[np.float64]:
         """Predicted attenuation of a chain of ``ncells`` cells, dB (<= 0)."""
-        return -20 * np.log10(np.e) * ncells * self.alpha
+        return -20.0 / np.log(10.0) * ncells * self.alpha
 
     def to_xarray(self) -> Any:
         import xarray as xr

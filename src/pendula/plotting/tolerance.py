@@ -11,7 +11,7 @@ from ._common import axes, freq_label, shade_gaps, use_headless_backend
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..design.disorder import DisorderGapMap, LyapunovSpectrum
-    from ..design.tolerance import ToleranceAnalysis
+    from ..design.tolerance_result import ToleranceAnalysis
 
 __all__ = ["plot_tolerance", "plot_lyapunov", "plot_disorder_gap_map"]
 
