@@ -9,7 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
+import pendula
 from pendula import DesignSpec, load_chain
+from pendula.cli.design_cmd import DESIGN_FILES
 
 SPEC = """
 name = "small crane"
@@ -38,10 +40,13 @@ def _run(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 def test_design_command_writes_the_design_and_report(tmp_path: Path) -> None:
     spec = tmp_path / "spec.toml"
     spec.write_text(SPEC)
-    proc = _run(str(spec), "--out", "out", "--seed", "1", cwd=tmp_path)
+    proc = _run(
+        str(spec), "--out", "out", "--seed", "1", "--mass-tol", "3%", "--samples", "200",
+        cwd=tmp_path,
+    )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     out = tmp_path / "out"
-    for name in ("design.toml", "frf.png", "design.nc", "report.md", "report.html"):
+    for name in DESIGN_FILES:
         assert (out / name).stat().st_size > 0, name
     chain = load_chain(out / "design.toml")
     s = DesignSpec.from_file(spec)
@@ -51,6 +56,14 @@ def test_design_command_writes_the_design_and_report(tmp_path: Path) -> None:
     report = (out / "report.md").read_text()
     for text in ("single pendulum", "uniform", "binding constraints", "| link | mass (kg)"):
         assert text in report
+    # the tolerance section: 3 % on the masses (the option), 1 % on the lengths (default)
+    assert "3 % on every mass, 1 % on every length (uniform, 200 chains" in report
+    tol = pendula.tolerance_analysis(
+        chain, 0.03, 0.01, samples=200, band=s.band, unit=s.unit, seed=1,
+        damping=s.damping_for(chain.n),
+    )  # fmt: skip
+    med = tol.percentiles((50.0,))["worst_db"][50.0]
+    assert f"| {med:.2f} |" in report
     assert "<img src='frf.png'" in (out / "report.html").read_text()
     assert "wrote" in proc.stdout
     # a second run refuses to replace the outputs unless --force

@@ -181,3 +181,37 @@ def test_a_band_below_every_mode_is_refused_not_reported_as_a_design() -> None:
         design(spec)
     w1 = float(e.value.chain.modes(k=1).hz[0])
     assert e.value.nearest[0] == pytest.approx(w1) and w1 > 0.02
+
+
+def _margin_by_modes(spec: DesignSpec, chain: Chain) -> float:
+    """The relative frequency margin from the chain's own natural frequencies."""
+    w = chain.modes().omega
+    lo, hi = spec.band_rad_s
+    below, above = w[w < lo], w[w > hi]
+    assert below.size + above.size == w.size  # no mode inside the band
+    r_lo = lo / below[-1] if below.size else np.inf
+    r_hi = above[0] / hi if above.size else np.inf
+    return float(min(r_lo, r_hi) - 1.0)
+
+
+def test_margin_objective_widens_the_frequency_margin(small) -> None:  # type: ignore[no-untyped-def]
+    req = small.worst_db + 6.0
+    spec = DesignSpec(**(SMALL | {"required_db": req, "objective": "margin"}))
+    d = design(spec)
+    _check_constraints(spec, d.chain)
+    fine, _ = _fine_worst(spec, d.chain)
+    assert fine <= req + 1e-6  # the requirement holds on an independent grid
+    assert abs(fine - d.worst_db) < 0.1
+    assert d.margin == pytest.approx(_margin_by_modes(spec, d.chain), rel=1e-9)
+    assert small.margin == pytest.approx(_margin_by_modes(spec, small.chain), rel=1e-9)
+    # the level-optimal chain is a candidate: the margin design's margin is at least its
+    assert d.margin >= small.margin - 1e-12
+    assert d.margin > small.margin + 0.01, (d.margin, small.margin)
+    assert d.attenuation_margin_db == pytest.approx(req - d.worst_db, abs=1e-12)
+    assert any("attenuation margin" in line for line in d.summary())
+
+
+def test_unreachable_requirement_is_infeasible() -> None:
+    spec = DesignSpec(**(SMALL | {"required_db": -400.0, "objective": "margin"}))
+    with pytest.raises(DesignInfeasible, match="required_db = -400 dB: the best reaches"):
+        design(spec, starts=2)

@@ -73,3 +73,22 @@ def test_bad_robustness(kwargs: dict, name: str) -> None:  # type: ignore[type-a
     with pytest.raises(ParameterError) as exc:
         Robustness(**args)
     assert str(exc.value).startswith(name + " ")
+
+
+def test_a_spec_file_robust_table_is_the_robust_design(pair, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    spec, _, robust = pair
+    text = "\n".join(
+        f"{k} = {list(v) if isinstance(v, tuple) else v!r}".replace("'", '"')
+        for k, v in SPEC.items() if k != "damping"
+    )  # fmt: skip
+    text += "\n[damping]\ndrag = 5e-4\npayload_drag = 0.012\n"
+    text += "[robust]\nmass_tol = 0.02\nlength_tol = 0.01\npercentile = 90\nsamples = 64\n"
+    p = tmp_path / "robust.toml"
+    p.write_text(text)
+    from_file = DesignSpec.from_file(p)
+    assert from_file.robust == ROBUST
+    d = design(from_file)
+    assert d.robust == ROBUST
+    np.testing.assert_array_equal(d.chain.masses, robust.chain.masses)
+    np.testing.assert_array_equal(d.chain.lengths, robust.chain.lengths)
+    assert d.percentile_db == robust.percentile_db

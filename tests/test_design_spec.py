@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+import pendula
 from pendula import DesignSpec, ParameterError
 from pendula.design.spec import SpecFileError
 
@@ -44,6 +45,22 @@ def test_spec_file_reads_every_key(tmp_path: Path) -> None:
     assert d.drag_coefficients(5).tolist() == [5e-4] * 4 + [5e-4 + 0.012]
     assert float(d.joint_values[0]) == 0.03
     assert DesignSpec.from_dict(s.to_dict() | {"name": "crane"}) == s
+
+
+def test_robust_table_requirement_and_objective_from_a_file(tmp_path: Path) -> None:
+    p = tmp_path / "s.toml"
+    p.write_text("required_db = -40.0\nobjective = 'margin'\n" + GOOD)
+    s = DesignSpec.from_file(p)
+    assert s.required_db == -40.0 and s.objective == "margin" and s.robust is None
+    assert DesignSpec.from_dict(s.to_dict() | {"name": "crane"}) == s
+    p.write_text(
+        GOOD + "\n[robust]\nmass_tol = 0.02\nlength_tol = 0.01\npercentile = 95\n"
+        "samples = 32\nseed = 3\n"
+    )
+    r = DesignSpec.from_file(p).robust
+    assert r == pendula.Robustness(0.02, 0.01, percentile=95.0, samples=32, seed=3)
+    t = DesignSpec.from_file(p)
+    assert DesignSpec.from_dict(t.to_dict() | {"name": "crane"}) == t
 
 
 def test_margin_widens_the_band(tmp_path: Path) -> None:
@@ -84,6 +101,20 @@ def test_margin_widens_the_band(tmp_path: Path) -> None:
         ({"payload": -1.0}, "payload"),
         ({"margin": -0.05}, "margin"),
         ({"margin": 1.5}, "margin"),
+        ({"objective": "best"}, "objective"),
+        ({"objective": "margin"}, "required_db"),
+        ({"required_db": float("nan")}, "required_db"),
+        ({"robust": {"mass_tol": 0.0, "length_tol": 0.0}}, "mass_tol, length_tol"),
+        ({"robust": {"mass_tol": 0.02, "length_tol": 0.01, "percentile": 20}}, "percentile"),
+        ({"robust": "yes"}, "robust"),
+        (
+            {
+                "robust": {"mass_tol": 0.02, "length_tol": 0.01},
+                "objective": "margin",
+                "required_db": -40.0,
+            },
+            "objective",
+        ),
     ],
 )
 def test_bad_specs_name_the_field(change: dict, field: str) -> None:  # type: ignore[type-arg]
@@ -102,12 +133,23 @@ BAD_FILES = {
     "bool links": ("links = [true, 8]\n", "key 'links[0]' must be an integer"),
     "negative margin": ("margin = -0.1\n", "margin must be"),
     "text margin": ("margin = '5%'\n", "key 'margin' must be a number"),
+    "unknown robust key": (
+        "[robust]\nmass_tol = 0.02\nlength_tol = 0.01\nsigma = 2\n",
+        "unknown key 'robust.sigma'",
+    ),
+    "robust without tolerances": (
+        "[robust]\npercentile = 90\n",
+        "key 'robust.mass_tol' is required",
+    ),
+    "margin without requirement": ("objective = 'margin'\n", "required_db"),
 }
 
 
 def _with(line: str) -> str:
     key = line.split("=")[0].strip().strip("[]")
     kept = [ln for ln in GOOD.splitlines() if not ln.startswith(key + " ")]
+    if line.startswith("[robust]"):
+        return "\n".join(kept) + "\n" + line
     if line.startswith("[damping]"):
         kept = kept[: kept.index("[damping]")]
     return line + "\n".join(kept) + "\n"

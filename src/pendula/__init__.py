@@ -103,7 +103,7 @@ _LAZY: dict[str, tuple[str, str | None]] = {
     "DesignSpec": ("design.spec", "DesignSpec"),
     "Design": ("design.result", "Design"),
     "DesignInfeasible": ("design.optimize", "DesignInfeasible"),
-    "Robustness": ("design.robust", "Robustness"),
+    "Robustness": ("design.robustness", "Robustness"),
     "level_gradient": ("design.gradients", "level_gradient"),
     # design: tolerances and disorder
     "ToleranceAnalysis": ("design.tolerance", "ToleranceAnalysis"),

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -14,7 +14,9 @@ from .app import command
 __all__ = ["design", "DESIGN_FILES"]
 
 #: The files ``design`` writes in its --out folder.
-DESIGN_FILES = ("design.toml", "frf.png", "design.nc", "report.md", "report.html")
+DESIGN_FILES = (
+    "design.toml", "frf.png", "tolerance.png", "design.nc", "report.md", "report.html",
+)  # fmt: skip
 
 
 @command()
@@ -26,14 +28,35 @@ def design(
         typer.Option("--out", help="Folder for design.toml, frf.png, design.nc, report.md/.html."),
     ] = Path("pendula-design"),
     seed: Annotated[int, typer.Option("--seed", help="Seed of the perturbed starts.")] = 0,
+    mass_tol: Annotated[
+        str | None,
+        typer.Option(
+            "--mass-tol",
+            help="Report: tolerance of every mass, 2% or 0.02 "
+            "(default: the spec's [robust] mass_tol, else 2%).",
+        ),
+    ] = None,
+    length_tol: Annotated[
+        str | None,
+        typer.Option(
+            "--length-tol",
+            help="Report: tolerance of every length "
+            "(default: the spec's [robust] length_tol, else 1%).",
+        ),
+    ] = None,
+    samples: Annotated[
+        int, typer.Option("--samples", help="Report: Monte Carlo samples of the tolerances.")
+    ] = 1000,
     force: ForceOpt = False,
 ) -> None:
     """Design the chain that minimises the worst response over a band under a spec's
     constraints (links, each mass and length, total length and mass, damping, form).
 
     Writes the chain (design.toml), its FRF beside the single pendulum, the uniform chain and
-    the best periodic chain (frf.png, design.nc), and report.md / report.html (the spec, the
-    design table, the binding constraints, the comparison). An infeasible spec (no chain
+    the best periodic chain (frf.png, design.nc), the Monte Carlo spread of the design under
+    the parts' tolerances (tolerance.png), and report.md / report.html (the spec, the design
+    table, the binding constraints, the comparison, the tolerance percentiles and, with the
+    spec's required_db, the yield). An infeasible spec (no chain
     within the bounds has a gap over the band) is an error naming the nearest achievable
     band.
     """
@@ -41,11 +64,19 @@ def design(
     from ..core.results import save_dataset
     from ..design.optimize import design as run
     from ..design.spec import DesignSpec
+    from ..design.tolerance import tolerance_analysis
     from ..plotting._common import use_headless_backend
     from ..report.writer import Panel, write_report
+    from .tolerance_cmd import parse_fraction
 
     output_folder(out, "--out", force, DESIGN_FILES, inputs=[spec_file])
     spec = DesignSpec.from_file(spec_file)
+    r = spec.robust
+    mt = parse_fraction("--mass-tol", mass_tol) if mass_tol is not None else (
+        r.mass_tol if r is not None else 0.02)  # fmt: skip
+    lt = parse_fraction("--length-tol", length_tol) if length_tol is not None else (
+        r.length_tol if r is not None else 0.01)  # fmt: skip
+    dist = r.distribution if r is not None else "uniform"
     with progress_bar("designing", 1) as update:
         d = run(spec, seed=seed, progress=update)
     use_headless_backend()
@@ -56,6 +87,16 @@ def design(
     fig = d.plot()
     save_figure(fig, out / "frf.png")
     plt.close(fig)
+    tol = tolerance_analysis(
+        d.chain, mt, lt, distribution=dist, samples=samples,
+        band=spec.band if spec.unit != "Omega" else spec.band_rad_s,
+        unit=spec.unit if spec.unit != "Omega" else "rad/s", seed=seed,
+        damping=spec.damping_for(d.chain.n),
+        threshold_db=spec.required_db,
+    )  # fmt: skip
+    tfig = tol.plot()
+    save_figure(tfig, out / "tolerance.png")
+    plt.close(tfig)
     save_dataset(d.to_xarray(), out / "design.nc")
     rows = ["| link | mass (kg) | length (m) |", "| --- | --- | --- |"]
     rows += [f"| {i} | {m:.5g} | {ell:.5g} |" for i, m, ell in d.table()]
@@ -85,11 +126,38 @@ def design(
         Panel(
             "constraints", "constraints (binding: at the limit within 0.1 %)", text="\n".join(cons)
         ),  # fmt: skip
+        Panel(
+            "tolerance",
+            f"the parts' tolerances: {100 * mt:g} % on every mass, {100 * lt:g} % on every "
+            f"length ({dist}, {samples} chains; payload acceleration)",
+            figure=tfig,
+            text="\n".join(_tolerance_rows(d, tol)),
+        ),  # fmt: skip
     ]
     write_report(out, panels, f"pendula design: {spec.name or spec_file.name}", d.summary(),
                  notes_title="Summary", notes_first=True)  # fmt: skip
     con = out_console()
     for line in d.summary():
         con.print(line)
-    con.print(f"wrote {out / 'design.toml'}, {out / 'frf.png'}, {out / 'design.nc'}, "
-              f"{out / 'report.md'} and {out / 'report.html'}")  # fmt: skip
+    con.print("wrote " + ", ".join(str(out / f) for f in DESIGN_FILES[:-1])
+              + f" and {out / DESIGN_FILES[-1]}")  # fmt: skip
+
+
+def _tolerance_rows(d: Any, tol: Any) -> list[str]:
+    """The tolerance section's table: percentiles of the worst level (and the gap edges)."""
+    pct = tol.percentiles((5.0, 50.0, 95.0))
+    rows = ["| quantity | nominal | 5 % | median | 95 % |", "| --- | --- | --- | --- | --- |"]
+    w = pct["worst_db"]
+    rows.append(
+        f"| worst level over the band (dB) | {tol.nominal_worst_db:.2f} | {w[5.0]:.2f} | "
+        f"{w[50.0]:.2f} | {w[95.0]:.2f} |"
+    )
+    rows.append(f"| samples with a mode in the band | 0 | {int((tol.modes_in_band > 0).sum())} "
+                f"of {tol.samples} | | |")  # fmt: skip
+    if tol.threshold_db is not None:
+        rows.append(f"\nyield (worst level at most required_db = {tol.threshold_db:g} dB): "
+                    f"{100 * tol.yield_fraction:.1f} %")  # fmt: skip
+    if d.spec.mass != "payload":
+        rows.append("\n(the tolerance analysis follows the payload; the design's output is "
+                    f"mass {d.spec.mass})")  # fmt: skip
+    return rows

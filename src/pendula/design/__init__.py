@@ -19,7 +19,7 @@ _LAZY = {
     "DesignSpec": ("spec", "DesignSpec"),
     "Design": ("result", "Design"),
     "level_gradient": ("gradients", "level_gradient"),
-    "Robustness": ("robust", "Robustness"),
+    "Robustness": ("robustness", "Robustness"),
 }
 
 

@@ -28,14 +28,14 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import minimize
 
-from ..core.errors import PendulaError
+from ..core.errors import ParameterError, PendulaError
 from ..model.chain import Chain
 from .problem import Problem
 from .result import Comparison, Design
 from .robust import Robustness, robust_phase
 from .seeds import coverage, free_interval, n_values, periodic_grid, project, snap
 from .spec import DesignSpec
-from .verify import constraint_report, verify_worst
+from .verify import constraint_report, frequency_margin, verify_worst
 
 __all__ = ["design", "DesignInfeasible", "verify_worst", "constraint_report"]
 
@@ -90,6 +90,38 @@ def _run(
     return np.asarray(res.x[:-1])
 
 
+def _run_margin(
+    prob: Problem, z0: Arr, history: list[tuple[int, int, float, float]], start: int,
+    k_below: int, maxiter: int, fixed_masses: bool,
+) -> Arr:  # fmt: skip
+    """Maximise ``u = log(1 + m)`` with the levels at most ``required_db``."""
+    spec = prob.spec
+    assert spec.required_db is not None
+    cons = prob.margin_constraints(k_below, spec.required_db)
+    m, ell = prob.unpack(z0)
+    m0 = frequency_margin(spec, Chain(m, ell, payload=spec.payload, g=spec.g))
+    u_lo, u_hi = np.log1p(spec.margin), np.log(2.0)
+    x0 = np.append(z0, np.clip(np.log1p(max(m0, 0.0)), u_lo, u_hi))
+    bounds = prob.bounds()[:-1] + [(u_lo, u_hi)]
+    if fixed_masses:
+        p = prob.nfree
+        bounds = [(z0[i], z0[i]) for i in range(p)] + bounds[p:]
+    it = [0]
+
+    def callback(x: Arr) -> None:
+        it[0] += 1
+        lev, _ = prob.levels(x[:-1], gradient=False)
+        viol = max(0.0, -min(float(np.min(np.atleast_1d(c["fun"](x)))) for c in cons))
+        history.append((start, it[0], float(lev.max()), viol))
+
+    res = minimize(
+        lambda x: -x[-1], x0, jac=lambda x: -np.eye(x.size)[-1], method="SLSQP",
+        bounds=bounds, constraints=cons, callback=callback,
+        options={"maxiter": maxiter, "ftol": 1e-9},
+    )  # fmt: skip
+    return np.asarray(res.x[:-1])
+
+
 # ---------------------------------------------------------------------- design
 def design(
     spec: DesignSpec, seed: int = 0, progress: ProgressFn | None = None,
@@ -109,10 +141,10 @@ def design(
         Exact adjoint gradients (default); ``False`` lets SLSQP difference the constraints
         (the baseline of ``benchmarks/bench_design.py``).
     robust : Robustness, optional
-        Minimise the ``robust.percentile`` of the worst level over a fixed set of
-        perturbed chains (:mod:`pendula.design.robust`) instead of the nominal worst level;
-        the nominal design is one of the candidates, so the result's percentile is never
-        worse than the nominal design's on the same samples.
+        Default: the spec's ``robust``. Minimise the ``robust.percentile`` of the worst
+        level over a fixed set of perturbed chains (:mod:`pendula.design.robust`) instead
+        of the nominal worst level; the nominal design is one of the candidates, so the
+        result's percentile is never worse than the nominal design's on the same samples.
 
     Raises
     ------
@@ -130,6 +162,10 @@ def design(
     """
     if not isinstance(spec, DesignSpec):
         raise PendulaError("design() needs a DesignSpec")
+    if robust is None:
+        robust = spec.robust
+    elif spec.objective == "margin":
+        raise ParameterError("objective", "'worst' for a robust design", spec.objective)
     rng = np.random.default_rng(seed)
     cell = spec.cell if spec.form == "periodic" else 2
     nvals = n_values(spec)
@@ -190,8 +226,16 @@ def design(
             z = _run(prob, zf, history, j, analytic=analytic, fixed_masses=True)
             m2, ell = project(spec, *prob.unpack(z))
             m = snap(spec, m2)
-        evaluations += prob.evaluations
         candidates.append((Chain(m, ell, payload=spec.payload, g=spec.g), "optimised"))
+        if spec.objective == "margin":  # from the level-optimal chain, widen the margin
+            zm = prob.pack(m, ell)
+            zm = _run_margin(prob, zm, history, 50 + j, prob.gap_index(zm), 150,
+                             spec.catalogue is not None)  # fmt: skip
+            m, ell = project(spec, *prob.unpack(zm))
+            if spec.catalogue is not None:
+                m = snap(spec, m)
+            candidates.append((Chain(m, ell, payload=spec.payload, g=spec.g), "optimised"))
+        evaluations += prob.evaluations
         tick()
     # ---- verification: exact FRF on a fine grid, every constraint, no mode in the band
     scored: list[tuple[float, float, Chain, str]] = []
@@ -223,6 +267,20 @@ def design(
             (lo_u, hi_u), ch,
         )  # fmt: skip
     scored.sort(key=lambda t: t[0])
+    if spec.objective == "margin":
+        req = spec.required_db
+        assert req is not None
+        meets = [t for t in scored if t[0] <= req]
+        if not meets:
+            w0, _, c0, _ = scored[0]
+            raise DesignInfeasible(
+                f"no chain within the bounds keeps the level over {spec.band[0]:g}-"
+                f"{spec.band[1]:g} {spec.unit} under required_db = {req:g} dB: the best "
+                f"reaches {w0:.2f} dB ({c0.n} links)",
+                spec.band, c0,
+            )  # fmt: skip
+        meets.sort(key=lambda t: (-frequency_margin(spec, t[2]), t[0]))
+        scored = meets
     worst, wf, best, kind = scored[0]
     pct: float | None = None
     pct_nominal: float | None = None
@@ -263,6 +321,7 @@ def design(
         worst_frequency=float(spec.to_unit(wf)),
         constraints=constraint_report(spec, best),
         history=tuple(history),
+        margin=frequency_margin(spec, best),
         origin=kind,
         periodic=periodic,
         uniform=_compare(spec, uni, "uniform chain of the same length and mass"),

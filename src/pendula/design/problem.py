@@ -197,3 +197,45 @@ class Problem:
 
             out.append({"type": "ineq", "fun": gap_fun, **({"jac": gap_jac} if analytic else {})})
         return out
+
+    def margin_constraints(self, k_below: int, required_db: float) -> list[dict[str, Any]]:
+        """SLSQP constraints of the margin objective, ``x = (z, u)`` with ``u = log(1 + m)``:
+        the levels on the grid at most ``required_db``, the totals, and the modes around
+        the band outside ``low e^-u .. high e^u``."""
+        s = self.spec
+        p = self.nfree
+        lo, hi = s.band_rad_s
+        base = self.constraints(k_below, analytic=True)
+
+        def levels_fun(x: Arr) -> Arr:
+            return required_db - self.levels(x[:-1], gradient=False)[0]
+
+        def levels_jac(x: Arr) -> Arr:
+            _, J = self.levels(x[:-1])
+            assert J is not None
+            return np.hstack((-J, np.zeros((J.shape[0], 1))))
+
+        out: list[dict[str, Any]] = [{"type": "ineq", "fun": levels_fun, "jac": levels_jac}]
+        out += base[1 : 3 if s.total_mass is not None else 2]  # the totals: u not in them
+        for index, sign, edge in ((k_below - 1, -1.0, lo), (k_below, 1.0, hi)):
+            if not 0 <= index < self.n:
+                continue
+
+            def gap_fun(
+                x: Arr, index: int = index, sign: float = sign, edge: float = edge
+            ) -> float:
+                m, ell = self.unpack(x[:-1])
+                lam, _, _ = string_eigen(m, ell, s.payload, s.g, index)
+                return float(sign * (np.log(max(lam, 1e-300)) - 2 * np.log(edge)) - 2 * x[-1])
+
+            def gap_jac(x: Arr, index: int = index, sign: float = sign) -> Arr:
+                m, ell = self.unpack(x[:-1])
+                lam, dm, dl = string_eigen(m, ell, s.payload, s.g, index)
+                j = np.zeros(x.size)
+                j[:p] = sign * (dm * m) @ self.P / lam
+                j[p : 2 * p] = sign * (dl * ell) @ self.P / lam
+                j[-1] = -2.0
+                return j
+
+            out.append({"type": "ineq", "fun": gap_fun, "jac": gap_jac})
+        return out

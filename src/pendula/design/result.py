@@ -68,6 +68,10 @@ class Design(Result):
         band), the uniform chain and the single pendulum of the same total length and mass.
     evaluations : int
         Level-and-gradient evaluations of the optimiser.
+    margin : float
+        The relative frequency margin: no natural frequency within
+        ``low / (1 + margin) .. high * (1 + margin)`` (what ``objective="margin"``
+        maximises).
     starts : int
     robust : Robustness or None
         The robust objective, if the design minimised it; then ``percentile_db`` is the
@@ -85,6 +89,7 @@ class Design(Result):
     periodic: Comparison | None
     uniform: Comparison
     single: Comparison
+    margin: float = 0.0
     evaluations: int = 0
     starts: int = 0
     robust: Any = None
@@ -101,6 +106,13 @@ class Design(Result):
     def over_periodic_db(self) -> float | None:
         """dB the design adds over the best periodic chain of the grid."""
         return None if self.periodic is None else self.periodic.worst_db - self.worst_db
+
+    @property
+    def attenuation_margin_db(self) -> float | None:
+        """``required_db - worst_db``: how far below the spec's requirement the design
+        stays (None without a requirement; negative: not met)."""
+        r = self.spec.required_db
+        return None if r is None else r - self.worst_db
 
     @property
     def over_uniform_db(self) -> float:
@@ -134,7 +146,8 @@ class Design(Result):
             f"design: {c.n} links, total length {c.total_length:.4g} m, total mass "
             f"{c.total_mass:.4g} kg (payload included)",
             f"worst level over the band {self.worst_db:.2f} dB at {self.worst_frequency:.4g} "
-            f"{s.unit} (exact FRF, fine grid)",
+            f"{s.unit} (exact FRF, fine grid); no mode within {100 * self.margin:.1f} % of "
+            "the band's edges",
             f"single pendulum of the same length and mass: {self.single.worst_db:.2f} dB "
             f"(it isolates above its resonance as (w1/w)^2): the chain adds "
             f"{self.over_single_db:.1f} dB",
@@ -146,6 +159,15 @@ class Design(Result):
                 f"best periodic chain of the grid ({self.periodic.chain.n} links): "
                 f"{self.periodic.worst_db:.2f} dB: the design adds {self.over_periodic_db:.1f} dB"
             )
+        am = self.attenuation_margin_db
+        if am is not None:
+            lines.append(
+                f"requirement {s.required_db:g} dB: "
+                + (f"met with an attenuation margin of {am:.1f} dB" if am >= 0
+                   else f"NOT met, {-am:.1f} dB above it")
+                + (" (objective: the widest frequency margin at the requirement)"
+                   if s.objective == "margin" else "")
+            )  # fmt: skip
         r = self.robust
         if r is not None and self.percentile_db is not None:
             lines.append(

@@ -15,6 +15,14 @@ A spec file (TOML) uses the same names as :class:`DesignSpec`:
     form = "graded"            # or "periodic" (with cell = p)
     catalogue = [0.5, 1, 2, 5] # kg, optional: the masses one can buy
     margin = 0.05              # relative: no mode within low/1.05 .. high*1.05
+    required_db = -40.0        # optional: the level the output must stay under in the band
+    objective = "worst"        # or "margin": the widest mode-free margin at required_db
+
+    [robust]                   # optional: minimise a percentile over the parts' tolerances
+    mass_tol = 0.02            # relative (half-width, or sigma for "normal")
+    length_tol = 0.01
+    percentile = 90.0          # of the worst in-band level over `samples` perturbed chains
+    samples = 64
 
     [damping]                  # local damping (keeps the gap); all optional
     joints = 0.03              # N m s/rad at every joint
@@ -39,12 +47,14 @@ from ..core import validate as v
 from ..core.errors import ParameterError, PendulaError
 from ..core.units import check_unit, from_rad_s, to_rad_s
 from ..model.damping import Damping
-from ..model.io import StrictModel, read_table
+from ..model.io import read_table
+from ._spec_file import SpecFile, first_error
 
-__all__ = ["DesignSpec", "SpecFileError", "FORMS", "OUTPUTS"]
+__all__ = ["DesignSpec", "SpecFileError", "FORMS", "OUTPUTS", "OBJECTIVES"]
 
 FORMS = ("graded", "periodic")
 OUTPUTS = ("acceleration",)
+OBJECTIVES = ("worst", "margin")
 #: Most links a design may have (the optimiser's cost grows as n per evaluation).
 MAX_DESIGN_LINKS = 200
 
@@ -115,6 +125,19 @@ class DesignSpec:
         Relative frequency margin (default 0, at most 1): every natural frequency stays
         outside the band widened to ``low / (1 + margin) .. high * (1 + margin)``
         (:attr:`guard_band`), so that the parts' tolerances do not move a mode into it.
+    required_db : float, optional
+        The level (dB) the output must stay under over the band. The design then reports
+        its attenuation margin ``required_db - worst_db``, the design report's tolerance
+        yield counts the chains meeting it, and ``objective="margin"`` needs it.
+    objective : {"worst", "margin"}
+        ``"worst"`` (default) minimises the worst level over the band. ``"margin"`` keeps the
+        worst level at most ``required_db`` and maximises the relative frequency margin
+        ``m``: no natural frequency within ``low / (1 + m) .. high * (1 + m)`` (at least the
+        spec's ``margin``), the chain most tolerant of a shift of the band or of its own
+        modes.
+    robust : Robustness or dict, optional
+        Minimise a percentile of the worst level over perturbed parts instead of the nominal
+        worst level (:class:`pendula.Robustness`; a spec file's ``[robust]`` table).
 
     Examples
     --------
@@ -149,6 +172,9 @@ class DesignSpec:
     points: int = 64
     name: str = ""
     margin: float = 0.0
+    required_db: float | None = None
+    objective: str = "worst"
+    robust: Any = None
 
     def __post_init__(self) -> None:
         s = object.__setattr__
@@ -251,6 +277,24 @@ class DesignSpec:
             raise ParameterError("points", "an integer from 8 to 4096", pts)
         s(self, "points", pts)
         s(self, "name", str(self.name))
+        if self.required_db is not None:
+            s(self, "required_db", v.finite_scalar("required_db", self.required_db))
+        if self.objective not in OBJECTIVES:
+            raise ParameterError("objective", "'worst' or 'margin'", self.objective)
+        if self.objective == "margin" and self.required_db is None:
+            raise ParameterError(
+                "required_db", "a level in dB (the requirement) with objective='margin'", None
+            )
+        if self.robust is not None:
+            from .robustness import Robustness
+
+            if self.objective == "margin":
+                raise ParameterError("objective", "'worst' for a robust design", self.objective)
+
+            if isinstance(self.robust, dict):
+                s(self, "robust", Robustness(**self.robust))
+            elif not isinstance(self.robust, Robustness):
+                raise ParameterError("robust", "a Robustness or a table of its fields", self.robust)
         mg = v.nonnegative_scalar("margin", self.margin)
         if mg > 1.0:
             raise ParameterError("margin", "a relative margin from 0 to 1 (e.g. 0.05)", mg)
@@ -323,6 +367,10 @@ class DesignSpec:
         out["mass"] = self.mass
         if self.margin:
             out["margin"] = self.margin
+        if self.required_db is not None:
+            out["required_db"] = self.required_db
+        if self.objective != "worst":
+            out["objective"] = self.objective
         out["g"] = self.g
         if self.omega0 is not None:
             out["omega0"] = self.omega0
@@ -332,6 +380,13 @@ class DesignSpec:
             "beta": d.beta,
             "payload_drag": self.payload_drag,
         }
+        r = self.robust
+        if r is not None:
+            out["robust"] = {
+                "mass_tol": r.mass_tol, "length_tol": r.length_tol, "percentile": r.percentile,
+                "samples": r.samples, "seed": r.seed, "distribution": r.distribution,
+                "passes": r.passes,
+            }  # fmt: skip
         return out
 
     # ------------------------------------------------------------------ files
@@ -347,74 +402,12 @@ class DesignSpec:
     def from_dict(cls, data: dict[str, Any], source: str = "spec") -> DesignSpec:
         """Build a spec from parsed TOML (strict: unknown keys and wrong types refused)."""
         try:
-            f = _SpecFile.model_validate(data)
+            f = SpecFile.model_validate(data)
         except ValidationError as exc:
-            raise SpecFileError(_first_error(exc, source)) from None
+            raise SpecFileError(first_error(exc, source)) from None
         kw = f.model_dump(exclude_none=True)
         damping = kw.pop("damping", None)
         try:
             return cls(**kw, damping=damping)
         except ParameterError as exc:
             raise SpecFileError(f"{source}: {exc}") from None
-
-
-class _DampingTable(StrictModel):
-    joints: float = 0.0
-    drag: float = 0.0
-    beta: float = 0.0
-    payload_drag: float = 0.0
-
-
-class _SpecFile(StrictModel):
-    name: str = ""
-    description: str = ""
-    band: list[float]
-    unit: str = "hz"
-    payload: float
-    links: list[int]
-    mass_bounds: list[float]
-    length_bounds: list[float]
-    total_length: float
-    total_mass: float | None = None
-    form: str = "graded"
-    cell: int = 2
-    damping: _DampingTable | None = None
-    output: str = "acceleration"
-    mass: str | int = "payload"
-    catalogue: list[float] | None = None
-    g: float = 9.81
-    omega0: float | None = None
-    points: int = 64
-    margin: float = 0.0
-
-    def model_dump(self, **kw: Any) -> dict[str, Any]:
-        out = super().model_dump(**kw)
-        out.pop("description", None)
-        return out
-
-
-_WANT = {
-    "int_type": "an integer",
-    "float_type": "a number",
-    "list_type": "a list",
-    "tuple_type": "a pair [low, high]",
-    "string_type": "text",
-    "model_type": "a table of keys",
-    "too_short": "a pair [low, high]",
-    "too_long": "a pair [low, high]",
-}
-
-
-def _first_error(exc: ValidationError, source: str) -> str:
-    e = exc.errors()[0]
-    loc = [p for p in e["loc"] if isinstance(p, int) or p not in ("int", "str")]
-    key = ""
-    for p in loc:
-        key += f"[{p}]" if isinstance(p, int) else (f".{p}" if key else str(p))
-    if e["type"] == "extra_forbidden":
-        return f"{source}: unknown key '{key}'"
-    if e["type"] == "missing":
-        return f"{source}: key '{key}' is required"
-    want = _WANT.get(e["type"], e["msg"])
-    got = repr(e.get("input"))
-    return f"{source}: key '{key}' must be {want} (got {got[:40]})"

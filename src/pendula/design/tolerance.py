@@ -25,7 +25,6 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ..core import validate as v
 from ..core.errors import ParameterError
@@ -33,6 +32,7 @@ from ..core.units import check_memory, check_unit, to_rad_s
 from ..model.damping import Damping, as_damping
 from ._gaps import gap_edges
 from ._mc_kernels import payload_levels
+from ._samples import DISTRIBUTIONS, draw_samples
 from .tolerance_result import ToleranceAnalysis
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -40,24 +40,8 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = ["ToleranceAnalysis", "tolerance_analysis", "draw_samples", "DISTRIBUTIONS"]
 
-DISTRIBUTIONS = ("uniform", "normal")
 #: Most samples x links x frequencies one analysis evaluates.
 MAX_WORK = 5e10
-
-
-def draw_samples(
-    chain: Chain, mass_tol: float, length_tol: float, distribution: str, samples: int, seed: int
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """``(masses, lengths, xi_mass, xi_length)``, each of shape (samples, n)."""
-    rng = np.random.default_rng(seed)
-    n = chain.n
-    if distribution == "uniform":
-        xm = rng.uniform(-1.0, 1.0, (samples, n))
-        xl = rng.uniform(-1.0, 1.0, (samples, n))
-    else:
-        xm = np.clip(rng.standard_normal((samples, n)), -3.0, 3.0)
-        xl = np.clip(rng.standard_normal((samples, n)), -3.0, 3.0)
-    return chain.masses * (1 + mass_tol * xm), chain.lengths * (1 + length_tol * xl), xm, xl
 
 
 def _tolerance(name: str, value: Any, distribution: str) -> float:

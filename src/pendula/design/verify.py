@@ -14,7 +14,7 @@ from .problem import modes_rad_s
 from .result import Constraint
 from .spec import DesignSpec
 
-__all__ = ["verify_worst", "constraint_report", "modes_in_band"]
+__all__ = ["verify_worst", "constraint_report", "modes_in_band", "frequency_margin"]
 
 Arr = NDArray[Any]
 
@@ -106,3 +106,16 @@ def constraint_report(spec: DesignSpec, chain: Chain, tol: float = 1e-3) -> tupl
         ok = bool(np.all(np.min(np.abs(chain.masses[:, None] / cat[None] - 1), axis=1) < 1e-12))
         out.append(Constraint("masses from the catalogue", float(ok), 1.0, "", ok, True))
     return tuple(out)
+
+
+def frequency_margin(spec: DesignSpec, chain: Chain) -> float:
+    """The relative frequency margin ``m`` of ``chain``: its nearest natural frequencies
+    below and above the band lie at ``low / (1 + m)`` and ``high * (1 + m)`` or beyond
+    (``inf`` with no mode on either side; negative when a mode is inside the band)."""
+    lo, hi = spec.band_rad_s
+    w = modes_rad_s(chain.masses, chain.lengths, chain.payload, chain.g)
+    c = np.sqrt(lo * hi)
+    below, above = w[w < c], w[w >= c]
+    r_lo = lo / below[-1] if below.size else np.inf
+    r_hi = above[0] / hi if above.size else np.inf
+    return float(min(r_lo, r_hi) - 1.0)

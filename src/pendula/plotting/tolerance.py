@@ -60,8 +60,8 @@ def plot_tolerance(res: ToleranceAnalysis, ax: Any = None) -> Any:
         a.set_title("gap edges (poles around each gap)", fontsize="small")
         a.legend(fontsize="small")
     fig.suptitle(
-        f"{res.samples} samples, {res.distribution}: masses +-{res.mass_tol:.3g}, "
-        f"lengths +-{res.length_tol:.3g}",
+        f"{res.samples} samples, {res.distribution}: masses \u00b1{100 * res.mass_tol:.3g} %, "
+        f"lengths \u00b1{100 * res.length_tol:.3g} %",
         fontsize="small",
     )
     fig.tight_layout()
