@@ -105,6 +105,8 @@ _LAZY: dict[str, tuple[str, str | None]] = {
     "DesignInfeasible": ("design.optimize", "DesignInfeasible"),
     "Robustness": ("design.robustness", "Robustness"),
     "level_gradient": ("design.gradients", "level_gradient"),
+    "ParetoFront": ("design.pareto", "ParetoFront"),
+    "pareto_front": ("design.pareto", "pareto_front"),
     # design: tolerances and disorder
     "ToleranceAnalysis": ("design.tolerance", "ToleranceAnalysis"),
     "tolerance_analysis": ("design.tolerance", "tolerance_analysis"),

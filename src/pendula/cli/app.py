@@ -155,6 +155,7 @@ def _register() -> None:
         design_cmd,
         move_cmd,
         paper_cmds,
+        pareto_cmd,
         simulate_cmd,
         tolerance_cmd,
     )

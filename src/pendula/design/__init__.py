@@ -9,7 +9,10 @@ from __future__ import annotations
 from importlib import import_module
 from typing import Any
 
-__all__ = ["Design", "DesignInfeasible", "DesignSpec", "Robustness", "design", "level_gradient"]
+__all__ = [
+    "Design", "DesignInfeasible", "DesignSpec", "ParetoFront", "Robustness", "design",
+    "level_gradient", "pareto_front",
+]  # fmt: skip
 
 # The optimiser loads on first use (scipy.optimize), so that the tolerance and disorder
 # modules of this layer import without it.
@@ -20,6 +23,8 @@ _LAZY = {
     "Design": ("result", "Design"),
     "level_gradient": ("gradients", "level_gradient"),
     "Robustness": ("robustness", "Robustness"),
+    "ParetoFront": ("pareto", "ParetoFront"),
+    "pareto_front": ("pareto", "pareto_front"),
 }
 
 

@@ -21,7 +21,7 @@ If no chain of the grid or of the optimisation has a mode-free interval over the
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -126,6 +126,7 @@ def _run_margin(
 def design(
     spec: DesignSpec, seed: int = 0, progress: ProgressFn | None = None,
     starts: int = 4, analytic: bool = True, robust: Robustness | None = None,
+    initial: Sequence[Chain] = (),
 ) -> Design:  # fmt: skip
     """The chain that minimises the worst-case level of ``spec``'s output over its band.
 
@@ -140,6 +141,10 @@ def design(
     analytic : bool
         Exact adjoint gradients (default); ``False`` lets SLSQP difference the constraints
         (the baseline of ``benchmarks/bench_design.py``).
+    initial : sequence of Chain, optional
+        Chains of the spec's form to start from as well (each is also a candidate, so the
+        design is never worse than one that meets the spec; e.g. the design at a smaller
+        budget). Those outside the spec's bounds are ignored.
     robust : Robustness, optional
         Default: the spec's ``robust``. Minimise the ``robust.percentile`` of the worst
         level over a fixed set of perturbed chains (:mod:`pendula.design.robust`) instead
@@ -209,11 +214,16 @@ def design(
     candidates: list[tuple[Chain, str]] = [
         (Chain(s_[2], s_[3], payload=spec.payload, g=spec.g), "grid") for s_ in chosen
     ]
+    runs = [(n, m0, l0, j >= 2) for j, (_, n, m0, l0) in enumerate(chosen)]
+    for ch in initial:
+        if spec.links[0] <= ch.n <= spec.links[1] and ch.payload == spec.payload:
+            candidates.append((ch, "given"))
+            runs.append((ch.n, ch.masses, ch.lengths, False))
     evaluations = 0
-    for j, (_, n, m0, l0) in enumerate(chosen):
+    for j, (n, m0, l0, perturb) in enumerate(runs):
         prob = Problem(spec, n, spec.cell if spec.form == "periodic" else None)
         z0 = prob.pack(m0, l0)
-        if j >= 2:  # a perturbed start for diversity (reproducible by seed)
+        if perturb:  # a perturbed start for diversity (reproducible by seed)
             z0 = z0 + rng.normal(0.0, 0.05, z0.size)
             lo_b = np.array([b[0] for b in prob.bounds()[:-1]])
             hi_b = np.array([b[1] for b in prob.bounds()[:-1]])
@@ -327,7 +337,7 @@ def design(
         uniform=_compare(spec, uni, "uniform chain of the same length and mass"),
         single=_compare(spec, single, "single pendulum of the same length and mass"),
         evaluations=evaluations,
-        starts=len(chosen),
+        starts=len(runs),
         robust=robust,
         percentile_db=pct,
         nominal_percentile_db=pct_nominal,

@@ -1,4 +1,5 @@
-"""Plot of a designed chain: its FRF beside the trivial answers, the band shaded."""
+"""Plots of a designed chain (its FRF beside the trivial answers, the band shaded) and of a
+trade-off front of designs against a budget."""
 
 from __future__ import annotations
 
@@ -7,9 +8,10 @@ from typing import TYPE_CHECKING, Any
 from ._common import axes, freq_label
 
 if TYPE_CHECKING:  # pragma: no cover
+    from ..design.pareto import ParetoFront
     from ..design.result import Design
 
-__all__ = ["plot_design"]
+__all__ = ["plot_design", "plot_pareto"]
 
 _STYLE = {
     "design": {"color": "C0", "lw": 2.0},
@@ -40,5 +42,36 @@ def plot_design(design: Design, ax: Any = None) -> Any:
     )
     ax.legend(fontsize="small")
     ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def plot_pareto(front: ParetoFront, ax: Any = None) -> Any:
+    """Worst in-band level of the design at each budget, and of the single pendulum of the
+    same length and mass; dominated points (the optimiser's misses) hollow. Returns the
+    figure."""
+    import numpy as np
+
+    fig, ax = axes(ax, figsize=(6, 4))
+    x, y = front.values, front.worst_db
+    ok = np.isfinite(y)
+    ax.plot(x[ok], front.single_db[ok], "s:", color="0.3", ms=4,
+            label="single pendulum, same length and mass")  # fmt: skip
+    good = ok & ~front.dominated
+    ax.plot(x[good], y[good], "o-", color="C0", label="design")
+    if np.any(front.dominated):
+        ax.plot(x[front.dominated], y[front.dominated], "o", mfc="none", color="C0",
+                label="dominated (optimiser's miss)")  # fmt: skip
+    for xi in x[~ok]:
+        ax.axvline(xi, color="C3", alpha=0.3, lw=1)
+    if np.any(~ok):
+        ax.plot([], [], color="C3", alpha=0.3, label="infeasible")
+    s = front.spec
+    ax.set_xlabel(f"{front.over.replace('_', ' ')} limit ({front.unit})")
+    ax.set_ylabel("worst level over the band (dB)")
+    ax.set_title(f"isolation of {s.band[0]:g}-{s.band[1]:g} {s.unit} against the budget",
+                 fontsize="medium")  # fmt: skip
+    ax.legend(fontsize="small")
+    ax.grid(True, alpha=0.3)
     fig.tight_layout()
     return fig
