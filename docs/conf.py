@@ -44,7 +44,7 @@ suppress_warnings = ["config.cache"]
 # -- API reference: autosummary over pendula.__all__ and the subpackages ---------------------
 autosummary_generate = True
 autosummary_imported_members = False
-autodoc_default_options = {"members": True, "show-inheritance": False}
+autodoc_default_options = {"members": True}
 autodoc_typehints = "none"  # numpydoc's Parameters sections carry the types
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False

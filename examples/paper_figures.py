@@ -1,7 +1,5 @@
-"""The paper's figures: case II's FRF and Table 1
-==============================================
-
-The paper's figures, regenerated: case II's frequency response and Table 1.
+"""The paper's figures: Figures 3c and 2b, and Table 1
+=====================================================
 
 Al Ba'ba'a, Callanan & Nouh (2019) show, for a chain whose masses alternate m and mu m
 (case II, n = 15, mu = 0.25, rho = 1e3), the end-to-end frequency response of the actual
@@ -9,7 +7,7 @@ chain beside its equivalent lattice, with the band gap from sqrt(2) to sqrt(2 / 
 (Figure 3c), and list the equivalent lattices of their three cases (Table 1). The recipes in
 ``pendula.paper`` build each figure from the public API and set every quantitative
 statement of the paper beside pendula's value; ``pendula reproduce`` runs all of them.
-Here two of them run on the quick grid (600 frequencies).
+Here three of them run, the figures on the quick grid (600 frequencies).
 
 Run: python examples/paper_figures.py [output folder]
 """
