@@ -60,8 +60,14 @@ def _e(x: Any) -> str:
 
 
 def _ax(x: float) -> str:
-    """An axis label: 3 significant digits."""
-    return html.escape(f"{x:.3g}")
+    """An axis label: 3 significant digits, short for any magnitude.
+
+    >>> _ax(-0.000975), _ax(12.5), _ax(0.0)
+    ('-9.75e-04', '12.5', '0')
+    """
+    if x == 0 or 1e-2 <= abs(x) < 1e4:
+        return html.escape(f"{x:.3g}")
+    return html.escape(f"{x:.2e}")
 
 
 def table(rows: Iterable[tuple[str, Any]], caption: str = "") -> str:
@@ -131,7 +137,7 @@ def svg_plot(
     y = np.clip(y, np.min(y[ok]), np.max(y[ok]))
     y = np.where(np.isnan(y), np.min(y[ok]), y)
     x, y = _envelope(x, y)
-    pad_l, pad_b, pad_t, pad_r = 46, 28, 6, 8
+    pad_l, pad_b, pad_t, pad_r = 66, 28, 6, 8
     w, h = width - pad_l - pad_r, height - pad_t - pad_b
     x0, x1 = float(x.min()), float(x.max())
     y0, y1 = float(y.min()), float(y.max())
