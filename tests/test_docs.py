@@ -26,6 +26,21 @@ def _examples() -> list[str]:
     return sorted(p.stem for p in (ROOT / "examples").glob("*.py") if not p.name.startswith("_"))
 
 
+@pytest.mark.parametrize("name", _examples())
+def test_example_docstring_starts_with_a_title(name: str) -> None:
+    """sphinx-gallery takes each example's title from its docstring: the first line, then a
+    line of ``=`` as long as it (without one the build warns, and fails under -W)."""
+    import ast
+
+    doc = ast.get_docstring(ast.parse((ROOT / "examples" / f"{name}.py").read_text()))
+    assert doc, f"examples/{name}.py has no docstring"
+    lines = doc.splitlines()
+    assert len(lines) > 2 and lines[0].strip(), f"examples/{name}.py: no title line"
+    assert set(lines[1]) == {"="} and len(lines[1]) >= len(lines[0]), (
+        f"examples/{name}.py: underline the title with '=' (sphinx-gallery needs it)"
+    )
+
+
 @pytest.fixture(scope="module")
 def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """Build the site once; returns the folder of the copied sources (HTML in ``html/``)."""
