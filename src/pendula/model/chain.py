@@ -8,7 +8,10 @@ Conventions (see also ``PHYSICS.md`` in the project's shared notes):
 * ``S_k`` (:attr:`Chain.hanging_masses`) is the mass hanging below joint ``k``, payload
   included, and ``g S_k`` is the tension of link ``k`` at rest;
 * the paper's normalisation uses the first link's mass and length:
-  ``rho = payload / masses[0]`` and ``omega0 = sqrt(rho g / lengths[0])``.
+  ``rho = payload / masses[0]`` and ``omega0 = sqrt(rho g / lengths[0])``;
+* optionally (rigid-body links, :mod:`pendula.model.rigid`) each link has its own mass,
+  centre of mass and moment of inertia, and each bob a moment of inertia about its centre;
+  the bob is fixed to the lower end of its link and turns with it.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..core import validate as v
 from ..core.errors import ParameterError
 from ..core.units import check_memory
+from .rigid import RIGID_FIELDS, rigid_field
 
 if TYPE_CHECKING:  # pragma: no cover - imports for type checkers only
     from ..frequency.frf import FrequencyResponse
@@ -67,6 +71,21 @@ class Chain:
         Gravitational acceleration, m/s^2 (> 0).
     name : str, optional
         A label carried into results and files.
+    link_masses : array_like of float, default 0
+        Mass of each link itself, kg (>= 0); a scalar is broadcast.
+    link_centers : array_like of float, default 0.5
+        Each link's centre of mass as a fraction of its length from its upper joint
+        (in [0, 1]; 0.5 for a uniform rod).
+    link_inertias : array_like of float, default 0
+        Each link's moment of inertia about its centre of mass, kg m^2 (>= 0; a uniform rod
+        of mass ``r`` and length ``l`` has ``r l^2 / 12``).
+    bob_inertias : array_like of float, default 0
+        Each bob's moment of inertia about its own centre, kg m^2 (>= 0; a solid sphere of
+        mass ``m`` and radius ``a`` has ``2 m a^2 / 5``). The bob turns with its link.
+
+    With all four at their defaults the chain is the paper's point-mass chain
+    (:attr:`is_rigid` False) and every analysis takes the point-mass path unchanged; see
+    :mod:`pendula.model.rigid` for the rigid-body model.
 
     Examples
     --------
@@ -86,6 +105,10 @@ class Chain:
     payload: float = 0.0
     g: float = 9.81
     name: str = ""
+    link_masses: NDArray[np.float64] = dataclasses.field(default=None)  # type: ignore[assignment]
+    link_centers: NDArray[np.float64] = dataclasses.field(default=None)  # type: ignore[assignment]
+    link_inertias: NDArray[np.float64] = dataclasses.field(default=None)  # type: ignore[assignment]
+    bob_inertias: NDArray[np.float64] = dataclasses.field(default=None)  # type: ignore[assignment]
 
     def __init__(
         self,
@@ -94,6 +117,11 @@ class Chain:
         payload: float = 0.0,
         g: float = 9.81,
         name: str = "",
+        *,
+        link_masses: ArrayLike = 0.0,
+        link_centers: ArrayLike = 0.5,
+        link_inertias: ArrayLike = 0.0,
+        bob_inertias: ArrayLike = 0.0,
     ) -> None:
         m = v.positive_array("masses", masses)
         if m.size > MAX_LINKS:
@@ -114,6 +142,14 @@ class Chain:
         object.__setattr__(self, "payload", v.nonnegative_scalar("payload", payload))
         object.__setattr__(self, "g", v.positive_scalar("g", g))
         object.__setattr__(self, "name", str(name))
+        given = {
+            "link_masses": link_masses,
+            "link_centers": link_centers,
+            "link_inertias": link_inertias,
+            "bob_inertias": bob_inertias,
+        }
+        for key, val in given.items():
+            object.__setattr__(self, key, rigid_field(key, val, m.size))
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -141,12 +177,14 @@ class Chain:
         lengths: Sequence[float] | float = 1.0,
         payload: float = 0.0,
         g: float = 9.81,
+        **rigid: Any,
     ) -> Chain:
         """A chain whose masses and lengths repeat a pattern from the cart down.
 
         The pattern may have any period; ``masses`` and ``lengths`` are repeated (and the
         last repetition truncated) to fill ``n`` links. Case II of the paper is
-        ``masses=[m, mu*m]``, case III is ``lengths=[l, kappa*l]``.
+        ``masses=[m, mu*m]``, case III is ``lengths=[l, kappa*l]``. The rigid-body fields
+        (``link_masses=``, ...) may be given as patterns too.
 
         >>> c = Chain.periodic(5, masses=[1.0, 0.25], payload=1000.0)
         >>> c.masses.tolist()
@@ -160,7 +198,17 @@ class Chain:
         check_memory(16.0 * n, f"a chain of {n} links")
         reps_m = -(-n // pm.size)
         reps_l = -(-n // pl.size)
-        return cls(np.tile(pm, reps_m)[:n], np.tile(pl, reps_l)[:n], payload=payload, g=g)
+        unknown = set(rigid) - set(RIGID_FIELDS)
+        if unknown:
+            raise ParameterError("keyword", f"one of {sorted(RIGID_FIELDS)}", sorted(unknown)[0])
+        kw: dict[str, Any] = {}
+        for key, val in rigid.items():
+            if np.ndim(val) == 0:
+                kw[key] = val
+            else:
+                pat = v.finite_array(key, val)
+                kw[key] = np.tile(pat, -(-n // max(pat.size, 1)))[:n] if pat.size else pat
+        return cls(np.tile(pm, reps_m)[:n], np.tile(pl, reps_l)[:n], payload=payload, g=g, **kw)
 
     @classmethod
     def from_ratios(
@@ -191,8 +239,9 @@ class Chain:
 
     def with_(self, **changes: Any) -> Chain:
         """A copy with some parameters changed (``masses``, ``lengths``, ``payload``, ``g``,
-        ``name``); the original is unchanged."""
-        allowed = {"masses", "lengths", "payload", "g", "name"}
+        ``name`` and the rigid-body fields); the original is unchanged. Rigid-body fields
+        given per link must match the new number of links."""
+        allowed = {"masses", "lengths", "payload", "g", "name", *RIGID_FIELDS}
         unknown = set(changes) - allowed
         if unknown:
             raise ParameterError("with_() keyword", f"one of {sorted(allowed)}", sorted(unknown)[0])
@@ -203,10 +252,23 @@ class Chain:
             "g": self.g,
             "name": self.name,
         }
+        for key in RIGID_FIELDS:
+            arr = getattr(self, key)
+            kw[key] = float(arr[0]) if arr.strides == (0,) else arr
         kw.update(changes)
         return Chain(**kw)
 
     # ------------------------------------------------------------------ derived quantities
+    @property
+    def is_rigid(self) -> bool:
+        """True when any link has mass or inertia, or any bob inertia (the rigid-body model
+        of :mod:`pendula.model.rigid`); False for the paper's point-mass chain."""
+        return bool(
+            np.any(self.link_masses > 0)
+            or np.any(self.link_inertias > 0)
+            or np.any(self.bob_inertias > 0)
+        )
+
     @property
     def n(self) -> int:
         """Number of links (and masses)."""
@@ -273,10 +335,15 @@ class Chain:
             and np.array_equal(self.lengths, other.lengths)
             and self.payload == other.payload
             and self.g == other.g
+            and all(np.array_equal(getattr(self, k), getattr(other, k)) for k in RIGID_FIELDS)
         )
 
     def __hash__(self) -> int:
-        return hash((self.masses.tobytes(), self.lengths.tobytes(), self.payload, self.g))
+        base = (self.masses.tobytes(), self.lengths.tobytes(), self.payload, self.g)
+        if not self.is_rigid:
+            return hash(base)
+        rigid = tuple(np.ascontiguousarray(getattr(self, k)).tobytes() for k in RIGID_FIELDS)
+        return hash(base + rigid)
 
     def __repr__(self) -> str:
         def short(a: NDArray[np.float64]) -> str:
@@ -285,9 +352,14 @@ class Chain:
             return "[" + ", ".join(f"{x:g}" for x in a[:3]) + f", ... ({a.size})]"
 
         label = f"{self.name!r}, " if self.name else ""
+        rigid = ""
+        for key, (default, _) in RIGID_FIELDS.items():
+            arr = getattr(self, key)
+            if np.any(arr != default):
+                rigid += f", {key}={arr[0]:g}" if arr.strides == (0,) else f", {key}={short(arr)}"
         return (
             f"Chain({label}n={self.n}, masses={short(self.masses)}, "
-            f"lengths={short(self.lengths)}, payload={self.payload:g}, g={self.g:g})"
+            f"lengths={short(self.lengths)}, payload={self.payload:g}, g={self.g:g}{rigid})"
         )
 
     # ------------------------------------------------------------------ files

@@ -23,6 +23,17 @@ A chain file gives the chain in one of three forms (exactly one):
     mu = 0.25
     rho = 1000.0
 
+Rigid-body links (:mod:`pendula.model.rigid`) take the optional keys ``link_masses``,
+``link_centers``, ``link_inertias`` and ``bob_inertias`` (a number or one per link; inside
+``[pattern]`` a pattern that repeats like the masses):
+
+.. code-block:: toml
+
+    masses = [0.1, 0.03]
+    lengths = 0.05
+    link_masses = 0.002       # kg, each link's own mass
+    bob_inertias = [4e-6, 7e-7]
+
 Unknown or misspelt keys are errors (:class:`pendula.core.errors.ChainFileError`), and so
 are values of the wrong type: numbers are strict (``n = true`` or ``mu = "0.25"`` are
 refused, not converted), every error names the key. Files are UTF-8 text.
@@ -66,7 +77,18 @@ class StrictModel(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
 
 
-class _Pattern(StrictModel):
+class _Rigid(StrictModel):
+    link_masses: list[float] | float | None = None
+    link_centers: list[float] | float | None = None
+    link_inertias: list[float] | float | None = None
+    bob_inertias: list[float] | float | None = None
+
+    def rigid(self) -> dict[str, Any]:
+        keys = ("link_masses", "link_centers", "link_inertias", "bob_inertias")
+        return {k: getattr(self, k) for k in keys if getattr(self, k) is not None}
+
+
+class _Pattern(_Rigid):
     n: int
     masses: list[float] | float = 1.0
     lengths: list[float] | float = 1.0
@@ -82,7 +104,7 @@ class _Ratios(StrictModel):
     length: float = 1.0
 
 
-class _ChainFile(StrictModel):
+class _ChainFile(_Rigid):
     name: str = ""
     description: str = ""
     g: float = 9.81
@@ -173,7 +195,12 @@ def chain_from_dict(data: dict[str, Any], source: str = "chain") -> Chain:
                 raise ChainFileError(f"{source}: put 'payload' inside [pattern]")
             if spec.lengths is not None:
                 raise ChainFileError(f"{source}: put 'lengths' inside [pattern]")
-            chain = Chain.periodic(p.n, p.masses, p.lengths, payload=p.payload, g=spec.g)
+            if spec.rigid():
+                key = next(iter(spec.rigid()))
+                raise ChainFileError(f"{source}: put '{key}' inside [pattern]")
+            chain = Chain.periodic(
+                p.n, p.masses, p.lengths, payload=p.payload, g=spec.g, **p.rigid()
+            )
         elif spec.ratios is not None:
             r = spec.ratios
             if spec.payload is not None or spec.lengths is not None:
@@ -181,10 +208,18 @@ def chain_from_dict(data: dict[str, Any], source: str = "chain") -> Chain:
             chain = Chain.from_ratios(
                 r.n, mu=r.mu, kappa=r.kappa, rho=r.rho, mass=r.mass, length=r.length, g=spec.g
             )
+            if spec.rigid():
+                chain = chain.with_(**spec.rigid())
         else:
             if spec.lengths is None:
                 raise ChainFileError(f"{source}: 'masses' needs 'lengths'")
-            chain = Chain(spec.masses or [], spec.lengths, payload=spec.payload or 0.0, g=spec.g)
+            chain = Chain(
+                spec.masses or [],
+                spec.lengths,
+                payload=spec.payload or 0.0,
+                g=spec.g,
+                **spec.rigid(),
+            )
     except ChainFileError:
         raise
     except PendulaError as exc:
@@ -202,6 +237,13 @@ def chain_to_dict(chain: Chain) -> dict[str, Any]:
     d["masses"] = chain.masses.tolist()
     lengths = chain.lengths
     d["lengths"] = float(lengths[0]) if (lengths == lengths[0]).all() else lengths.tolist()
+    from .rigid import RIGID_FIELDS
+
+    for key, (default, _) in RIGID_FIELDS.items():
+        arr = getattr(chain, key)
+        if (arr == default).all():
+            continue  # point-mass files stay as they were
+        d[key] = float(arr[0]) if (arr == arr[0]).all() else arr.tolist()
     return d
 
 

@@ -13,6 +13,11 @@ with the payload included in ``m_n``; and ``M^-1 f = e_1 / l_1``. In the horizon
 ``u_i = sum_{j<=i} l_j phi_j`` the chain is a beaded string, ``m (u'' - x'') + K_u u = 0``,
 with bead masses ``m_i`` and springs ``k_j = g S_j / l_j`` fixed at the cart. pendula never
 inverts ``M`` numerically: for a heavy payload it is nearly of rank one.
+
+A chain with rigid-body links (:attr:`pendula.Chain.is_rigid`) has the tridiagonal pencil of
+:mod:`pendula.model.rigid` instead (:attr:`LinearModel.rigid`); ``stiffness``, ``forcing``
+and ``mass_matrix`` hold for both, the point-mass forms (``M^-1``, the beaded string) refuse
+a rigid chain.
 """
 
 from __future__ import annotations
@@ -86,23 +91,43 @@ class LinearModel:
 
     def __init__(self, chain: Chain) -> None:
         self.chain = chain
+        self.is_rigid = chain.is_rigid
+
+    def _point_mass(self, what: str) -> None:
+        if self.is_rigid:
+            from .rigid import require_point_masses
+
+            require_point_masses(self.chain, f"LinearModel.{what} (the point-mass form)")
+
+    @cached_property
+    def rigid(self) -> Any:
+        """The rigid-body pieces (:class:`pendula.model.rigid.RigidParts`); for a point-mass
+        chain they reduce to the beaded string (``e = 0``, ``b = m``)."""
+        from .rigid import RigidParts
+
+        return RigidParts(self.chain)
 
     # --------------------------------------------------------------- phi form
     @_shared
     def stiffness(self) -> NDArray[np.float64]:
-        """Diagonal of ``K``: ``g l_i S_i``, N m."""
+        """Diagonal of ``K``: ``g l_i S_i`` (rigid links: ``g l_i T_i``), N m."""
         c = self.chain
+        if self.is_rigid:
+            return np.array(self.rigid.stiffness)
         return c.g * c.lengths * c.hanging_masses
 
     @_shared
     def forcing(self) -> NDArray[np.float64]:
-        """``f``: ``l_i S_i``, kg m."""
+        """``f``: ``l_i S_i`` (rigid links: ``l_i T_i``), kg m."""
         c = self.chain
+        if self.is_rigid:
+            return np.array(self.rigid.forcing)
         return c.lengths * c.hanging_masses
 
     @_shared
     def minv_diagonal(self) -> NDArray[np.float64]:
         """Diagonal of ``M^-1``, 1/(kg m^2)."""
+        self._point_mass("minv_diagonal")
         m = self.chain.point_masses
         inv = 1.0 / m
         prev = np.concatenate(([0.0], inv[:-1]))
@@ -111,6 +136,7 @@ class LinearModel:
     @_shared
     def minv_offdiagonal(self) -> NDArray[np.float64]:
         """Off-diagonal of ``M^-1`` (length n-1), 1/(kg m^2)."""
+        self._point_mass("minv_offdiagonal")
         m = self.chain.point_masses
         ell = self.chain.lengths
         return -1.0 / (m[:-1] * ell[:-1] * ell[1:])
@@ -141,6 +167,8 @@ class LinearModel:
         """
         n = self.chain.n
         check_memory(8.0 * n * n, f"the dense {n}x{n} mass matrix")
+        if self.is_rigid:
+            return self.rigid.mass_matrix_phi()
         s = self.chain.hanging_masses
         ell = self.chain.lengths
         idx = np.arange(n)
@@ -158,6 +186,7 @@ class LinearModel:
         (``1 / (m_n + m_t) -> 0``); its forcing stays ``e_1 / l_1``.
         """
         c = self.chain
+        self._point_mass("system_tridiagonal")
         if not equivalent:
             md, mo, k = self.minv_diagonal, self.minv_offdiagonal, self.stiffness
         else:
@@ -180,12 +209,14 @@ class LinearModel:
     @_shared
     def bead_masses(self) -> NDArray[np.float64]:
         """Masses of the beaded string, kg (payload in the last)."""
+        self._point_mass("bead_masses")
         return self.chain.point_masses
 
     @_shared
     def springs(self) -> NDArray[np.float64]:
         """Spring ``k_j = g S_j / l_j`` between bead ``j-1`` (the cart for ``j = 1``) and
         bead ``j``, N/m."""
+        self._point_mass("springs")
         c = self.chain
         return c.g * c.hanging_masses / c.lengths
 
