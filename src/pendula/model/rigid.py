@@ -170,7 +170,7 @@ class RigidParts:
     >>> p = Chain([1.0, 1.0], 1.0, g=10.0, link_masses=0.6).linear().rigid
     >>> p.b.tolist(), p.k.tolist()    # b = m + r/2 + r/2 (last: m + r/2)
     ([1.6, 1.3], [29.0, 13.0])
-    >>> [round(x, 12) for x in p.e]   # r c (1 - c) = 0.15
+    >>> [round(float(x), 12) for x in p.e]   # r c (1 - c) = 0.15
     [0.15, 0.15]
     """
 
