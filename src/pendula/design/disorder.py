@@ -29,6 +29,7 @@ from ..core import validate as v
 from ..core.errors import ParameterError
 from ..core.results import Result
 from ..core.units import check_memory, check_unit, to_rad_s
+from ..model.rigid import require_point_masses
 from ._mc_kernels import lyapunov_string
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -151,6 +152,7 @@ def lyapunov_exponent(
     >>> [round(float(g), 3) for g in ls.gamma]   # complex_bands: 0 and 1.317 per cell of 2
     [0.0, 0.658]
     """
+    require_point_masses(chain, "lyapunov_exponent")
     unit = check_unit(unit)
     f = v.frequencies("frequencies", frequencies)
     discard = float(discard)
@@ -180,6 +182,7 @@ def random_chain(
     or the whole chain if it has none, tiled) with every mass and length multiplied by
     ``1 + d xi``: ``xi`` uniform on [-1, 1] or a standard normal truncated at 3 sigma; the
     payload is kept."""
+    require_point_masses(chain, "random_chain")
     from ..model.chain import Chain as _Chain
     from .tolerance import DISTRIBUTIONS
 
@@ -273,6 +276,7 @@ def disorder_lyapunov(
     >>> bool(ls.gamma[0] > 0), float(ls.periodic_gamma[0])   # localised in the pass band
     (True, 0.0)
     """
+    require_point_masses(chain, "disorder_lyapunov")
     unit = check_unit(unit)
     f = v.frequencies("frequencies", frequencies)
     rc = random_chain(chain, links, mass_disorder, length_disorder, distribution, seed)
@@ -348,6 +352,7 @@ def disorder_gap_map(
 
     ``kind``: ``"mass"``, ``"length"`` or ``"both"`` (the same relative strength on both).
     """
+    require_point_masses(chain, "disorder_gap_map")
     from .tolerance import tolerance_analysis
 
     if kind not in ("mass", "length", "both"):

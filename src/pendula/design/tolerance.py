@@ -348,6 +348,9 @@ def tolerance_analysis(
     >>> r.nominal_worst_db < -100, 0.5 < r.yield_fraction <= 1.0
     (True, True)
     """
+    from ..model.rigid import require_point_masses
+
+    require_point_masses(chain, "tolerance_analysis")
     from ..model.chain import Chain
 
     if distribution not in DISTRIBUTIONS:

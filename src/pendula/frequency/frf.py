@@ -138,6 +138,13 @@ def _responses(
     or per unit displacement (``*_x``), plus ``resonant``. Only those are formed."""
     if equivalent and not d.is_zero:
         raise ParameterError("damping", "None for the equivalent (large-payload) system")
+    if equivalent and chain.is_rigid:
+        from ..model.rigid import require_point_masses
+
+        require_point_masses(chain, "the equivalent (large-payload) system")
+    solve = string_response
+    if chain.is_rigid:
+        from ._rigid import rigid_response as solve
     nf = omegas.size
     w2 = (omegas**2)[:, None]
     if equivalent:
@@ -165,7 +172,7 @@ def _responses(
     res = np.zeros(nf, dtype=bool)
     for start in range(0, nf, chunk):
         sl = slice(start, start + chunk)
-        X[sl], u[sl], phi[sl], res[sl] = string_response(chain, omegas[sl], idx, d)
+        X[sl], u[sl], phi[sl], res[sl] = solve(chain, omegas[sl], idx, d)
         if progress:
             progress(min(start + chunk, nf), nf)
     per_x = {"angle": phi, "offset": u, "position": X}
@@ -414,6 +421,13 @@ def _known_gaps(chain: Chain) -> tuple[tuple[float, float], ...]:
     from ..lattice.bands import MAX_CELL, band_gaps
     from ..lattice.equivalent import detect_period
 
-    if chain.payload <= 0 or detect_period(chain.masses, chain.lengths) > MAX_CELL:
+    if chain.payload <= 0:
+        return ()
+    if chain.is_rigid:
+        from ..lattice.rigid import rigid_period
+
+        if rigid_period(chain) > MAX_CELL:
+            return ()
+    elif detect_period(chain.masses, chain.lengths) > MAX_CELL:
         return ()
     return tuple(band_gaps(chain))

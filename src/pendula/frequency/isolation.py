@@ -133,8 +133,13 @@ def _modes_between(chain: Chain, wlo: float, whi: float) -> NDArray[np.float64]:
     k0, k1 = sturm_count(chain, wlo), sturm_count(chain, whi)
     if k1 <= k0:
         return np.zeros(0)
-    D, dl2 = chain.linear().ldl_factors
-    w2 = eigenvalues_by_index(D, dl2, np.arange(k0, k1), ldl=True)
+    if chain.is_rigid:
+        from ..spectrum._rigid import rigid_eigenvalues
+
+        w2 = rigid_eigenvalues(chain, index_range=(k0, k1))[0]
+    else:
+        D, dl2 = chain.linear().ldl_factors
+        w2 = eigenvalues_by_index(D, dl2, np.arange(k0, k1), ldl=True)
     w = np.sqrt(np.clip(np.asarray(w2, dtype=float), 0.0, None))
     return w[(w > wlo) & (w < whi)]
 

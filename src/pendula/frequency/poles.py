@@ -56,6 +56,9 @@ def state_space(
     Drag forces the chain through the cart's velocity: ``M phi'' + C phi' + K phi =
     f x'' + L^T c x'`` (``u = L phi``), and ``M^-1 L^T c = L^-1 (c / m)`` needs no inverse.
     """
+    from ..model.rigid import require_point_masses
+
+    require_point_masses(chain, "state_space")
     n = chain.n
     check_memory(8.0 * (2 * n + 2) ** 2 * 4, f"a dense state space of {2 * n} states")
     i = n if mass is None else int(mass)
@@ -226,6 +229,9 @@ def pole_zero_map(
     >>> pz.poles.size, pz.zeros.size      # the end-to-end function has no finite zeros
     (12, 0)
     """
+    from ..model.rigid import require_point_masses
+
+    require_point_masses(chain, "pole_zero_map")
     d = as_damping(damping)
     n = chain.n
     m_ = n if mass is None else int(mass)

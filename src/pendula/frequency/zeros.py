@@ -100,6 +100,9 @@ def undamped_zeros(chain: Chain, output: str, mass: int) -> NDArray[np.complex12
     >>> [undamped_zeros(c, out, 11).size for out in ("acceleration", "angle", "offset")]
     [8, 8, 18]
     """
+    from ..model.rigid import require_point_masses
+
+    require_point_masses(chain, "the transfer function's zeros")
     from ..model.chain import Chain as _Chain
 
     n = chain.n
@@ -233,6 +236,9 @@ def damped_zeros(chain: Chain, damping: Any, output: str, mass: int) -> NDArray[
     sub-systems: the zeros of ``X_i`` are the poles of the damped sub-chain below mass ``i``
     held, those of ``phi_i`` the poles of the damped free-top sub-string (less its
     rigid-body ``s = 0``); both come from small quadratic eigenproblems."""
+    from ..model.rigid import require_point_masses
+
+    require_point_masses(chain, "the transfer function's zeros")
     n = chain.n
     i = mass - 1
     if output == "offset":

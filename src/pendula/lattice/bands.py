@@ -11,6 +11,11 @@ to ``j + 1``, the last to the next cell). Two independent algorithms:
   per cell (nepers): a chain of ``N`` cells isolates by about ``8.686 N acosh(|trace|/2)`` dB.
 
 ``beta`` is the wavenumber per cell in rad, ``0 <= beta <= pi``.
+
+A chain with rigid-body links has no nearest-neighbour lattice of the paper's kind (its
+``M^-1`` is not tridiagonal); :func:`dispersion`, :func:`band_gaps` and
+:func:`complex_bands` then use its string lattice with inerters (:mod:`pendula.lattice.rigid`),
+by the same two algorithms.
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ from ..core import validate as v
 from ..core.errors import TooLargeError
 from ..core.results import Result
 from ..core.units import check_memory, check_unit, to_rad_s
+from .rigid import rigid_bloch_frequencies, rigid_cell, rigid_half_trace
 
 if TYPE_CHECKING:  # pragma: no cover
     from .equivalent import EquivalentLattice
@@ -40,6 +46,19 @@ __all__ = [
     "BandGaps",
     "band_gaps",
 ]
+
+
+def _rigid(obj: Any) -> Any:
+    """The rigid-body cell of a chain with rigid-body links, else None."""
+    from ..model.chain import Chain
+
+    if isinstance(obj, Chain) and obj.is_rigid:
+        return rigid_cell(obj)
+    return None
+
+
+def _rigid_edges(cell: Any) -> NDArray[np.float64]:
+    return np.sort(rigid_bloch_frequencies(cell, np.array([0.0, np.pi])), axis=0).T
 
 
 def _lattice(obj: Any) -> EquivalentLattice:
@@ -235,8 +254,20 @@ def dispersion(chain: Any, nbeta: int = 201) -> Dispersion:
     >>> [(round(lo, 4), round(hi, 4)) for lo, hi in d.gaps.Omega]
     [(1.4142, 2.8284)]
     """
-    lat = _lattice(chain)
+    cell = _rigid(chain)
     nbeta = v.positive_int("nbeta", nbeta, minimum=2)
+    if cell is not None:
+        beta = np.linspace(0.0, np.pi, nbeta)
+        edges = _rigid_edges(cell)
+        return Dispersion(
+            beta=beta,
+            omega=rigid_bloch_frequencies(cell, beta),
+            edges=edges,
+            gaps=_gaps_from_edges(edges, cell.omega0),
+            omega0=cell.omega0,
+            classification=f"string lattice with inerters ({cell.period} nodes per cell)",
+        )
+    lat = _lattice(chain)
     p = int(np.size(lat.cell_masses))
     # the complex cell matrices (K, the scaled A and LAPACK's copy) and the branches
     try:
@@ -265,6 +296,9 @@ def band_gaps(chain: Any) -> BandGaps:
     >>> [(round(lo, 4), round(hi, 4)) for lo, hi in g.Omega]   # sqrt(2) .. sqrt(2 / kappa)
     [(1.4142, 3.1623)]
     """
+    cell = _rigid(chain)
+    if cell is not None:
+        return _gaps_from_edges(_rigid_edges(cell), cell.omega0)
     lat = _lattice(chain)
     return _gaps_from_edges(_edges(lat), lat.omega0)
 
@@ -329,9 +363,14 @@ def complex_bands(chain: Any, frequencies: ArrayLike, unit: str = "rad/s") -> Co
     >>> [round(float(a), 4) for a in cb.alpha]
     [0.0, 1.317]
     """
-    lat = _lattice(chain)
+    cell = _rigid(chain)
     unit = check_unit(unit)
     f = v.frequencies("frequencies", frequencies)
+    if cell is not None:
+        w = to_rad_s(f, unit, cell.omega0)
+        ht = rigid_half_trace(cell, w)
+        return ComplexBands(frequencies=f, unit=unit, omega=w, half_trace=ht, omega0=cell.omega0)
+    lat = _lattice(chain)
     w = to_rad_s(f, unit, lat.omega0)
     return ComplexBands(
         frequencies=f, unit=unit, omega=w, half_trace=half_trace(lat, w), omega0=lat.omega0

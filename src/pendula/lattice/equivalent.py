@@ -302,6 +302,13 @@ def equivalent_lattice(chain: Chain, exact: bool = False) -> EquivalentLattice:
     >>> [round(float(x), 6) for x in lat.nd("cell_foundation")]  # k1 = 2k(kappa-1), k2 = -k1/kappa
     [-8.0, 40.0]
     """
+    if chain.is_rigid:
+        from ..model.rigid import require_point_masses
+
+        require_point_masses(
+            chain, "the paper's equivalent lattice (M^-1 is not tridiagonal with rigid-body "
+            "links; see pendula.lattice.rigid.rigid_cell)",
+        )  # fmt: skip
     if chain.payload <= 0 and not exact:
         raise ParameterError("payload", "> 0 for the large-payload equivalent lattice", 0.0)
     diag, off, lat_m = _stiffness_and_masses(chain, exact)

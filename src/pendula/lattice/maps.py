@@ -234,22 +234,33 @@ def finite_gaps(chain: Chain) -> FiniteGaps:
     >>> [round(float(x / fg.omega0), 4) for x in fg.truncation_modes]   # sqrt(1 + 1/kappa)
     [2.4495]
     """
-    from ..spectrum.eigvals import eigenvalues_by_index, sturm_counts
+    from ..spectrum.eigvals import eigenvalues_by_index
+    from ..spectrum.sturm import omega2_counts
 
     pred = tuple(band_gaps(chain))
-    D, dl2 = chain.linear().ldl_factors
     n = chain.n
+    rigid = chain.is_rigid
+    if rigid:  # the tridiagonal pencil of rigid-body links: Sturm bisection
+        from ..spectrum._rigid import rigid_eigenvalues
+
+        def by_index(first: int, last: int) -> NDArray[np.float64]:
+            return rigid_eigenvalues(chain, index_range=(first, last))[0]
+    else:
+        D, dl2 = chain.linear().ldl_factors
+
+        def by_index(first: int, last: int) -> NDArray[np.float64]:
+            return eigenvalues_by_index(D, dl2, np.arange(first, last), ldl=True)
+
     edges, inside = [], []
     for lo, hi in pred:
-        c_lo, c_hi = (int(x) for x in sturm_counts(D, dl2, np.array([lo * lo, hi * hi]), ldl=True))
-        if n > LARGE_CHAIN:
+        c_lo, c_hi = (int(x) for x in omega2_counts(chain, np.array([lo * lo, hi * hi])))
+        if n > LARGE_CHAIN and not rigid:
             edge, w_in = _large_chain_edges(D, dl2, lo * lo, hi * hi)
             edges.append(edge)
             inside.append(w_in)
             continue
         first, last = max(c_lo - 4, 0), min(c_hi + 4, n, c_lo + 40)
-        w2 = eigenvalues_by_index(D, dl2, np.arange(first, last), ldl=True)
-        w = np.sqrt(np.clip(w2, 0, None))
+        w = np.sqrt(np.clip(by_index(first, last), 0, None))
         if w.size < 2:
             edges.append((float(w[0]) if w.size else 0.0, np.inf))
             inside.append(np.zeros(0))
@@ -294,6 +305,9 @@ class PoleEvolution(Result):
 
 def pole_evolution(chain: Chain, rhos: ArrayLike) -> PoleEvolution:
     """Poles over ``omega0`` of ``chain`` with its payload set to ``rho * m`` for each rho."""
+    from ..model.rigid import require_point_masses
+
+    require_point_masses(chain, "pole_evolution")
     r = np.atleast_1d(np.asarray(rhos, dtype=float))
     if (r <= 0).any() or not np.isfinite(r).all():
         raise ParameterError("rhos", "finite and > 0", rhos)

@@ -105,10 +105,10 @@ class Chain:
     payload: float = 0.0
     g: float = 9.81
     name: str = ""
-    link_masses: NDArray[np.float64] = dataclasses.field(default=None)  # type: ignore[assignment]
-    link_centers: NDArray[np.float64] = dataclasses.field(default=None)  # type: ignore[assignment]
-    link_inertias: NDArray[np.float64] = dataclasses.field(default=None)  # type: ignore[assignment]
-    bob_inertias: NDArray[np.float64] = dataclasses.field(default=None)  # type: ignore[assignment]
+    link_masses: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros(0))
+    link_centers: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros(0))
+    link_inertias: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros(0))
+    bob_inertias: NDArray[np.float64] = dataclasses.field(default_factory=lambda: np.zeros(0))
 
     def __init__(
         self,

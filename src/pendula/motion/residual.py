@@ -98,12 +98,19 @@ class Participation(Result):
         )
 
 
+def _forced_masses(chain: Chain) -> NDArray[np.float64]:
+    """The masses the cart's acceleration drives, ``M 1`` in the offsets: the bobs (with the
+    payload) for point masses, the node masses ``b`` of :mod:`pendula.model.rigid` for
+    rigid-body links."""
+    return chain.linear().rigid.b if chain.is_rigid else chain.point_masses
+
+
 def participation(chain: Chain, k: int | None = None) -> Participation:
     """The modes' shares of the payload's residual sway (``k`` lowest modes; default all
     up to 200 links, else 40). O(n) per mode."""
     md = _modes(chain, k)
     assert md.offsets is not None
-    gamma = md.offsets @ chain.point_masses
+    gamma = md.offsets @ _forced_masses(chain)
     res = gamma * md.offsets[:, -1]
     w = np.asarray(md.omega, dtype=float)
     weight = np.abs(res) / w**2
@@ -184,7 +191,7 @@ def residual_sway(
             raise ParameterError("masses", f"'all', 'payload' or indices 1..{n}", masses)
     w = np.asarray(md.omega, dtype=float)
     _, end = support(excitation)
-    gamma = md.offsets @ chain.point_masses
+    gamma = md.offsets @ _forced_masses(chain)
     f = acceleration_transform(excitation, 1j * w)
     z = gamma * f / w  # q_k(t) = Im(z_k exp(i w_k t))
     shapes = md.offsets[:, ids - 1]

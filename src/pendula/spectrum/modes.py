@@ -42,7 +42,8 @@ class Modes(Result):
         Reference frequency of the chain, rad/s (for the ``Omega`` view).
     offsets : ndarray, shape (k, n) or None
         Mode shapes as horizontal offsets ``u`` from the cart, mass-normalised
-        (``u^T m u = 1``), mode first.
+        (``u^T m u = 1``; with rigid-body links ``u^T M_u u = 1``, the tridiagonal mass
+        matrix of :mod:`pendula.model.rigid`), mode first.
     angles : ndarray, shape (k, n) or None
         The same shapes as link angles ``phi``.
     index : ndarray of int
@@ -164,6 +165,8 @@ def compute_modes(
         select["value_range"] = (float(wl) ** 2, float(np.nextafter(float(wh) ** 2, np.inf)))
     if band is None:
         _check_work(k if k is not None else n, n)  # before any O(n) work
+    if chain.is_rigid:
+        return _rigid_modes(chain, select, shapes)
     lin = chain.linear()
     D, dl2 = lin.ldl_factors
     if band is not None:
@@ -195,6 +198,32 @@ def compute_modes(
     return Modes(
         omega=omega, omega0=chain.omega0, index=index, offsets=offsets, angles=angles, chain=chain
     )
+
+
+def _rigid_modes(chain: Chain, select: dict[str, Any], shapes: bool) -> Modes:
+    """The same for a chain with rigid-body links: Sturm bisection of the tridiagonal
+    pencil (:mod:`pendula.spectrum._rigid`)."""
+    from ._rigid import rigid_counts, rigid_eigenvalues, rigid_shapes
+
+    n = chain.n
+    if "value_range" in select:
+        lo2, hi2 = select["value_range"]
+        first, last = (int(c) for c in rigid_counts(chain, [lo2, hi2]))
+        _check_work(last - first, n)
+    w2, first = rigid_eigenvalues(chain, **select)
+    if shapes:
+        check_memory(8.0 * 2 * w2.size * n, f"{w2.size} mode shapes of {n} masses")
+    offsets = angles = None
+    if shapes:
+        u = rigid_shapes(chain, w2)
+        u *= np.where(u[:, -1] < 0, -1.0, 1.0)[:, None]
+        offsets = u
+        angles = offsets_to_angles(u, chain.lengths)
+    index = np.arange(first, first + w2.size)
+    return Modes(
+        omega=np.sqrt(w2), omega0=chain.omega0, index=index, offsets=offsets, angles=angles,
+        chain=chain,
+    )  # fmt: skip
 
 
 def _check_work(nmodes: int, n: int) -> None:

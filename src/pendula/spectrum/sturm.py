@@ -14,7 +14,7 @@ from .eigvals import sturm_counts
 if TYPE_CHECKING:  # pragma: no cover
     from ..model.chain import Chain
 
-__all__ = ["sturm_count", "count_in_band"]
+__all__ = ["sturm_count", "count_in_band", "omega2_counts"]
 
 
 @overload
@@ -51,11 +51,22 @@ def sturm_count(chain: Chain, frequency: ArrayLike, unit: str = "rad/s") -> int 
     scalar = np.ndim(frequency) == 0
     f = v.frequencies("frequency", frequency)
     w = np.asarray(to_rad_s(f, unit, chain.omega0), dtype=float)
-    D, dl2 = chain.linear().ldl_factors
-    counts = sturm_counts(D, dl2, (w**2).ravel(), ldl=True)
+    counts = omega2_counts(chain, (w**2).ravel())
     if scalar:
         return int(counts[0])
     return np.asarray(counts).reshape(np.shape(w))
+
+
+def omega2_counts(chain: Chain, w2: ArrayLike) -> NDArray[np.int64]:
+    """Number of natural frequencies with ``omega^2`` below each of ``w2`` (rad^2/s^2): the
+    factored string for point masses, the tridiagonal pencil for rigid-body links."""
+    w2 = np.ascontiguousarray(np.asarray(w2, dtype=float).ravel())
+    if chain.is_rigid:
+        from ._rigid import rigid_counts
+
+        return rigid_counts(chain, w2)
+    D, dl2 = chain.linear().ldl_factors
+    return np.asarray(sturm_counts(D, dl2, w2, ldl=True))
 
 
 def count_in_band(chain: Chain, low: float, high: float, unit: str = "rad/s") -> int:

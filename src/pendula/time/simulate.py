@@ -168,6 +168,9 @@ def simulate(
     >>> sim.angles.shape, sim.info["phase_error"] <= 1e-3
     ((201, 3), True)
     """
+    from ..model.rigid import require_point_masses
+
+    require_point_masses(chain, "simulate (rigid-body dynamics are not in this path)")
     n = chain.n
     tt = _grid(t, n)
     if not isinstance(nonlinear, (bool, np.bool_)):
