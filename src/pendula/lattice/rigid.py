@@ -73,17 +73,19 @@ __all__ = [
 
 def rigid_period(chain: Chain, max_checks: int = 64) -> int:
     """The smallest period of masses, lengths and every rigid-body field together (``n``
-    when there is none)."""
+    when there is none). The last bob's inertia is left out, as the payload is: a payload
+    fixed to the last bob adds its own inertia there."""
     n = chain.n
     p0 = detect_period(chain.masses, chain.lengths)
     fields = [np.asarray(getattr(chain, k)) for k in ("link_masses", "link_centers")]
-    fields += [np.asarray(getattr(chain, k)) for k in ("link_inertias", "bob_inertias")]
+    fields += [np.asarray(chain.link_inertias), np.asarray(chain.bob_inertias)[:-1]]
     for p in range(p0, n, p0):
         if p > p0 * max_checks:
             break
         ok = True
         for a in fields:
-            if a.strides != (0,) and not np.allclose(a[p:], a[: n - p], rtol=1e-12, atol=0):
+            m = a.size
+            if a.strides != (0,) and not np.allclose(a[p:], a[: m - p], rtol=1e-12, atol=0):
                 ok = False
                 break
         if ok and np.allclose(chain.masses[p:], chain.masses[: n - p], rtol=1e-12, atol=0):

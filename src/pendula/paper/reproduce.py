@@ -13,6 +13,7 @@ from ..core.results import save_dataset
 from ..report.writer import Panel, counts, headline, write_report
 from .cases import CASE_I, CASE_II, CASE_III
 from .experiment import ExperimentModel, MeasuredFRF
+from .experiment_rigid import rigid_panel
 from .figures import dispersion_panel, field_panel, frf_panel
 from .figures_experiment import experiment_panel, pole_evolution_panel, table1_panel
 
@@ -37,6 +38,7 @@ FIGURES: dict[str, str] = {
     "fig5b": "experiment: pole evolution with rho",
     "fig5c": "experiment: transfer functions of the even masses",
     "table1": "Table 1: equivalent lattices",
+    "fig5r": "experiment re-examined: rigid-body links and bobs (not in the paper)",
 }
 
 NOTES = [
@@ -53,6 +55,10 @@ NOTES = [
     "The paper labels case III fixed-fixed; its lattice ends carry grounded springs and the "
     "chain keeps a zero-frequency mode. For even n a truncation mode lies in the gap at "
     "Omega^2 = 1 + 1/kappa.",
+    "fig5r is not in the paper: the experiment's chain with links and bobs as rigid bodies "
+    "(plates of stated mass and size, steel or brass bobs, the payload's rotary inertia), at "
+    "the link length fitted in fig5c; every edge there is a prediction of the exact "
+    "rigid-body model at assumed hardware values.",
 ]
 
 
@@ -78,6 +84,8 @@ def _build(
         return pole_evolution_panel(name, rhos=grid["rhos"])
     if name == "fig5c":
         return experiment_panel(name, model, measured, points=grid["fig5c_points"])
+    if name == "fig5r":
+        return rigid_panel(name, model)
     return table1_panel(name)
 
 

@@ -25,6 +25,8 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["rigid_counts", "rigid_eigenvalues", "rigid_shapes", "upper_bound"]
 
 _EPS = float(np.finfo(float).eps)
+#: Below this many pivots a call stays on one thread (starting threads costs more).
+_PARALLEL_WORK = 200_000
 
 
 @cache
@@ -42,7 +44,9 @@ def _arrays(chain: Chain) -> tuple[NDArray[np.float64], ...]:
 def rigid_counts(chain: Chain, lams: Any) -> NDArray[np.int64]:
     """Number of eigenvalues ``omega^2`` below each of ``lams`` (rad^2/s^2)."""
     x = np.ascontiguousarray(np.atleast_1d(np.asarray(lams, dtype=float)).ravel())
-    return np.asarray(_k().pencil_counts(*_arrays(chain), x))
+    small = x.size * chain.n < _PARALLEL_WORK
+    kernel = _k().pencil_counts_serial if small else _k().pencil_counts
+    return np.asarray(kernel(*_arrays(chain), x))
 
 
 def upper_bound(chain: Chain) -> float:
@@ -79,7 +83,9 @@ def rigid_eigenvalues(
     # every eigenvalue bisected from the same bracket [0, top]: modes(), modes(k) and
     # modes(band) give the same bits
     lo_b, hi_b = np.zeros(idx.size), np.full(idx.size, top)
-    lam = _k().pencil_bisect(*_arrays(chain), idx, lo_b, hi_b, 4 * _EPS, 400)
+    small = idx.size * chain.n * 64 < _PARALLEL_WORK
+    kernel = _k().pencil_bisect_serial if small else _k().pencil_bisect
+    lam = kernel(*_arrays(chain), idx, lo_b, hi_b, 4 * _EPS, 400)
     return np.sort(np.asarray(lam)), first
 
 

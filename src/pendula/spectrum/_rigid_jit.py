@@ -16,7 +16,13 @@ from ..core._numba import load_numba
 
 nb = load_numba()
 
-__all__ = ["pencil_count", "pencil_counts", "pencil_bisect"]
+__all__ = [
+    "pencil_count",
+    "pencil_counts",
+    "pencil_counts_serial",
+    "pencil_bisect",
+    "pencil_bisect_serial",
+]
 
 _jit = nb.njit(cache=True, error_model="numpy")
 _pjit = nb.njit(cache=True, parallel=True, error_model="numpy")
@@ -50,28 +56,46 @@ def pencil_counts(k, e, b, lams):  # pragma: no cover - compiled
     return out
 
 
+@_jit
+def pencil_counts_serial(k, e, b, lams):  # pragma: no cover - compiled
+    out = np.empty(lams.size, dtype=np.int64)
+    for j in range(lams.size):
+        out[j] = pencil_count(k, e, b, lams[j])
+    return out
+
+
 @_pjit
 def pencil_bisect(k, e, b, idx, lo, hi, rtol, maxit):  # pragma: no cover - compiled
-    # eigenvalue idx[j] (0-based) in [lo[j], hi[j]] with count(lo) <= idx < count(hi)
     out = np.empty(idx.size)
     for j in nb.prange(idx.size):
-        a = lo[j]
-        z = hi[j]
-        target = idx[j]
-        for _ in range(maxit):
-            if z - a <= rtol * z:
-                break
-            if a > 0.0 and z > 4.0 * a:
-                mid = np.sqrt(a) * np.sqrt(z)  # over decades: halve the logarithm
-            elif a == 0.0:
-                mid = z * 0.0625
-            else:
-                mid = 0.5 * (a + z)
-            if mid <= a or mid >= z:
-                break
-            if pencil_count(k, e, b, mid) > target:
-                z = mid
-            else:
-                a = mid
-        out[j] = 0.5 * (a + z)
+        out[j] = bisect_one(k, e, b, idx[j], lo[j], hi[j], rtol, maxit)
     return out
+
+
+@_jit
+def pencil_bisect_serial(k, e, b, idx, lo, hi, rtol, maxit):  # pragma: no cover - compiled
+    out = np.empty(idx.size)
+    for j in range(idx.size):
+        out[j] = bisect_one(k, e, b, idx[j], lo[j], hi[j], rtol, maxit)
+    return out
+
+
+@_jit
+def bisect_one(k, e, b, target, a, z, rtol, maxit):  # pragma: no cover - compiled
+    # eigenvalue number target (0-based) in [a, z] with count(a) <= target < count(z)
+    for _ in range(maxit):
+        if z - a <= rtol * z:
+            break
+        if a > 0.0 and z > 4.0 * a:
+            mid = np.sqrt(a) * np.sqrt(z)  # over decades: halve the logarithm
+        elif a == 0.0:
+            mid = z * 0.0625
+        else:
+            mid = 0.5 * (a + z)
+        if mid <= a or mid >= z:
+            break
+        if pencil_count(k, e, b, mid) > target:
+            z = mid
+        else:
+            a = mid
+    return 0.5 * (a + z)
