@@ -91,12 +91,12 @@ def test_frf_equals_dense_solve(rng, damping: Damping, output: str) -> None:  # 
     assert np.allclose(r, exact, rtol=1e-12, atol=0)
 
 
-def mp_response(chain: Chain, d: Damping, w: np.ndarray) -> dict[str, np.ndarray]:
+def mp_response(chain: Chain, d: Damping, w: np.ndarray, dps: int = 40) -> dict[str, np.ndarray]:
     """Angles, offsets and positions per unit cart displacement in 40-digit arithmetic,
     from the closed forms of the model (checked against the Lagrangian in sympy)."""
     import mpmath as mp
 
-    mp.mp.dps = 40
+    mp.mp.dps = dps
     n = chain.n
     F = [mp.mpf(float(x)) for x in chain.point_masses]
     ell = [mp.mpf(float(x)) for x in chain.lengths]
@@ -146,6 +146,18 @@ def mp_response(chain: Chain, d: Damping, w: np.ndarray) -> dict[str, np.ndarray
     res = {key: np.array(val) for key, val in out.items()}
     res["acceleration"] = res["position"]
     return res
+
+
+@pytest.mark.parametrize("damping", [Damping(), Damping(joints=1e-3)], ids=["undamped", "joints"])
+def test_frf_deep_in_the_gap(damping: Damping) -> None:
+    """Case II with plates and bob inertia, n = 41, in the gap (-270 to -282 dB): every
+    mass's absolute position to 1e-13 against 120-digit arithmetic."""
+    c = Chain.periodic(41, [1.0, 0.25], 1.0, payload=1e3, link_masses=0.05, bob_inertias=1e-3)
+    w = np.array([2.0, 2.4]) * c.omega0
+    exact = mp_response(c, damping, w, dps=120)["position"]
+    assert 20 * np.log10(np.abs(exact[:, -1])).max() < -260
+    r = c.frequency_response(w, output="position", masses="all", damping=damping).response
+    assert np.allclose(r, exact, rtol=1e-13, atol=0)
 
 
 def test_frf_per_acceleration_and_static_limit(rng) -> None:  # type: ignore[no-untyped-def]

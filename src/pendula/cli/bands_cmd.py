@@ -64,8 +64,14 @@ def bands(
     check_outputs([("--png", png, FIGURE_SUFFIXES)], inputs=[chain_file], force=force)
     unit = check_unit(unit)
     chain = load(chain_file)
-    lat = chain.equivalent_lattice()
-    disp = dispersion(lat)
+    lat: Any
+    if chain.is_rigid:  # rigid-body links: the string lattice with inerters
+        from ..lattice.rigid import rigid_cell
+
+        lat, disp = rigid_cell(chain), dispersion(chain)
+    else:
+        lat = chain.equivalent_lattice()
+        disp = dispersion(lat)
     fg = finite_gaps(chain)
     if png is not None:
         fig = disp.plot(unit=unit)
@@ -117,12 +123,15 @@ def bands(
     con.print("  cell springs / m w0^2:     " + fmt_list(summary["cell_springs"]))
     con.print("  cell foundation / m w0^2:  " + fmt_list(summary["cell_foundation"], kscale))
     con.print("  boundary springs / m w0^2: " + fmt_list(summary["boundary_springs"], kscale))
-    con.print(
-        "beaded-string picture (same frequencies): bead masses / m: "
-        + fmt_list(summary["string_cell_masses"])
-        + "; springs / m w0^2: "
-        + fmt_list(summary["string_cell_springs"])
-    )
+    if "cell_inertances" in summary:
+        con.print("  cell inerters / m:         " + fmt_list(summary["cell_inertances"]))
+    if "string_cell_masses" in summary:
+        con.print(
+            "beaded-string picture (same frequencies): bead masses / m: "
+            + fmt_list(summary["string_cell_masses"])
+            + "; springs / m w0^2: "
+            + fmt_list(summary["string_cell_springs"])
+        )
     for title, rows in (
         ("large-payload lattice gaps", lattice_gaps),
         ("finite chain gaps", chain_gaps),

@@ -50,7 +50,7 @@ kappa_{j+1} - w^2 b_j) u_j - kappa_{j+1} u_{j+1} = 0``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -104,10 +104,32 @@ class RigidCell:
     k: NDArray[np.float64]
     d: NDArray[np.float64]
     omega0: float
+    reference_mass: float = 1.0
 
     @property
     def period(self) -> int:
         return int(self.b.size)
+
+    @property
+    def classification(self) -> str:
+        return f"string lattice with inerters ({self.period} node(s) per cell)"
+
+    def summary(self) -> dict[str, Any]:
+        """The cell's constants over ``m`` and ``m omega0^2``, in the keys of
+        :meth:`pendula.EquivalentLattice.summary` (no foundation: the string is fixed at
+        the cart only), plus ``cell_inertances`` (over ``m``)."""
+        m = self.reference_mass
+        unit = m * self.omega0**2
+        return {
+            "classification": self.classification,
+            "period": self.period,
+            "boundary_conditions": "fixed (cart)-free",
+            "cell_masses": (self.b / m).tolist(),
+            "cell_springs": (self.k / unit).tolist(),
+            "cell_foundation": [0.0] * self.period,
+            "boundary_springs": [0.0, 0.0],
+            "cell_inertances": (self.d / m).tolist(),
+        }
 
     def bond_stiffness(self, omega: ArrayLike) -> NDArray[np.float64]:
         """``kappa_j(w) = k_j - w^2 d_j``, shape (len(omega), p)."""
@@ -145,7 +167,7 @@ def rigid_cell(chain: Chain) -> RigidCell:
     b = chain.masses[:p] + c * r + np.roll(r * (1 - c), -1)
     d = inertia / ell**2 - r * c * (1 - c)
     k = chain.g * chain.payload / ell
-    return RigidCell(b=b, k=k, d=d, omega0=chain.omega0)
+    return RigidCell(b=b, k=k, d=d, omega0=chain.omega0, reference_mass=chain.reference_mass)
 
 
 def rigid_bloch_frequencies(cell: RigidCell, beta: ArrayLike) -> NDArray[np.float64]:

@@ -66,7 +66,15 @@ def analyze(
     gaps_rad: list[tuple[float, float]] = []
     from ..lattice.bands import MAX_CELL
 
-    lat = chain.equivalent_lattice() if chain.payload > 0 else None
+    lat: Any = None
+    if chain.payload > 0 and chain.is_rigid:  # the string lattice with inerters
+        from ..lattice.rigid import rigid_cell, rigid_period
+
+        lat = rigid_cell(chain) if rigid_period(chain) <= MAX_CELL else None
+        if lat is None:
+            lines.append("no repeating cell: the chain has no Bloch band gaps to report")
+    elif chain.payload > 0:
+        lat = chain.equivalent_lattice()
     if lat is not None and lat.period > MAX_CELL:
         lines.append("no repeating cell: the chain has no Bloch band gaps to report")
     elif lat is not None:
@@ -90,7 +98,7 @@ def analyze(
             )
         from ..lattice.bands import dispersion
 
-        disp = dispersion(lat)
+        disp = dispersion(chain if chain.is_rigid else lat)
         fig = disp.plot(unit="hz")
         panels.append(
             Panel(

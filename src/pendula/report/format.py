@@ -72,6 +72,8 @@ def format_summary(summary: dict[str, Any]) -> str:
         f"cell foundation springs / (m w0^2): {fmt_list(summary['cell_foundation'], kscale)}",
         f"boundary springs / (m w0^2): {fmt_list(summary['boundary_springs'], kscale)}",
     ]
+    if "cell_inertances" in summary:
+        lines.append(f"cell inerters / m: {fmt_list(summary['cell_inertances'])}")
     if "string_cell_masses" in summary:
         lines.append(
             "beaded-string picture (same frequencies): bead masses / m: "
