@@ -133,8 +133,8 @@ def _first_rigid_field(chain: Chain) -> tuple[str, Any]:
 
 #: Analyses that support rigid-body links (for the refusal's message).
 SUPPORTED = (
-    "modes, sturm_count, frequency_response (every damping but modal), band_gaps, "
-    "dispersion, complex_bands, finite_gaps"
+    "modes, sturm_count, frequency_response and steady_state (every damping but modal), "
+    "band_gaps, dispersion, complex_bands, finite_gaps, analyze"
 )
 
 
@@ -148,8 +148,9 @@ def require_point_masses(chain: Chain, analysis: str) -> None:
     Traceback (most recent call last):
     ...
     pendula.core.errors.ParameterError: link_masses must be 0 for simulate (point-mass chains \
-only; rigid-body links are supported by modes, sturm_count, frequency_response (every damping \
-but modal), band_gaps, dispersion, complex_bands, finite_gaps) (got 0.1)
+only; rigid-body links are supported by modes, sturm_count, frequency_response and \
+steady_state (every damping but modal), band_gaps, dispersion, complex_bands, finite_gaps, \
+analyze) (got 0.1)
     """
     if chain.is_rigid:
         key, val = _first_rigid_field(chain)
