@@ -137,13 +137,13 @@ def rigid_study(
         ("linkage", "cylinder"),
         ("lumped", "sphere"),
     ),
-) -> dict[str, Any]:
+) -> dict[Any, Any]:
     """Gap edges (Hz) against the plate's mass fraction for each ``(reading, bobs)``
     variant: ``{"fractions": f, "point_mass": {...}, (reading, bobs): {"lattice": (k, 2),
     "finite_chain": (k, 2)}}``; NaN where a variant has no valid chain."""
     model = model or ExperimentModel()
     f = np.linspace(0.0, 0.25, 11) if fractions is None else np.asarray(fractions, dtype=float)
-    out: dict[str, Any] = {"fractions": f, "point_mass": model.gaps_hz()}
+    out: dict[Any, Any] = {"fractions": f, "point_mass": model.gaps_hz()}
     for reading, bobs in variants:
         lat = np.full((f.size, 2), np.nan)
         fin = np.full((f.size, 2), np.nan)
@@ -162,7 +162,7 @@ def rigid_study(
     return out
 
 
-def shifts_summary(study: dict[str, Any]) -> dict[str, tuple[float, float]]:
+def shifts_summary(study: dict[Any, Any]) -> dict[str, tuple[float, float]]:
     """The range of each edge's relative shift (%) from the point-mass model over every
     variant and fraction: ``{"lattice low": (min, max), ...}``."""
     pm = study["point_mass"]
