@@ -160,6 +160,21 @@ def test_frf_deep_in_the_gap(damping: Damping) -> None:
     assert np.allclose(r, exact, rtol=1e-13, atol=0)
 
 
+@pytest.mark.parametrize("output", ["angle", "offset", "position"])
+def test_modal_damping_equals_dense_solve(rng, output: str) -> None:  # type: ignore[no-untyped-def]
+    c = rigid_random(rng, 6)
+    d = Damping.modal(0.03)
+    M, _, K, f, _, L = dense_phi(c, Damping())
+    C = d.phi_damping_matrix(c)  # M P diag(2 zeta w) P^T M from the dense model
+    w = np.array([0.5, 2.0, 7.0, 20.0])
+    phi = np.array([np.linalg.solve(K - x**2 * M + 1j * x * C, -(x**2) * f) for x in w])
+    u = phi @ L.T
+    ref = {"angle": phi, "offset": u, "position": 1 - u}[output]
+    r = c.frequency_response(w, output=output, masses="all", damping=d).response
+    err = np.abs(r - ref).max(axis=1) / np.abs(ref).max(axis=1)
+    assert err.max() < 1e-10
+
+
 def test_frf_per_acceleration_and_static_limit(rng) -> None:  # type: ignore[no-untyped-def]
     c = rigid_random(rng, 3)
     r = c.frequency_response([0.0, 2.0], output="angle", masses="all", input="acceleration")
@@ -224,8 +239,6 @@ def test_unsupported_analyses_refuse_rigid_chains(rng) -> None:  # type: ignore[
     c = rigid_random(rng, 3)
     with pytest.raises(ParameterError, match="link_masses"):
         c.frequency_response([1.0], equivalent=True)
-    with pytest.raises(ParameterError, match="damping"):
-        c.frequency_response([1.0], damping=Damping.modal(0.02))
     with pytest.raises(ParameterError, match="link_masses"):
         c.transfer_function_poles()
     with pytest.raises(ParameterError, match="link_masses"):

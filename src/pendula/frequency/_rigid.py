@@ -12,7 +12,8 @@ velocities; joint dampers on the relative angles, ``C_J = T^T C_phi T`` pentadia
 Row sums: ``K_u 1 = k_1 e_1``, ``M_u 1 = b - e_1 e_1`` (the first link's inertial coupling
 to the cart), ``C_J 1 = T^T C_phi e_1 / l_1``; so the right-hand side of ``X`` is
 ``(k_1 + w^2 e_1) e_1 + i w (alpha (b - e_1 e_1) + beta k_1 e_1 + C_J 1)``: the cart drives
-the first joint through the first link's spring *and* its inertia. Each output comes from
+the first joint through the first link's spring *and* its inertia. A modal damping ratio is
+a modal sum over the shapes of :mod:`pendula.spectrum._rigid`. Each output comes from
 its own solve (no ``x - u`` formed), ``phi`` from the better conditioned difference.
 
 Without joint dampers the same system is the beaded string of node masses ``b`` and springs
@@ -30,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..core._numba import threads
-from ..core.errors import ParameterError
+from ..core.units import check_memory
 from ..model.damping import Damping
 from .response import Response
 
@@ -99,12 +100,7 @@ def rigid_response(
     """``(X, u, phi, resonant)`` per unit cart displacement at masses ``idx`` (0-based,
     ascending), as :func:`pendula.frequency.response.string_response` for point masses."""
     if damping.zeta > 0:
-        raise ParameterError(
-            "damping",
-            "joints, drag or Rayleigh damping for a chain with rigid-body links (modal "
-            "damping is not supported for them yet)",
-            f"zeta={damping.zeta:g}",
-        )
+        return _rigid_modal(chain, omegas, idx, damping.zeta)
     lengths = np.ascontiguousarray(chain.lengths, dtype=float)
     idx = np.ascontiguousarray(idx, dtype=np.int64)
     w = np.ascontiguousarray(omegas, dtype=float)
@@ -133,3 +129,31 @@ def rigid_response(
     parts = [np.ascontiguousarray(a, dtype=float) for a in rigid_parts_u(chain, damping)]
     X, u, phi, flag = _kernel()(*parts, w, lengths, idx, threads())
     return X, u, phi, np.asarray(flag)
+
+
+def _rigid_modal(
+    chain: Chain, omegas: NDArray[np.float64], idx: NDArray[np.int64], zeta: float
+) -> Response:
+    """Modal superposition (O(n^2) for the shapes): ``M_u``-normalised shapes ``v_k``, the
+    cart driving mode ``k`` through ``gamma_k = v_k^T b``, so ``u / x'' = sum_k v_k gamma_k /
+    (w_k^2 - w^2 + 2 i zeta w_k w)`` and ``X = x - u`` (the modal sum cancels where a mass
+    is still: modal damping fills the gap anyway)."""
+    n = chain.n
+    check_memory(8.0 * n * n * 4, f"modal damping of {n} modes")
+    m = chain.modes(shapes=True)
+    assert m.offsets is not None and m.angles is not None
+    wk = np.asarray(m.omega, dtype=float)
+    gamma = m.offsets @ chain.linear().rigid.b
+    cu = m.offsets[:, idx] * gamma[:, None]  # (mode, mass): residues of u / x''
+    cp = m.angles[:, idx] * gamma[:, None]
+    nf = omegas.size
+    X = np.empty((nf, idx.size), dtype=complex)
+    u = np.empty_like(X)
+    phi = np.empty_like(X)
+    for start in range(0, nf, 64):
+        w = omegas[start : start + 64, None]
+        h = -(w**2) / (wk**2 - w**2 + 2j * zeta * wk * w)  # per unit displacement
+        u[start : start + 64] = h @ cu
+        phi[start : start + 64] = h @ cp
+        X[start : start + 64] = 1.0 - u[start : start + 64]
+    return X, u, phi, np.zeros(nf, dtype=bool)

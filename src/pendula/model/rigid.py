@@ -133,7 +133,7 @@ def _first_rigid_field(chain: Chain) -> tuple[str, Any]:
 
 #: Analyses that support rigid-body links (for the refusal's message).
 SUPPORTED = (
-    "modes, sturm_count, frequency_response and steady_state (every damping but modal), "
+    "modes, sturm_count, frequency_response and steady_state (every damping), "
     "band_gaps, dispersion, complex_bands, finite_gaps, analyze"
 )
 
@@ -149,8 +149,8 @@ def require_point_masses(chain: Chain, analysis: str) -> None:
     ...
     pendula.core.errors.ParameterError: link_masses must be 0 for simulate (point-mass chains \
 only; rigid-body links are supported by modes, sturm_count, frequency_response and \
-steady_state (every damping but modal), band_gaps, dispersion, complex_bands, finite_gaps, \
-analyze) (got 0.1)
+steady_state (every damping), band_gaps, dispersion, complex_bands, finite_gaps, analyze) \
+(got 0.1)
     """
     if chain.is_rigid:
         key, val = _first_rigid_field(chain)
