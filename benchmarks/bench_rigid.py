@@ -33,7 +33,7 @@ def main() -> None:
     print(header)
     for n in (100, 1000, 10_000, 100_000):
         pm = Chain.periodic(n, [1.0, 0.25], 0.1, payload=1e3)
-        rg = pm.with_(link_masses=0.02, bob_inertias=[1e-4, 2e-5])
+        rg = pm.with_(link_masses=0.02, bob_inertias=np.tile([1e-4, 2e-5], n // 2))
         w = np.linspace(0.1, 3.0, nf) * pm.omega0
         shifts = (np.linspace(0.1, 3.0, 64) * pm.omega0) ** 2
         for c in (pm, rg):  # compile once (cached on disk afterwards)

@@ -89,3 +89,15 @@ def test_cli_reads_rigid_chain_files(tmp_path) -> None:  # type: ignore[no-untyp
     assert np.allclose([gaps[0]["low_rad_s"], gaps[0]["high_rad_s"]], c.band_gaps()[0])
     proc = _cli("simulate", str(path), cwd=tmp_path)
     assert proc.returncode != 0 and "link_masses" in proc.stderr
+
+
+def test_the_reports_conclusion_holds() -> None:
+    """fig5r states that no variant raises the lower edge as far as the measurement: check
+    it on the study the report is made of."""
+    from pendula.paper.experiment_rigid import MEASURED_SHIFT, rigid_panel, shifts_summary
+
+    sh = shifts_summary(rigid_study())
+    assert max(sh["lattice low"][1], sh["finite_chain low"][1]) < MEASURED_SHIFT[0] / 2
+    panel = rigid_panel()
+    assert "do not bring the model's gap" in panel.text and len(panel.rows) == 5
+    assert all(r.kind == "note" for r in panel.rows)  # predictions, none judged or fitted

@@ -319,6 +319,24 @@ def rigid_panel(name: str = "fig5r", model: ExperimentModel | None = None) -> An
             "Fitted: the link length 4.81 cm (fig5c, point-mass lattice edge at 13.1 Hz). "
             "Predicted: every edge on this page. The rigid-body model is exact (tridiagonal "
             "M in the joints' coordinates, verified against a sympy Lagrangian).",
+            "",
+            f"Result: at the physical estimate the large-payload gap is {lat[0]:.2f}-"
+            f"{lat[1]:.2f} Hz ({pct(lat[0], pm['lattice'][0])}, "
+            f"{pct(lat[1], pm['lattice'][1])} from the point-mass {pm['lattice'][0]:.2f}-"
+            f"{pm['lattice'][1]:.2f} Hz) and the finite chain's {fin[0]:.2f}-{fin[1]:.2f} Hz "
+            f"(point-mass {pm['finite_chain'][0]:.2f}-{pm['finite_chain'][1]:.2f} Hz). Over "
+            "every variant the lattice's lower edge moves by {:+.1f}..{:+.1f} % and its upper "
+            "edge by {:+.1f}..{:+.1f} % (finite chain: {:+.1f}..{:+.1f} %, {:+.1f}..{:+.1f} %)"
+            "; the measured edges lie {:+.1f} % and {:+.1f} % above the simulated ones. So "
+            "rigid-body effects at physical values do not bring the model's gap to the "
+            "measured 14.7-26.5 Hz: no variant raises the lower edge by more than {:.0f} %. "
+            "The edge ratio, which needs no fitted length, is {:.3f} for the lattice at the "
+            "estimate (point masses {:.3f}; measured {:.3f}).".format(
+                *sh["lattice low"], *sh["lattice high"], *sh["finite_chain low"],
+                *sh["finite_chain high"], *MEASURED_SHIFT,
+                np.ceil(max(sh["lattice low"][1], sh["finite_chain low"][1])),
+                lat[1] / lat[0], pm["lattice"][1] / pm["lattice"][0], meas,
+            ),
         ]
-    )
+    )  # fmt: skip
     return Panel(name, "experiment re-examined: rigid-body links and bobs", fig, data, rows, text)
