@@ -268,3 +268,45 @@ def test_modal_participation_sums_to_the_static_tilt(rng) -> None:  # type: igno
     c = rigid_random(rng, 8)
     p = participation(c, k=c.n)
     assert np.sum(p.residues / p.omega**2) == pytest.approx(c.total_length / c.g, rel=1e-12)
+
+
+@pytest.mark.parametrize("trial", range(4))
+def test_frequencies_to_full_relative_accuracy(trial: int) -> None:
+    """Masses 1e+-4, lengths 1e-2..10, rigid-body fields over decades, payload 0 or 1e12
+    times the largest mass: every frequency to a few ulps of an 80-digit eigensolve of
+    the pencil (Cholesky-reduced in mpmath)."""
+    import mpmath as mp
+
+    rng = np.random.default_rng(100 + trial)
+    n = 6
+    m, ell = 10 ** rng.uniform(-4, 4, n), 10 ** rng.uniform(-2, 1, n)
+    c = Chain(
+        m, ell, payload=(trial % 2) * 1e12 * m.max(), link_masses=m * 10 ** rng.uniform(-3, 0, n),
+        link_centers=rng.uniform(0, 1, n), link_inertias=m * ell**2 * 10 ** rng.uniform(-4, -1, n),
+        bob_inertias=m * ell**2 * 10 ** rng.uniform(-4, -1, n),
+    )  # fmt: skip
+    mp.mp.dps = 80
+    Mu, Ku = mp.zeros(n, n), mp.zeros(n, n)
+    # the same closed forms as mp_response, in exact arithmetic from the chain's fields
+    F = [mp.mpf(float(x)) for x in c.point_masses]
+    L = [mp.mpf(float(x)) for x in c.lengths]
+    r = [mp.mpf(float(x)) for x in c.link_masses]
+    cc = [mp.mpf(float(x)) for x in c.link_centers]
+    rot = [
+        (mp.mpf(float(a)) + mp.mpf(float(b))) / L[j] ** 2
+        for j, (a, b) in enumerate(zip(c.link_inertias, c.bob_inertias, strict=True))
+    ]
+    T = [sum(F[j:]) + sum(r[j + 1 :]) + cc[j] * r[j] for j in range(n)]
+    k = [mp.mpf(c.g) * T[j] / L[j] for j in range(n)]
+    e = [r[j] * cc[j] * (1 - cc[j]) - rot[j] for j in range(n)]
+    b = [F[i] + cc[i] * r[i] + ((1 - cc[i + 1]) * r[i + 1] if i + 1 < n else 0) for i in range(n)]
+    for i in range(n):
+        nx = i + 1 < n
+        Mu[i, i] = b[i] - e[i] - (e[i + 1] if nx else 0)
+        Ku[i, i] = k[i] + (k[i + 1] if nx else 0)
+        if nx:
+            Mu[i, i + 1] = Mu[i + 1, i] = e[i + 1]
+            Ku[i, i + 1] = Ku[i + 1, i] = -k[i + 1]
+    Li = mp.inverse(mp.cholesky(Mu))
+    ref = np.sqrt(np.array(sorted(float(x) for x in mp.eigsy(Li * Ku * Li.T, eigvals_only=True))))
+    assert np.allclose(c.modes().omega, ref, rtol=8 * np.finfo(float).eps, atol=0)

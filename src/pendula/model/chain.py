@@ -263,11 +263,16 @@ class Chain:
     def is_rigid(self) -> bool:
         """True when any link has mass or inertia, or any bob inertia (the rigid-body model
         of :mod:`pendula.model.rigid`); False for the paper's point-mass chain."""
-        return bool(
-            np.any(self.link_masses > 0)
-            or np.any(self.link_inertias > 0)
-            or np.any(self.bob_inertias > 0)
-        )
+        cached = self.__dict__.get("_is_rigid")
+        if cached is None:
+
+            def positive(a: NDArray[np.float64]) -> bool:
+                # a scalar broadcast (the default) is checked without an O(n) temporary
+                return bool(a[0] > 0) if a.strides == (0,) else bool(np.any(a > 0))
+
+            cached = any(positive(getattr(self, k)) for k in RIGID_FIELDS if k != "link_centers")
+            object.__setattr__(self, "_is_rigid", cached)
+        return bool(cached)
 
     @property
     def n(self) -> int:
