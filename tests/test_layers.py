@@ -122,7 +122,7 @@ def test_no_module_imports_from_a_higher_layer(module):
 def test_import_pendula_stays_light():
     code = (
         "import sys, pendula; heavy = ['matplotlib', 'xarray', 'numba', 'scipy.optimize', "
-        "'sympy', 'dask', 'zarr']; print([m for m in heavy if m in sys.modules])"
+        "'sympy', 'dask', 'zarr', 'pinocchio']; print([m for m in heavy if m in sys.modules])"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

@@ -85,6 +85,11 @@ _LAZY: dict[str, tuple[str, str | None]] = {
     # time
     "Simulation": ("time.simulate", "Simulation"),
     "simulate": ("time.simulate", "simulate"),
+    "RigidBodies": ("time.bodies", "RigidBodies"),
+    "RigidSimulation": ("time.rigid", "RigidSimulation"),
+    "simulate_rigid": ("time.rigid", "simulate_rigid"),
+    "SphericalSimulation": ("time.spherical", "SphericalSimulation"),
+    "simulate_spherical": ("time.spherical", "simulate_spherical"),
     "SpectralDispersion": ("time.fft2d", "SpectralDispersion"),
     "spectral_dispersion": ("time.fft2d", "spectral_dispersion"),
     "simulate_for_dispersion": ("time.fft2d", "simulate_for_dispersion"),

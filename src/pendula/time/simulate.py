@@ -27,6 +27,7 @@ from ..core.units import check_memory
 from ..model.damping import Damping, as_damping
 from ._integrate import ivp, rk4
 from ._newmark import newmark, newmark_substeps, top_frequency
+from .bodies import RigidBodies
 from .excitations import Excitation, as_excitation
 from .simulation import Simulation
 
@@ -200,6 +201,10 @@ def simulate(
         raise ParameterError("method", "'newmark' or 'dop853' for linear runs", method)
     if nonlinear and (d.alpha or d.beta):
         raise ParameterError("damping", "joint dampers and drag only for nonlinear runs")
+    if nonlinear and not (bodies := RigidBodies.from_chain(chain)).is_point_mass:
+        from .rigid import simulate_rigid  # links with mass or inertia: O(n) rigid bodies
+
+        return simulate_rigid(chain, tt, exc, bodies, d, p0, v0, method, rt, at, sub_in)
     if method == "rk4":  # the cart's acceleration and velocity at every half step
         nbytes = 8.0 * tt.size * (4 * n + 8 + 4 * (sub_in or 1))
         _memory(

@@ -1,0 +1,356 @@
+"""numba kernels of the nonlinear dynamics of spherical chains in 3D (internal; imported on
+first use only).
+
+Each link swings about a 2-DOF spherical joint; its direction (z up) is
+``e = (-sin a cos b, -sin b, -cos a cos b)`` in absolute Cardan angles ``(a, b)`` = (alpha,
+beta) (``b = 0``: the planar chain in the x-z plane with ``phi = a``; ``a = 0``: in the y-z
+plane with ``phi = b``). The tangents ``t_a = (-cos a, 0, sin a)`` and
+``t_b = (sin a sin b, -cos b, cos a sin b)`` are orthonormal and normal to ``e``;
+``e' = cos b a' t_a + b' t_b`` and the tangential part of ``e''`` is
+``xi_1 t_a + xi_2 t_b`` with ``xi_1 = cos b a'' - 2 sin b a' b'`` and
+``xi_2 = b'' + sin b cos b a'^2``; the angles are singular only where ``cos b = 0`` (a link
+horizontal along y), far from the hanging state.
+
+A body (link and bob) is symmetric about its axis and its spin about that axis is free and
+decoupled (the joints are ball joints: no torque about the axis; an axisymmetric body keeps
+its axial spin), taken zero: the angular velocity is ``e x e'`` and only the transverse
+inertia acts. The recursion is the articulated-body algorithm for ball joints: the force
+on the subchain below joint ``k`` is ``F_k = A_k a_k + b_k`` with a 3 x 3 articulated mass;
+the moment balance about joint ``k`` in the tangent plane is a 2 x 2 solve. Joint dampers
+act through the Rayleigh function ``1/2 sum c_k |w_k - w_{k-1}|^2`` on the links' angular
+velocities ``w_k``; drag is horizontal on each bob's absolute velocity. O(n) per
+evaluation.
+"""
+
+import numpy as np
+
+from ..core._numba import load_numba
+
+nb = load_numba()
+
+__all__ = ["rhs", "rhs_alloc", "rk4"]
+
+# wk columns: 0-5 G (2 x 3, row major), 6-7 eta, 8-11 sin a, cos a, sin b, cos b,
+# 12-17 A (a00 a01 a02 a11 a12 a22), 18-20 b, 21-23 omega, 24-25 drag force
+NW = 27
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def rhs(al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd, wk, force, oa, ob):
+    n = al.size
+    damped = False
+    dragged = False
+    for i in range(n):
+        if c[i] != 0.0:
+            damped = True
+        if cd[i] != 0.0:
+            dragged = True
+    vx = xd
+    vy = yd
+    for i in range(n):
+        sa = np.sin(al[i])
+        ca = np.cos(al[i])
+        sb = np.sin(be[i])
+        cb = np.cos(be[i])
+        wk[i, 8] = sa
+        wk[i, 9] = ca
+        wk[i, 10] = sb
+        wk[i, 11] = cb
+        # e' = cb a' t_a + b' t_b
+        p = cb * da[i]
+        q = db[i]
+        edx = -p * ca + q * sa * sb
+        edy = -q * cb
+        edz = p * sa + q * ca * sb
+        if damped:
+            ex, ey, ez = -sa * cb, -sb, -ca * cb
+            wk[i, 21] = ey * edz - ez * edy
+            wk[i, 22] = ez * edx - ex * edz
+            wk[i, 23] = ex * edy - ey * edx
+        if dragged:
+            vx += l[i] * edx
+            vy += l[i] * edy
+            wk[i, 24] = -cd[i] * vx
+            wk[i, 25] = -cd[i] * vy
+        else:
+            wk[i, 24] = 0.0
+            wk[i, 25] = 0.0
+    a00 = 0.0
+    a01 = 0.0
+    a02 = 0.0
+    a11 = 0.0
+    a12 = 0.0
+    a22 = 0.0
+    b0 = 0.0
+    b1 = 0.0
+    b2 = 0.0
+    for k in range(n - 1, -1, -1):
+        sa = wk[k, 8]
+        ca = wk[k, 9]
+        sb = wk[k, 10]
+        cb = wk[k, 11]
+        ex, ey, ez = -sa * cb, -sb, -ca * cb
+        t0x, t0y, t0z = -ca, 0.0, sa
+        t1x, t1y, t1z = sa * sb, -cb, ca * sb
+        w2 = cb * cb * da[k] * da[k] + db[k] * db[k]
+        lk = l[k]
+        # A t_a, A t_b, A e
+        p0x = a00 * t0x + a01 * t0y + a02 * t0z
+        p0y = a01 * t0x + a11 * t0y + a12 * t0z
+        p0z = a02 * t0x + a12 * t0y + a22 * t0z
+        p1x = a00 * t1x + a01 * t1y + a02 * t1z
+        p1y = a01 * t1x + a11 * t1y + a12 * t1z
+        p1z = a02 * t1x + a12 * t1y + a22 * t1z
+        pex = a00 * ex + a01 * ey + a02 * ez
+        pey = a01 * ex + a11 * ey + a12 * ez
+        pez = a02 * ex + a12 * ey + a22 * ez
+        ll = lk * lk
+        d00 = inertia[k] + ll * (t0x * p0x + t0y * p0y + t0z * p0z)
+        d01 = ll * (t0x * p1x + t0y * p1y + t0z * p1z)
+        d11 = inertia[k] + ll * (t1x * p1x + t1y * p1y + t1z * p1z)
+        # q = ms g_vec + l^2 w2 A e - l b + l f + tau x e
+        fx = wk[k, 24]
+        fy = wk[k, 25]
+        qx = ll * w2 * pex - lk * b0 + lk * fx
+        qy = ll * w2 * pey - lk * b1 + lk * fy
+        qz = -ms[k] * g + ll * w2 * pez - lk * b2
+        if damped:
+            tx = -c[k] * wk[k, 21]
+            ty = -c[k] * wk[k, 22]
+            tz = -c[k] * wk[k, 23]
+            if k > 0:
+                tx += c[k] * wk[k - 1, 21]
+                ty += c[k] * wk[k - 1, 22]
+                tz += c[k] * wk[k - 1, 23]
+            if k + 1 < n:
+                tx += c[k + 1] * (wk[k + 1, 21] - wk[k, 21])
+                ty += c[k + 1] * (wk[k + 1, 22] - wk[k, 22])
+                tz += c[k + 1] * (wk[k + 1, 23] - wk[k, 23])
+            qx += ty * ez - tz * ey
+            qy += tz * ex - tx * ez
+            qz += tx * ey - ty * ex
+        r0 = t0x * qx + t0y * qy + t0z * qz
+        r1 = t1x * qx + t1y * qy + t1z * qz
+        det = d00 * d11 - d01 * d01
+        i00 = d11 / det
+        i01 = -d01 / det
+        i11 = d00 / det
+        eta0 = i00 * r0 + i01 * r1
+        eta1 = i01 * r0 + i11 * r1
+        # w = ms T + l A T (columns w0, w1)
+        w0x = ms[k] * t0x + lk * p0x
+        w0y = ms[k] * t0y + lk * p0y
+        w0z = ms[k] * t0z + lk * p0z
+        w1x = ms[k] * t1x + lk * p1x
+        w1y = ms[k] * t1y + lk * p1y
+        w1z = ms[k] * t1z + lk * p1z
+        # G = D^-1 w^T
+        g0x = i00 * w0x + i01 * w1x
+        g0y = i00 * w0y + i01 * w1y
+        g0z = i00 * w0z + i01 * w1z
+        g1x = i01 * w0x + i11 * w1x
+        g1y = i01 * w0y + i11 * w1y
+        g1z = i01 * w0z + i11 * w1z
+        # b_k = w eta - w2 (ms e + l A e) + b - mu g_vec - f
+        b0 = w0x * eta0 + w1x * eta1 - w2 * (ms[k] * ex + lk * pex) + b0 - fx
+        b1 = w0y * eta0 + w1y * eta1 - w2 * (ms[k] * ey + lk * pey) + b1 - fy
+        b2 = w0z * eta0 + w1z * eta1 - w2 * (ms[k] * ez + lk * pez) + b2 + mu[k] * g
+        # A_k = mu 1 + A - w G
+        a00 = mu[k] + a00 - (w0x * g0x + w1x * g1x)
+        a01 = a01 - (w0x * g0y + w1x * g1y)
+        a02 = a02 - (w0x * g0z + w1x * g1z)
+        a11 = mu[k] + a11 - (w0y * g0y + w1y * g1y)
+        a12 = a12 - (w0y * g0z + w1y * g1z)
+        a22 = mu[k] + a22 - (w0z * g0z + w1z * g1z)
+        wk[k, 0] = g0x
+        wk[k, 1] = g0y
+        wk[k, 2] = g0z
+        wk[k, 3] = g1x
+        wk[k, 4] = g1y
+        wk[k, 5] = g1z
+        wk[k, 6] = eta0
+        wk[k, 7] = eta1
+        wk[k, 12] = a00
+        wk[k, 13] = a01
+        wk[k, 14] = a02
+        wk[k, 15] = a11
+        wk[k, 16] = a12
+        wk[k, 17] = a22
+        wk[k, 18] = b0
+        wk[k, 19] = b1
+        wk[k, 20] = b2
+    ax = xdd
+    ay = ydd
+    az = 0.0
+    for k in range(n):
+        xi0 = wk[k, 6] - (wk[k, 0] * ax + wk[k, 1] * ay + wk[k, 2] * az)
+        xi1 = wk[k, 7] - (wk[k, 3] * ax + wk[k, 4] * ay + wk[k, 5] * az)
+        fx = wk[k, 12] * ax + wk[k, 13] * ay + wk[k, 14] * az + wk[k, 18]
+        fy = wk[k, 13] * ax + wk[k, 15] * ay + wk[k, 16] * az + wk[k, 19]
+        fz = wk[k, 14] * ax + wk[k, 16] * ay + wk[k, 17] * az + wk[k, 20]
+        force[k] = np.sqrt(fx * fx + fy * fy + fz * fz)
+        sa = wk[k, 8]
+        ca = wk[k, 9]
+        sb = wk[k, 10]
+        cb = wk[k, 11]
+        w2 = cb * cb * da[k] * da[k] + db[k] * db[k]
+        oa[k] = (xi0 + 2.0 * sb * da[k] * db[k]) / cb
+        ob[k] = xi1 - sb * cb * da[k] * da[k]
+        lk = l[k]
+        # a_{k+1} = a_k + l (xi0 t_a + xi1 t_b - w2 e)
+        ax += lk * (-xi0 * ca + xi1 * sa * sb + w2 * sa * cb)
+        ay += lk * (-xi1 * cb + w2 * sb)
+        az += lk * (xi0 * sa + xi1 * ca * sb + w2 * ca * cb)
+
+
+@nb.njit(cache=True)
+def rhs_alloc(al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd):
+    n = al.size
+    oa = np.empty(n)
+    ob = np.empty(n)
+    wk = np.zeros((n, NW))
+    rhs(al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd, wk, np.empty(n), oa, ob)
+    return oa, ob
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def _stage(y, v, hy, ky, hv, kv, yt, vt, n):
+    for i in range(2 * n):
+        yt[i] = y[i] + hy * ky[i]
+        vt[i] = v[i] + hv * kv[i]
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest, w_rest, limit):
+    # y = (alpha, beta) stacked (2n), v their rates; acc, vel (samples, 2): the cart's x and
+    # y acceleration and velocity at every half step. Statuses as the planar kernels, plus
+    # 3: a link reached the angles' singularity (|cos beta| < 1e-6).
+    n = y0.size // 2
+    y_out = np.zeros((nout, 2 * n))
+    v_out = np.zeros((nout, 2 * n))
+    y = y0.copy()
+    v = v0.copy()
+    y_out[0] = y
+    v_out[0] = v
+    wk = np.zeros((n, NW))
+    f = np.empty(n)
+    k1 = np.empty(2 * n)
+    k2 = np.empty(2 * n)
+    k3 = np.empty(2 * n)
+    k4 = np.empty(2 * n)
+    yt = np.empty(2 * n)
+    vt = np.empty(2 * n)
+    v2 = np.empty(2 * n)
+    v3 = np.empty(2 * n)
+    h = dt
+    step = 0
+    for o in range(1, nout):
+        for _ in range(substeps):
+            j = 2 * step
+            rhs(
+                y[:n],
+                y[n:],
+                v[:n],
+                v[n:],
+                acc[j, 0],
+                acc[j, 1],
+                vel[j, 0],
+                vel[j, 1],
+                mu,
+                ms,
+                inertia,
+                l,
+                g,
+                c,
+                cd,
+                wk,
+                f,
+                k1[:n],
+                k1[n:],
+            )
+            ratio = 0.0
+            spin = 0.0
+            for i in range(n):
+                ratio = max(ratio, f[i] / rest[i])
+                if abs(np.cos(y[n + i])) < 1e-6:
+                    return y_out[:o], v_out[:o], 3, step, 0.0
+            for i in range(2 * n):
+                spin = max(spin, abs(v[i]))
+            w = w_rest * np.sqrt(ratio) + spin
+            if not np.isfinite(w):
+                return y_out[:o], v_out[:o], 2, step, w
+            if h * w > limit:
+                return y_out[:o], v_out[:o], 1, step, w
+            _stage(y, v, 0.5 * h, v, 0.5 * h, k1, yt, v2, n)
+            rhs(
+                yt[:n],
+                yt[n:],
+                v2[:n],
+                v2[n:],
+                acc[j + 1, 0],
+                acc[j + 1, 1],
+                vel[j + 1, 0],
+                vel[j + 1, 1],
+                mu,
+                ms,
+                inertia,
+                l,
+                g,
+                c,
+                cd,
+                wk,
+                f,
+                k2[:n],
+                k2[n:],
+            )
+            _stage(y, v, 0.5 * h, v2, 0.5 * h, k2, yt, v3, n)
+            rhs(
+                yt[:n],
+                yt[n:],
+                v3[:n],
+                v3[n:],
+                acc[j + 1, 0],
+                acc[j + 1, 1],
+                vel[j + 1, 0],
+                vel[j + 1, 1],
+                mu,
+                ms,
+                inertia,
+                l,
+                g,
+                c,
+                cd,
+                wk,
+                f,
+                k3[:n],
+                k3[n:],
+            )
+            _stage(y, v, h, v3, h, k3, yt, vt, n)
+            rhs(
+                yt[:n],
+                yt[n:],
+                vt[:n],
+                vt[n:],
+                acc[j + 2, 0],
+                acc[j + 2, 1],
+                vel[j + 2, 0],
+                vel[j + 2, 1],
+                mu,
+                ms,
+                inertia,
+                l,
+                g,
+                c,
+                cd,
+                wk,
+                f,
+                k4[:n],
+                k4[n:],
+            )
+            for i in range(2 * n):
+                y[i] += h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + vt[i])
+                v[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
+            step += 1
+        y_out[o] = y
+        v_out[o] = v
+    return y_out, v_out, 0, step, 0.0
