@@ -1,0 +1,217 @@
+"""Cross-check of the rigid-body chains (planar and spherical) against Pinocchio.
+
+The same chain is built as a Pinocchio model (``benchmarks/pinocchio_chain.py``); mass
+matrices (CRBA), forward dynamics (ABA, and the constrained formulation with the cart's
+prismatic joints), linearised frequencies and trajectories must agree to 1e-10 relative
+(1e-8 rad for trajectories over 1 s)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.linalg import eigh
+
+from pendula import Chain, Harmonic, RigidBodies, ToneBurst, simulate_rigid, simulate_spherical
+from pendula.time import _rigid_jit, _spherical_jit
+from pendula.time.bodies import (
+    body_constants,
+    gravity_stiffness,
+    planar_mass_matrix,
+    spherical_mass_matrix,
+)
+
+pin = pytest.importorskip("pinocchio")
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+import pinocchio_chain as pc  # noqa: E402
+
+SIZES = [1, 2, 3, 7, 20, 50]
+G = 9.81
+
+
+def _random(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray, RigidBodies]:
+    masses = rng.uniform(0.3, 2.0, n)
+    masses[-1] += rng.uniform(0.5, 3.0)  # a payload
+    lengths = rng.uniform(0.2, 1.5, n)
+    bodies = RigidBodies.of(
+        n,
+        link_masses=rng.uniform(0.0, 1.0, n),
+        link_centers=rng.uniform(0.0, 1.0, n),
+        link_inertias=rng.uniform(0.0, 0.1, n),
+        bob_inertias=rng.uniform(0.0, 0.1, n),
+    )
+    return masses, lengths, bodies
+
+
+def _rel(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+
+
+def _difference(n: int) -> np.ndarray:
+    return np.eye(n) - np.eye(n, k=-1)  # q = D phi (relative angles)
+
+
+@pytest.mark.parametrize("n", SIZES)
+def test_planar_mass_matrix_and_forward_dynamics(rng, n: int) -> None:
+    m, ell, b = _random(rng, n)
+    mu, ms, inertia = body_constants(b, m, ell)
+    model, _ = pc.chain_model(m, ell, b)
+    data = model.createData()
+    cmodel, _ = pc.chain_model(m, ell, b, cart=True)
+    cdata = cmodel.createData()
+    d = _difference(n)
+    c, cd = rng.uniform(0, 0.3, n), rng.uniform(0, 0.5, n)
+    for _ in range(3):
+        phi, dphi = rng.uniform(-1.2, 1.2, n), rng.uniform(-2, 2, n)
+        xdd, xd = rng.uniform(-3, 3), rng.uniform(-1, 1)
+        q, v = d @ phi, d @ dphi
+        # mass matrix in the absolute angles: D^T M_pin D
+        qdd_c, m_pin = pc.constrained_accelerations(cmodel, cdata, q, v, [xdd], [xd], G)
+        assert _rel(d.T @ m_pin @ d, planar_mass_matrix(b, m, ell, phi)) < 1e-10
+        # undamped: ABA (gravity g - a in the cart's frame), constrained form, kernel
+        ours = _rigid_jit.rhs_alloc(phi, dphi, xdd, xd, mu, ms, inertia, ell, G, 0 * c, 0 * c)
+        aba = np.cumsum(pc.gravity_aba(model, data, q, v, [xdd], G))
+        assert _rel(ours, aba) < 1e-10
+        assert _rel(np.cumsum(qdd_c), aba) < 1e-14 * np.linalg.cond(m_pin)
+        # joint dampers (tau = -c q') and horizontal drag on the bobs (external forces)
+        fext = pc.drag_forces(model, data, list(range(1, n + 1)), q, v, ell, cd, [xd, 0.0])
+        aba = np.cumsum(pc.gravity_aba(model, data, q, v, [xdd], G, -c * v, fext))
+        ours = _rigid_jit.rhs_alloc(phi, dphi, xdd, xd, mu, ms, inertia, ell, G, c, cd)
+        assert _rel(ours, aba) < 1e-10
+
+
+def _spherical_state(rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:
+    return (
+        rng.uniform(-1.0, 1.0, n),
+        rng.uniform(-1.0, 1.0, n),
+        rng.uniform(-2, 2, n),
+        rng.uniform(-2, 2, n),
+    )
+
+
+@pytest.mark.parametrize("n", SIZES)
+def test_spherical_mass_matrix_and_forward_dynamics(rng, n: int) -> None:
+    m, ell, b = _random(rng, n)
+    mu, ms, inertia = body_constants(b, m, ell)
+    model, ids = pc.chain_model(m, ell, b, spherical=True)
+    data = model.createData()
+    cmodel, _ = pc.chain_model(m, ell, b, spherical=True, cart=True)
+    cdata = cmodel.createData()
+    zero = np.zeros(n)
+    cd = rng.uniform(0, 0.5, n)
+    for _ in range(3):
+        al, be, da, db = _spherical_state(rng, n)
+        acc, vel = rng.uniform(-3, 3, 2), rng.uniform(-1, 1, 2)
+        q = pc.to_pinocchio(al, be)
+        jac = pc.direction_jacobians(model, data, ids, q, al, be)
+        rates = np.empty(2 * n)
+        rates[0::2], rates[1::2] = da, db
+        v = jac @ rates
+        qdd_c, m_pin = pc.constrained_accelerations(cmodel, cdata, q, v, acc, vel, G)
+        assert _rel(jac.T @ m_pin @ jac, spherical_mass_matrix(b, m, ell, al, be)) < 1e-10
+        aba = pc.gravity_aba(model, data, q, v, acc, G)
+        # the dense solve of the constrained form loses cond(M) eps (ABA does not)
+        assert _rel(qdd_c, aba) < 1e-14 * np.linalg.cond(m_pin)
+        ref = pc.pin_accelerations(model, data, ids, q, v, aba, al, be, da, db)
+        ours = _spherical_jit.rhs_alloc(al, be, da, db, *acc, *vel, mu, ms, inertia, ell, G,
+                                        zero, zero)  # fmt: skip
+        assert _rel(np.concatenate(ours), np.concatenate(ref)) < 1e-10
+        fext = pc.drag_forces(model, data, ids, q, v, ell, cd, vel)
+        aba = pc.gravity_aba(model, data, q, v, acc, G, None, fext)
+        ref = pc.pin_accelerations(model, data, ids, q, v, aba, al, be, da, db)
+        ours = _spherical_jit.rhs_alloc(al, be, da, db, *acc, *vel, mu, ms, inertia, ell, G,
+                                        zero, cd)  # fmt: skip
+        assert _rel(np.concatenate(ours), np.concatenate(ref)) < 1e-10
+
+
+def _pin_frequencies(model) -> np.ndarray:  # type: ignore[no-untyped-def]
+    data = model.createData()
+    model.gravity.linear = np.array([0.0, 0.0, -G])
+    q0 = np.zeros(model.nq)
+    m = pin.crba(model, data, q0)
+    m = np.triu(m) + np.triu(m, 1).T
+    k = pin.computeGeneralizedGravityDerivatives(model, data, q0)
+    return np.sqrt(eigh(0.5 * (k + k.T), m, eigvals_only=True))
+
+
+@pytest.mark.parametrize("n", SIZES)
+def test_linearised_frequencies(rng, n: int) -> None:
+    m, ell, b = _random(rng, n)
+    mu, ms, inertia = body_constants(b, m, ell)
+    kd = gravity_stiffness(b, m, ell, G)
+    ours = np.sqrt(eigh(np.diag(kd), planar_mass_matrix(b, m, ell, np.zeros(n)), eigvals_only=True))
+    assert _rel(ours, _pin_frequencies(pc.chain_model(m, ell, b)[0])) < 1e-10
+    z = np.zeros(n)
+    m3 = spherical_mass_matrix(b, m, ell, z, z)
+    ours3 = np.sqrt(eigh(np.diag(np.repeat(kd, 2)), m3, eigvals_only=True))
+    assert _rel(ours3, _pin_frequencies(pc.chain_model(m, ell, b, spherical=True)[0])) < 1e-10
+    assert _rel(ours3, np.repeat(ours, 2)) < 1e-12  # every planar mode twice (x and y)
+    # the O(n) kernels linearise to -M^-1 K (odd in the angles: the error is O(eps^2))
+    eps, x = 1e-6, rng.uniform(-1, 1, n)
+    lin = -np.linalg.solve(planar_mass_matrix(b, m, ell, z), kd * x)
+    acc = _rigid_jit.rhs_alloc(eps * x, z, 0.0, 0.0, mu, ms, inertia, ell, G, z, z) / eps
+    assert _rel(acc, lin) < 1e-9
+    aa, ab = _spherical_jit.rhs_alloc(eps * x, -eps * x, z, z, 0.0, 0.0, 0.0, 0.0, mu, ms,
+                                      inertia, ell, G, z, z)  # fmt: skip
+    assert _rel(aa / eps, lin) < 1e-9 and _rel(ab / eps, -lin) < 1e-9
+
+
+def _dop853(f, y0: np.ndarray, t: np.ndarray) -> np.ndarray:  # type: ignore[no-untyped-def]
+    sol = solve_ivp(f, (t[0], t[-1]), y0, method="DOP853", t_eval=t, rtol=1e-12, atol=1e-14)
+    assert sol.success
+    return sol.y.T
+
+
+def test_planar_trajectories_agree(rng) -> None:
+    n = 6
+    m, ell, b = _random(rng, n)
+    chain = Chain(m, ell)
+    exc = Harmonic(amplitude=0.05, frequency=1.3)
+    t = np.linspace(0.0, 1.0, 11)
+    phi0, dphi0 = rng.uniform(-0.6, 0.6, n), rng.uniform(-1, 1, n)
+    ours = simulate_rigid(chain, t, exc, bodies=b, phi0=phi0, dphi0=dphi0, rtol=1e-12,
+                          atol=1e-14)  # fmt: skip
+    model, _ = pc.chain_model(m, ell, b)
+    data = model.createData()
+
+    def f(tt: float, y: np.ndarray) -> np.ndarray:
+        xdd = float(exc.acceleration(np.array([tt]))[0])
+        return np.concatenate((y[n:], pc.gravity_aba(model, data, y[:n], y[n:], [xdd], G)))
+
+    d = _difference(n)
+    ref = _dop853(f, np.concatenate((d @ phi0, d @ dphi0)), t)
+    err = np.max(np.abs(np.cumsum(ref[:, :n], axis=1) - ours.angles))
+    assert err < 1e-8
+
+
+def test_spherical_trajectories_agree(rng) -> None:
+    n = 4
+    m, ell, b = _random(rng, n)
+    chain = Chain(m, ell)
+    ex = Harmonic(amplitude=0.05, frequency=1.1)
+    ey = ToneBurst(f0=2.0, cycles=2, amplitude=0.3)
+    t = np.linspace(0.0, 1.0, 11)
+    al, be, da, db = _spherical_state(rng, n)
+    ours = simulate_spherical(chain, t, ex, ey, bodies=b, alpha0=0.5 * al, beta0=0.5 * be,
+                              dalpha0=da, dbeta0=db, rtol=1e-12, atol=1e-14)  # fmt: skip
+    model, ids = pc.chain_model(m, ell, b, spherical=True)
+    data = model.createData()
+
+    def f(tt: float, y: np.ndarray) -> np.ndarray:
+        tv = np.array([tt])
+        acc = [float(ex.acceleration(tv)[0]), float(ey.acceleration(tv)[0])]
+        nv = 2 * n
+        return np.concatenate((y[nv:], pc.gravity_aba(model, data, y[:nv], y[nv:], acc, G)))
+
+    q0 = pc.to_pinocchio(0.5 * al, 0.5 * be)
+    rates = np.empty(2 * n)
+    rates[0::2], rates[1::2] = da, db
+    v0 = pc.direction_jacobians(model, data, ids, q0, 0.5 * al, 0.5 * be) @ rates
+    ref = _dop853(f, np.concatenate((q0, v0)), t)
+    for k in range(t.size):
+        a_ref, b_ref = pc.from_pinocchio(model, data, ids, ref[k, : 2 * n])
+        assert np.max(np.abs(a_ref - ours.alpha[k])) < 1e-8
+        assert np.max(np.abs(b_ref - ours.beta[k])) < 1e-8
