@@ -32,33 +32,39 @@ __all__ = ["rhs", "rhs_alloc", "rk4"]
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
-def rhs(phi, dphi, xdd, xd, mu, ms, inertia, l, g, c, cd, wk, force, out):
-    # wk (n, 10): gx, gy, eta, sin, cos, a11, a12, a22, bx, by (per link, after the pass)
+def rhs(phi, dphi, xdd, xd, mu, ms, inertia, l, g, c, cd, wk, force, out, forces=True):
+    # wk (n, 10): gx, gy, eta, sin, cos, a11, a12, a22, bx, by (per link, after the pass);
+    # the joint forces (and so the last five columns) only when ``forces``
     n = phi.size
     dragged = False
     for i in range(n):
         if cd[i] != 0.0:
             dragged = True
     # drag on each bob's absolute horizontal velocity, into out (free until the end)
+    # (a separate pass only with drag: otherwise the sines are taken in the backward pass)
     vx = xd
-    for i in range(n):
-        s_ = np.sin(phi[i])
-        c_ = np.cos(phi[i])
-        wk[i, 3] = s_
-        wk[i, 4] = c_
-        if dragged:
+    if dragged:
+        for i in range(n):
+            s_ = np.sin(phi[i])
+            c_ = np.cos(phi[i])
+            wk[i, 3] = s_
+            wk[i, 4] = c_
             vx -= l[i] * c_ * dphi[i]
             out[i] = -cd[i] * vx
-        else:
-            out[i] = 0.0
     a11 = 0.0
     a12 = 0.0
     a22 = 0.0
     bx = 0.0
     by = 0.0
     for k in range(n - 1, -1, -1):
-        s_ = wk[k, 3]
-        c_ = wk[k, 4]
+        if dragged:
+            s_ = wk[k, 3]
+            c_ = wk[k, 4]
+        else:
+            s_ = np.sin(phi[k])
+            c_ = np.cos(phi[k])
+            wk[k, 3] = s_
+            wk[k, 4] = c_
         ex, ey = -s_, -c_
         nx, ny = -c_, s_
         w2 = dphi[k] * dphi[k]
@@ -73,7 +79,7 @@ def rhs(phi, dphi, xdd, xd, mu, ms, inertia, l, g, c, cd, wk, force, out):
         d = inertia[k] + lk * lk * (nx * anx + ny * any_)
         wx = ms[k] * nx + lk * anx
         wy = ms[k] * ny + lk * any_
-        fdx = out[k]
+        fdx = out[k] if dragged else 0.0
         r = -ms[k] * g * ny + lk * lk * w2 * (nx * aex + ny * aey)
         r += -lk * (nx * bx + ny * by) + lk * nx * fdx + tau
         inv = 1.0 / d
@@ -91,18 +97,20 @@ def rhs(phi, dphi, xdd, xd, mu, ms, inertia, l, g, c, cd, wk, force, out):
         wk[k, 0] = gx
         wk[k, 1] = gy
         wk[k, 2] = eta
-        wk[k, 5] = a11
-        wk[k, 6] = a12
-        wk[k, 7] = a22
-        wk[k, 8] = bx
-        wk[k, 9] = by
+        if forces:
+            wk[k, 5] = a11
+            wk[k, 6] = a12
+            wk[k, 7] = a22
+            wk[k, 8] = bx
+            wk[k, 9] = by
     ax = xdd
     ay = 0.0
     for k in range(n):
         acc = wk[k, 2] - wk[k, 0] * ax - wk[k, 1] * ay
-        fx = wk[k, 5] * ax + wk[k, 6] * ay + wk[k, 8]
-        fy = wk[k, 6] * ax + wk[k, 7] * ay + wk[k, 9]
-        force[k] = np.sqrt(fx * fx + fy * fy)
+        if forces:
+            fx = wk[k, 5] * ax + wk[k, 6] * ay + wk[k, 8]
+            fy = wk[k, 6] * ax + wk[k, 7] * ay + wk[k, 9]
+            force[k] = np.sqrt(fx * fx + fy * fy)
         out[k] = acc
         s_ = wk[k, 3]
         c_ = wk[k, 4]
@@ -163,15 +171,15 @@ def rk4(
             for i in range(n):
                 yt[i] = y[i] + 0.5 * h * v[i]
                 v2[i] = v[i] + 0.5 * h * k1[i]
-            rhs(yt, v2, acc[j + 1], vel[j + 1], mu, ms, inertia, l, g, c, cd, wk, f, k2)
+            rhs(yt, v2, acc[j + 1], vel[j + 1], mu, ms, inertia, l, g, c, cd, wk, f, k2, False)
             for i in range(n):
                 yt[i] = y[i] + 0.5 * h * v2[i]
                 v3[i] = v[i] + 0.5 * h * k2[i]
-            rhs(yt, v3, acc[j + 1], vel[j + 1], mu, ms, inertia, l, g, c, cd, wk, f, k3)
+            rhs(yt, v3, acc[j + 1], vel[j + 1], mu, ms, inertia, l, g, c, cd, wk, f, k3, False)
             for i in range(n):
                 yt[i] = y[i] + h * v3[i]
                 vt[i] = v[i] + h * k3[i]
-            rhs(yt, vt, acc[j + 2], vel[j + 2], mu, ms, inertia, l, g, c, cd, wk, f, k4)
+            rhs(yt, vt, acc[j + 2], vel[j + 2], mu, ms, inertia, l, g, c, cd, wk, f, k4, False)
             for i in range(n):
                 y[i] += h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + vt[i])
                 v[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])

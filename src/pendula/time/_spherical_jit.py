@@ -36,7 +36,10 @@ NW = 27
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
-def rhs(al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd, wk, force, oa, ob):
+def rhs(
+    al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd, wk, force, oa, ob, forces=True
+):
+    # the joint forces (and the columns 12-20) only when ``forces``
     n = al.size
     damped = False
     dragged = False
@@ -47,7 +50,8 @@ def rhs(al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd, wk, forc
             dragged = True
     vx = xd
     vy = yd
-    for i in range(n):
+    pre = damped or dragged  # else the sines are taken in the backward pass
+    for i in range(n if pre else 0):
         sa = np.sin(al[i])
         ca = np.cos(al[i])
         sb = np.sin(be[i])
@@ -85,10 +89,20 @@ def rhs(al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd, wk, forc
     b1 = 0.0
     b2 = 0.0
     for k in range(n - 1, -1, -1):
-        sa = wk[k, 8]
-        ca = wk[k, 9]
-        sb = wk[k, 10]
-        cb = wk[k, 11]
+        if pre:
+            sa = wk[k, 8]
+            ca = wk[k, 9]
+            sb = wk[k, 10]
+            cb = wk[k, 11]
+        else:
+            sa = np.sin(al[k])
+            ca = np.cos(al[k])
+            sb = np.sin(be[k])
+            cb = np.cos(be[k])
+            wk[k, 8] = sa
+            wk[k, 9] = ca
+            wk[k, 10] = sb
+            wk[k, 11] = cb
         ex, ey, ez = -sa * cb, -sb, -ca * cb
         t0x, t0y, t0z = -ca, 0.0, sa
         t1x, t1y, t1z = sa * sb, -cb, ca * sb
@@ -109,8 +123,8 @@ def rhs(al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd, wk, forc
         d01 = ll * (t0x * p1x + t0y * p1y + t0z * p1z)
         d11 = inertia[k] + ll * (t1x * p1x + t1y * p1y + t1z * p1z)
         # q = ms g_vec + l^2 w2 A e - l b + l f + tau x e
-        fx = wk[k, 24]
-        fy = wk[k, 25]
+        fx = wk[k, 24] if dragged else 0.0
+        fy = wk[k, 25] if dragged else 0.0
         qx = ll * w2 * pex - lk * b0 + lk * fx
         qy = ll * w2 * pey - lk * b1 + lk * fy
         qz = -ms[k] * g + ll * w2 * pez - lk * b2
@@ -170,25 +184,27 @@ def rhs(al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd, wk, forc
         wk[k, 5] = g1z
         wk[k, 6] = eta0
         wk[k, 7] = eta1
-        wk[k, 12] = a00
-        wk[k, 13] = a01
-        wk[k, 14] = a02
-        wk[k, 15] = a11
-        wk[k, 16] = a12
-        wk[k, 17] = a22
-        wk[k, 18] = b0
-        wk[k, 19] = b1
-        wk[k, 20] = b2
+        if forces:
+            wk[k, 12] = a00
+            wk[k, 13] = a01
+            wk[k, 14] = a02
+            wk[k, 15] = a11
+            wk[k, 16] = a12
+            wk[k, 17] = a22
+            wk[k, 18] = b0
+            wk[k, 19] = b1
+            wk[k, 20] = b2
     ax = xdd
     ay = ydd
     az = 0.0
     for k in range(n):
         xi0 = wk[k, 6] - (wk[k, 0] * ax + wk[k, 1] * ay + wk[k, 2] * az)
         xi1 = wk[k, 7] - (wk[k, 3] * ax + wk[k, 4] * ay + wk[k, 5] * az)
-        fx = wk[k, 12] * ax + wk[k, 13] * ay + wk[k, 14] * az + wk[k, 18]
-        fy = wk[k, 13] * ax + wk[k, 15] * ay + wk[k, 16] * az + wk[k, 19]
-        fz = wk[k, 14] * ax + wk[k, 16] * ay + wk[k, 17] * az + wk[k, 20]
-        force[k] = np.sqrt(fx * fx + fy * fy + fz * fz)
+        if forces:
+            fx = wk[k, 12] * ax + wk[k, 13] * ay + wk[k, 14] * az + wk[k, 18]
+            fy = wk[k, 13] * ax + wk[k, 15] * ay + wk[k, 16] * az + wk[k, 19]
+            fz = wk[k, 14] * ax + wk[k, 16] * ay + wk[k, 17] * az + wk[k, 20]
+            force[k] = np.sqrt(fx * fx + fy * fy + fz * fz)
         sa = wk[k, 8]
         ca = wk[k, 9]
         sb = wk[k, 10]
@@ -302,6 +318,7 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
                 f,
                 k2[:n],
                 k2[n:],
+                False,
             )
             _stage(y, v, 0.5 * h, v2, 0.5 * h, k2, yt, v3, n)
             rhs(
@@ -324,6 +341,7 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
                 f,
                 k3[:n],
                 k3[n:],
+                False,
             )
             _stage(y, v, h, v3, h, k3, yt, vt, n)
             rhs(
@@ -346,6 +364,7 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
                 f,
                 k4[:n],
                 k4[n:],
+                False,
             )
             for i in range(2 * n):
                 y[i] += h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + vt[i])
