@@ -127,13 +127,29 @@ def test_spherical_mass_matrix_and_forward_dynamics(rng, n: int) -> None:
         assert _rel(np.concatenate(ours), np.concatenate(ref)) < 1e-10
 
 
-def _pin_frequencies(model) -> np.ndarray:  # type: ignore[no-untyped-def]
+def _pin_frequencies(model, to_absolute: np.ndarray | None = None) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """Pinocchio's natural frequencies at the hanging state from ``M(0)`` and the gravity
+    Hessian (``computeGeneralizedGravityDerivatives``). ``M(0)`` from CRBA, in Pinocchio's
+    relative angles; or, with ``to_absolute = dq/dphi``, assembled in pendula's absolute
+    angles from Pinocchio's joint Jacobians and spatial inertias,
+    ``sum_k J_k^T I_k J_k`` (CRBA's relative-angle matrix carries rounding of the size
+    ``eps |M_pin|``, far above that of the absolute-angle one, and its frequencies are good
+    to ~1e-11 only: measured up to 1.3e-10 at n = 50)."""
     data = model.createData()
     model.gravity.linear = np.array([0.0, 0.0, -G])
     q0 = np.zeros(model.nq)
-    m = pin.crba(model, data, q0)
-    m = np.triu(m) + np.triu(m, 1).T
     k = pin.computeGeneralizedGravityDerivatives(model, data, q0)
+    if to_absolute is None:
+        m = pin.crba(model, data, q0)
+        m = np.triu(m) + np.triu(m, 1).T
+    else:
+        pin.computeJointJacobians(model, data, q0)
+        m = np.zeros((model.nv, model.nv))
+        for j in range(1, model.njoints):
+            jac = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.LOCAL)
+            jac = jac.reshape(6, model.nv) @ to_absolute
+            m += jac.T @ model.inertias[j].matrix() @ jac
+        k = to_absolute.T @ k @ to_absolute
     return np.sqrt(eigh(0.5 * (k + k.T), m, eigvals_only=True))
 
 
@@ -143,11 +159,15 @@ def test_linearised_frequencies(rng, n: int) -> None:
     mu, ms, inertia = body_constants(b, m, ell)
     kd = gravity_stiffness(b, m, ell, G)
     ours = np.sqrt(eigh(np.diag(kd), planar_mass_matrix(b, m, ell, np.zeros(n)), eigvals_only=True))
-    assert _rel(ours, _pin_frequencies(pc.chain_model(m, ell, b)[0])) < 1e-10
+    model, model3 = pc.chain_model(m, ell, b)[0], pc.chain_model(m, ell, b, spherical=True)[0]
+    d = _difference(n)  # dq/dphi (at rest also for the universal joints, per axis)
+    assert _rel(ours, _pin_frequencies(model, d)) < 1e-10
+    assert _rel(ours, _pin_frequencies(model)) < 1e-9  # CRBA in relative angles
     z = np.zeros(n)
     m3 = spherical_mass_matrix(b, m, ell, z, z)
     ours3 = np.sqrt(eigh(np.diag(np.repeat(kd, 2)), m3, eigvals_only=True))
-    assert _rel(ours3, _pin_frequencies(pc.chain_model(m, ell, b, spherical=True)[0])) < 1e-10
+    assert _rel(ours3, _pin_frequencies(model3, np.kron(d, np.eye(2)))) < 1e-10
+    assert _rel(ours3, _pin_frequencies(model3)) < 1e-9
     assert _rel(ours3, np.repeat(ours, 2)) < 1e-12  # every planar mode twice (x and y)
     # the O(n) kernels linearise to -M^-1 K (odd in the angles: the error is O(eps^2))
     eps, x = 1e-6, rng.uniform(-1, 1, n)
