@@ -157,10 +157,10 @@ def test_linear_3d_model_decouples_into_two_planar_ones() -> None:
     lin_x = simulate(chain, t, ex, method="dop853", rtol=1e-12, atol=1e-20)
     lin_y = simulate(chain, t, ey, method="dop853", rtol=1e-12, atol=1e-20)
     # relative error O(amplitude^2) from the nonlinearity
-    assert _rel(sim.alpha, lin_x.angles) < 1e-6
-    assert _rel(sim.beta, lin_y.angles) < 1e-6
+    assert _rel(sim.alpha, lin_x.angles) < 2e-8  # measured 1.5e-9
+    assert _rel(sim.beta, lin_y.angles) < 2e-8
     p = sim.positions
-    assert _rel(p[..., 0], lin_x.positions) < 1e-6 and _rel(p[..., 1], lin_y.positions) < 1e-6
+    assert _rel(p[..., 0], lin_x.positions) < 2e-8 and _rel(p[..., 1], lin_y.positions) < 2e-8
 
 
 def test_rigid_linear_3d_model_decouples(rng) -> None:
