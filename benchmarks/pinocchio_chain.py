@@ -181,3 +181,59 @@ def constrained_accelerations(model, data, q_chain, v_chain, cart_acc, cart_vel,
     m = np.triu(m) + np.triu(m, 1).T
     h = pin.nonLinearEffects(model, data, q, v)
     return np.linalg.solve(m[nc:, nc:], -h[nc:] - m[nc:, :nc] @ np.asarray(cart_acc)), m[nc:, nc:]
+
+
+def ball_joint_model(bob_masses, lengths, bodies) -> tuple[pin.Model, list[int]]:
+    """The spherical chain with true 3-DOF ball joints (``JointModelSpherical``) and the
+    bob's full isotropic inertia ``B 1`` (its inertia about the link's axis included; the
+    link keeps ``diag(J, J, 0)``): each body's axial spin is then a free degree of freedom
+    (needs ``B > 0``)."""
+    model = pin.Model()
+    parent, place, ids = 0, pin.SE3.Identity(), []
+    for k, ell in enumerate(lengths):
+        jid = model.addJoint(parent, pin.JointModelSpherical(), place, f"ball{k}")
+        j, b = bodies.link_inertias[k], bodies.bob_inertias[k]
+        inertia = pin.Inertia(
+            float(bodies.link_masses[k]),
+            np.array([0.0, 0.0, -bodies.link_centers[k] * ell]),
+            np.diag([j, j, 0.0]),
+        )
+        inertia += pin.Inertia(float(bob_masses[k]), np.array([0.0, 0.0, -ell]), b * np.eye(3))
+        model.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
+        ids.append(jid)
+        parent, place = jid, pin.SE3(np.eye(3), np.array([0.0, 0.0, -ell]))
+    return model, ids
+
+
+def ball_joint_state(alpha, beta, da, db) -> tuple[np.ndarray, np.ndarray]:
+    """Quaternions (x, y, z, w per joint) and local relative angular velocities of the
+    ball-joint chain with pendula's link directions and rates and no spin about any link."""
+    e = directions(np.asarray(alpha), np.asarray(beta))
+    ta, tb = _tangents(np.asarray(alpha), np.asarray(beta))
+    q, v = [], []
+    rot_prev, w_prev = np.eye(3), np.zeros(3)
+    for k in range(e.shape[0]):
+        rot = _ry(alpha[k]) @ _rx(-beta[k])  # takes (0, 0, -1) to e_k
+        edot = np.cos(beta[k]) * da[k] * ta[k] + db[k] * tb[k]
+        w = np.cross(e[k], edot)  # no spin
+        q.append(pin.Quaternion(rot_prev.T @ rot).coeffs())
+        v.append(rot.T @ (w - w_prev))
+        rot_prev, w_prev = rot, w
+    return np.concatenate(q), np.concatenate(v)
+
+
+def quaternion_rates(q, v) -> np.ndarray:
+    """``q' = q (0, w) / 2`` per joint (``w`` the local angular velocity), x, y, z, w order."""
+    out = np.empty_like(q)
+    for k in range(q.size // 4):
+        x, y, z, s = q[4 * k : 4 * k + 4]
+        wx, wy, wz = v[3 * k : 3 * k + 3]
+        out[4 * k : 4 * k + 4] = 0.5 * np.array(
+            [
+                s * wx + y * wz - z * wy,
+                s * wy + z * wx - x * wz,
+                s * wz + x * wy - y * wx,
+                -x * wx - y * wy - z * wz,
+            ]
+        )
+    return out

@@ -235,3 +235,42 @@ def test_spherical_trajectories_agree(rng) -> None:
         a_ref, b_ref = pc.from_pinocchio(model, data, ids, ref[k, : 2 * n])
         assert np.max(np.abs(a_ref - ours.alpha[k])) < 1e-8
         assert np.max(np.abs(b_ref - ours.beta[k])) < 1e-8
+
+
+def test_ball_joints_with_the_bobs_axial_inertia_give_the_same_motion(rng) -> None:
+    # the model's claim: with true ball joints each body's spin about its link is free and
+    # decoupled, so a chain started without spin moves as pendula's spherical chain even
+    # when the bobs' axial inertia B is included
+    n = 3
+    m, ell, _ = _random(rng, n)
+    b = RigidBodies.of(n, rng.uniform(0, 1, n), rng.uniform(0, 1, n), rng.uniform(0, 0.1, n),
+                       rng.uniform(0.05, 0.2, n))  # fmt: skip
+    chain = Chain(m, ell)
+    ex, ey = Harmonic(amplitude=0.05, frequency=1.1), Harmonic(amplitude=0.04, frequency=0.7)
+    t = np.linspace(0.0, 1.0, 6)
+    al, be, da, db = _spherical_state(rng, n)
+    al, be = 0.5 * al, 0.5 * be
+    ours = simulate_spherical(chain, t, ex, ey, bodies=b, alpha0=al, beta0=be, dalpha0=da,
+                              dbeta0=db, rtol=1e-12, atol=1e-14)  # fmt: skip
+    model, ids = pc.ball_joint_model(m, ell, b)
+    data = model.createData()
+    q0, v0 = pc.ball_joint_state(al, be, da, db)
+
+    def f(tt: float, y: np.ndarray) -> np.ndarray:
+        tv = np.array([tt])
+        acc = [float(ex.acceleration(tv)[0]), float(ey.acceleration(tv)[0])]
+        q, v = y[: 4 * n].copy(), y[4 * n :]
+        for k in range(n):
+            q[4 * k : 4 * k + 4] /= np.linalg.norm(q[4 * k : 4 * k + 4])
+        return np.concatenate(
+            (pc.quaternion_rates(q, v), pc.gravity_aba(model, data, q, v, acc, G))
+        )
+
+    ref = _dop853(f, np.concatenate((q0, v0)), t)
+    for k in range(t.size):
+        q = ref[k, : 4 * n].copy()
+        for j in range(n):
+            q[4 * j : 4 * j + 4] /= np.linalg.norm(q[4 * j : 4 * j + 4])
+        a_ref, b_ref = pc.from_pinocchio(model, data, ids, q)
+        assert np.max(np.abs(a_ref - ours.alpha[k])) < 1e-8
+        assert np.max(np.abs(b_ref - ours.beta[k])) < 1e-8
