@@ -62,20 +62,21 @@ def pendula_times(n: int, spherical: bool, steps: int) -> tuple[float, float]:
     if spherical:
         al, be = np.full(n, 0.1), np.full(n, -0.05)
         wk, f, oa, ob = np.zeros((n, _spherical_jit.NW)), np.empty(n), np.empty(n), np.empty(n)
+        wa, wd = np.zeros((n, 9)), np.zeros((n, 5))
 
         def rhs() -> None:
             _spherical_jit.rhs(al, be, z, z, 0.1, 0.2, 0.0, 0.0, mu, ms, inertia, ell, G, z, z,
-                               wk, f, oa, ob)  # fmt: skip
+                               wk, wa, wd, f, oa, ob)  # fmt: skip
 
         y0, v0 = np.concatenate((al, be)), np.zeros(2 * n)
         acc, vel = np.zeros((2 * steps + 1, 2)), np.zeros((2 * steps + 1, 2))
         kernel = _spherical_jit.rk4
     else:
         y0, v0 = np.full(n, 0.1), np.zeros(n)
-        wk, f, out = np.empty((n, 10)), np.empty(n), np.empty(n)
+        wk, wa, f, out = np.empty((n, 5)), np.empty((n, 5)), np.empty(n), np.empty(n)
 
         def rhs() -> None:
-            _rigid_jit.rhs(y0, z, 0.1, 0.0, mu, ms, inertia, ell, G, z, z, wk, f, out)
+            _rigid_jit.rhs(y0, z, 0.1, 0.0, mu, ms, inertia, ell, G, z, z, wk, wa, f, out)
 
         acc, vel = np.zeros(2 * steps + 1), np.zeros(2 * steps + 1)
         kernel = _rigid_jit.rk4

@@ -32,9 +32,9 @@ __all__ = ["rhs", "rhs_alloc", "rk4"]
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
-def rhs(phi, dphi, xdd, xd, mu, ms, inertia, l, g, c, cd, wk, force, out, forces=True):
-    # wk (n, 10): gx, gy, eta, sin, cos, a11, a12, a22, bx, by (per link, after the pass);
-    # the joint forces (and so the last five columns) only when ``forces``
+def rhs(phi, dphi, xdd, xd, mu, ms, inertia, l, g, c, cd, wk, wa, force, out, forces=True):
+    # wk (n, 5): gx, gy, eta, sin, cos; wa (n, 5): a11, a12, a22, bx, by, for the joint
+    # forces (only when ``forces``); separate arrays, so that a pass streams what it uses
     n = phi.size
     dragged = False
     for i in range(n):
@@ -98,18 +98,18 @@ def rhs(phi, dphi, xdd, xd, mu, ms, inertia, l, g, c, cd, wk, force, out, forces
         wk[k, 1] = gy
         wk[k, 2] = eta
         if forces:
-            wk[k, 5] = a11
-            wk[k, 6] = a12
-            wk[k, 7] = a22
-            wk[k, 8] = bx
-            wk[k, 9] = by
+            wa[k, 0] = a11
+            wa[k, 1] = a12
+            wa[k, 2] = a22
+            wa[k, 3] = bx
+            wa[k, 4] = by
     ax = xdd
     ay = 0.0
     for k in range(n):
         acc = wk[k, 2] - wk[k, 0] * ax - wk[k, 1] * ay
         if forces:
-            fx = wk[k, 5] * ax + wk[k, 6] * ay + wk[k, 8]
-            fy = wk[k, 6] * ax + wk[k, 7] * ay + wk[k, 9]
+            fx = wa[k, 0] * ax + wa[k, 1] * ay + wa[k, 3]
+            fy = wa[k, 1] * ax + wa[k, 2] * ay + wa[k, 4]
             force[k] = np.sqrt(fx * fx + fy * fy)
         out[k] = acc
         s_ = wk[k, 3]
@@ -123,7 +123,23 @@ def rhs(phi, dphi, xdd, xd, mu, ms, inertia, l, g, c, cd, wk, force, out, forces
 def rhs_alloc(phi, dphi, xdd, xd, mu, ms, inertia, l, g, c, cd):
     n = phi.size
     out = np.empty(n)
-    rhs(phi, dphi, xdd, xd, mu, ms, inertia, l, g, c, cd, np.empty((n, 10)), np.empty(n), out)
+    rhs(
+        phi,
+        dphi,
+        xdd,
+        xd,
+        mu,
+        ms,
+        inertia,
+        l,
+        g,
+        c,
+        cd,
+        np.empty((n, 5)),
+        np.empty((n, 5)),
+        np.empty(n),
+        out,
+    )
     return out
 
 
@@ -142,7 +158,8 @@ def rk4(
     v = dphi0.copy()
     phi_out[0] = y
     dphi_out[0] = v
-    wk = np.empty((n, 10))
+    wk = np.empty((n, 5))
+    wa = np.empty((n, 5))
     f = np.empty(n)
     k1 = np.empty(n)
     k2 = np.empty(n)
@@ -157,7 +174,7 @@ def rk4(
     for o in range(1, nout):
         for _ in range(substeps):
             j = 2 * step
-            rhs(y, v, acc[j], vel[j], mu, ms, inertia, l, g, c, cd, wk, f, k1)
+            rhs(y, v, acc[j], vel[j], mu, ms, inertia, l, g, c, cd, wk, wa, f, k1)
             ratio = 0.0
             spin = 0.0
             for i in range(n):
@@ -171,15 +188,15 @@ def rk4(
             for i in range(n):
                 yt[i] = y[i] + 0.5 * h * v[i]
                 v2[i] = v[i] + 0.5 * h * k1[i]
-            rhs(yt, v2, acc[j + 1], vel[j + 1], mu, ms, inertia, l, g, c, cd, wk, f, k2, False)
+            rhs(yt, v2, acc[j + 1], vel[j + 1], mu, ms, inertia, l, g, c, cd, wk, wa, f, k2, False)
             for i in range(n):
                 yt[i] = y[i] + 0.5 * h * v2[i]
                 v3[i] = v[i] + 0.5 * h * k2[i]
-            rhs(yt, v3, acc[j + 1], vel[j + 1], mu, ms, inertia, l, g, c, cd, wk, f, k3, False)
+            rhs(yt, v3, acc[j + 1], vel[j + 1], mu, ms, inertia, l, g, c, cd, wk, wa, f, k3, False)
             for i in range(n):
                 yt[i] = y[i] + h * v3[i]
                 vt[i] = v[i] + h * k3[i]
-            rhs(yt, vt, acc[j + 2], vel[j + 2], mu, ms, inertia, l, g, c, cd, wk, f, k4, False)
+            rhs(yt, vt, acc[j + 2], vel[j + 2], mu, ms, inertia, l, g, c, cd, wk, wa, f, k4, False)
             for i in range(n):
                 y[i] += h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + vt[i])
                 v[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])

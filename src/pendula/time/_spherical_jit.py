@@ -30,14 +30,37 @@ nb = load_numba()
 
 __all__ = ["rhs", "rhs_alloc", "rk4"]
 
-# wk columns: 0-5 G (2 x 3, row major), 6-7 eta, 8-11 sin a, cos a, sin b, cos b,
-# 12-17 A (a00 a01 a02 a11 a12 a22), 18-20 b, 21-23 omega, 24-25 drag force
-NW = 27
+# work arrays (separate, so that the passes stream only what they use):
+# wk (n, NW): 0-5 G (2 x 3, row major), 6-7 eta, 8-11 sin a, cos a, sin b, cos b;
+# wa (n, 9): A (a00 a01 a02 a11 a12 a22), b (for the joint forces);
+# wd (n, 5): omega (joint dampers), drag force (x, y)
+NW = 12
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
 def rhs(
-    al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd, wk, force, oa, ob, forces=True
+    al,
+    be,
+    da,
+    db,
+    xdd,
+    ydd,
+    xd,
+    yd,
+    mu,
+    ms,
+    inertia,
+    l,
+    g,
+    c,
+    cd,
+    wk,
+    wa,
+    wd,
+    force,
+    oa,
+    ob,
+    forces=True,
 ):
     # the joint forces (and the columns 12-20) only when ``forces``
     n = al.size
@@ -68,17 +91,17 @@ def rhs(
         edz = p * sa + q * ca * sb
         if damped:
             ex, ey, ez = -sa * cb, -sb, -ca * cb
-            wk[i, 21] = ey * edz - ez * edy
-            wk[i, 22] = ez * edx - ex * edz
-            wk[i, 23] = ex * edy - ey * edx
+            wd[i, 0] = ey * edz - ez * edy
+            wd[i, 1] = ez * edx - ex * edz
+            wd[i, 2] = ex * edy - ey * edx
         if dragged:
             vx += l[i] * edx
             vy += l[i] * edy
-            wk[i, 24] = -cd[i] * vx
-            wk[i, 25] = -cd[i] * vy
+            wd[i, 3] = -cd[i] * vx
+            wd[i, 4] = -cd[i] * vy
         else:
-            wk[i, 24] = 0.0
-            wk[i, 25] = 0.0
+            wd[i, 3] = 0.0
+            wd[i, 4] = 0.0
     a00 = 0.0
     a01 = 0.0
     a02 = 0.0
@@ -123,23 +146,23 @@ def rhs(
         d01 = ll * (t0x * p1x + t0y * p1y + t0z * p1z)
         d11 = inertia[k] + ll * (t1x * p1x + t1y * p1y + t1z * p1z)
         # q = ms g_vec + l^2 w2 A e - l b + l f + tau x e
-        fx = wk[k, 24] if dragged else 0.0
-        fy = wk[k, 25] if dragged else 0.0
+        fx = wd[k, 3] if dragged else 0.0
+        fy = wd[k, 4] if dragged else 0.0
         qx = ll * w2 * pex - lk * b0 + lk * fx
         qy = ll * w2 * pey - lk * b1 + lk * fy
         qz = -ms[k] * g + ll * w2 * pez - lk * b2
         if damped:
-            tx = -c[k] * wk[k, 21]
-            ty = -c[k] * wk[k, 22]
-            tz = -c[k] * wk[k, 23]
+            tx = -c[k] * wd[k, 0]
+            ty = -c[k] * wd[k, 1]
+            tz = -c[k] * wd[k, 2]
             if k > 0:
-                tx += c[k] * wk[k - 1, 21]
-                ty += c[k] * wk[k - 1, 22]
-                tz += c[k] * wk[k - 1, 23]
+                tx += c[k] * wd[k - 1, 0]
+                ty += c[k] * wd[k - 1, 1]
+                tz += c[k] * wd[k - 1, 2]
             if k + 1 < n:
-                tx += c[k + 1] * (wk[k + 1, 21] - wk[k, 21])
-                ty += c[k + 1] * (wk[k + 1, 22] - wk[k, 22])
-                tz += c[k + 1] * (wk[k + 1, 23] - wk[k, 23])
+                tx += c[k + 1] * (wd[k + 1, 0] - wd[k, 0])
+                ty += c[k + 1] * (wd[k + 1, 1] - wd[k, 1])
+                tz += c[k + 1] * (wd[k + 1, 2] - wd[k, 2])
             qx += ty * ez - tz * ey
             qy += tz * ex - tx * ez
             qz += tx * ey - ty * ex
@@ -185,15 +208,15 @@ def rhs(
         wk[k, 6] = eta0
         wk[k, 7] = eta1
         if forces:
-            wk[k, 12] = a00
-            wk[k, 13] = a01
-            wk[k, 14] = a02
-            wk[k, 15] = a11
-            wk[k, 16] = a12
-            wk[k, 17] = a22
-            wk[k, 18] = b0
-            wk[k, 19] = b1
-            wk[k, 20] = b2
+            wa[k, 0] = a00
+            wa[k, 1] = a01
+            wa[k, 2] = a02
+            wa[k, 3] = a11
+            wa[k, 4] = a12
+            wa[k, 5] = a22
+            wa[k, 6] = b0
+            wa[k, 7] = b1
+            wa[k, 8] = b2
     ax = xdd
     ay = ydd
     az = 0.0
@@ -201,9 +224,9 @@ def rhs(
         xi0 = wk[k, 6] - (wk[k, 0] * ax + wk[k, 1] * ay + wk[k, 2] * az)
         xi1 = wk[k, 7] - (wk[k, 3] * ax + wk[k, 4] * ay + wk[k, 5] * az)
         if forces:
-            fx = wk[k, 12] * ax + wk[k, 13] * ay + wk[k, 14] * az + wk[k, 18]
-            fy = wk[k, 13] * ax + wk[k, 15] * ay + wk[k, 16] * az + wk[k, 19]
-            fz = wk[k, 14] * ax + wk[k, 16] * ay + wk[k, 17] * az + wk[k, 20]
+            fx = wa[k, 0] * ax + wa[k, 1] * ay + wa[k, 2] * az + wa[k, 6]
+            fy = wa[k, 1] * ax + wa[k, 3] * ay + wa[k, 4] * az + wa[k, 7]
+            fz = wa[k, 2] * ax + wa[k, 4] * ay + wa[k, 5] * az + wa[k, 8]
             force[k] = np.sqrt(fx * fx + fy * fy + fz * fz)
         sa = wk[k, 8]
         ca = wk[k, 9]
@@ -224,8 +247,30 @@ def rhs_alloc(al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd):
     n = al.size
     oa = np.empty(n)
     ob = np.empty(n)
-    wk = np.zeros((n, NW))
-    rhs(al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd, wk, np.empty(n), oa, ob)
+    wk, wa, wd = np.zeros((n, NW)), np.zeros((n, 9)), np.zeros((n, 5))
+    rhs(
+        al,
+        be,
+        da,
+        db,
+        xdd,
+        ydd,
+        xd,
+        yd,
+        mu,
+        ms,
+        inertia,
+        l,
+        g,
+        c,
+        cd,
+        wk,
+        wa,
+        wd,
+        np.empty(n),
+        oa,
+        ob,
+    )
     return oa, ob
 
 
@@ -248,7 +293,7 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
     v = v0.copy()
     y_out[0] = y
     v_out[0] = v
-    wk = np.zeros((n, NW))
+    wk, wa, wd = np.zeros((n, NW)), np.zeros((n, 9)), np.zeros((n, 5))
     f = np.empty(n)
     k1 = np.empty(2 * n)
     k2 = np.empty(2 * n)
@@ -280,6 +325,8 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
                 c,
                 cd,
                 wk,
+                wa,
+                wd,
                 f,
                 k1[:n],
                 k1[n:],
@@ -315,6 +362,8 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
                 c,
                 cd,
                 wk,
+                wa,
+                wd,
                 f,
                 k2[:n],
                 k2[n:],
@@ -338,6 +387,8 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
                 c,
                 cd,
                 wk,
+                wa,
+                wd,
                 f,
                 k3[:n],
                 k3[n:],
@@ -361,6 +412,8 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
                 c,
                 cd,
                 wk,
+                wa,
+                wd,
                 f,
                 k4[:n],
                 k4[n:],
