@@ -8,7 +8,9 @@
   integrates the same linear equations adaptively (tridiagonal products).
 * ``nonlinear=True``: the full equations (the paper's Eq. 8) through the rod tensions
   (:mod:`pendula.time._nonlinear_jit`), with ``method="dop853"`` (adaptive, ``rtol``/``atol``)
-  or ``method="rk4"`` (fixed step: the output spacing divided by ``substeps``).
+  or ``method="rk4"`` (fixed step: the output spacing divided by ``substeps``). A chain
+  with rigid-body fields (link masses or inertias, bob inertias) takes the articulated-body
+  kernels of :func:`pendula.simulate_rigid` instead (O(n) too).
 
 Results are time-first: ``angles[k, i]`` is link ``i + 1`` at ``t[k]``.
 """
