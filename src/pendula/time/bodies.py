@@ -22,6 +22,8 @@ Examples
 (False, [0.5, 0.5])
 >>> RigidBodies.from_chain(Chain.uniform(3)).is_point_mass
 True
+>>> RigidBodies.of(2, link_masses=[0.1, 0.1]) == b.__class__.of(2, link_masses=0.1)
+True
 """
 
 from __future__ import annotations
@@ -75,7 +77,7 @@ def _field(name: str, value: Any, n: int) -> Array:
     return out
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class RigidBodies:
     """Link masses (kg), link centres of mass (fractions of the length from the upper
     joint), link inertias about their centres and bob inertias (kg m^2), one per link."""
@@ -107,6 +109,14 @@ class RigidBodies:
     @property
     def n(self) -> int:
         return int(self.link_masses.size)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, RigidBodies):
+            return NotImplemented
+        return all(np.array_equal(getattr(self, f), getattr(other, f)) for f in _FIELDS)
+
+    def __hash__(self) -> int:
+        return hash(tuple(getattr(self, f).tobytes() for f in _FIELDS))
 
     @property
     def is_point_mass(self) -> bool:
