@@ -219,3 +219,22 @@ def test_bad_inputs() -> None:
 def test_public_names() -> None:
     for name in ("simulate_spherical", "SphericalSimulation", "RigidBodies", "simulate_rigid"):
         assert name in pendula.__all__
+
+
+@pytest.mark.parametrize("uniform", [False, True])
+def test_rk4_top_frequency_estimate(rng, uniform: bool) -> None:
+    # the power iteration through the O(n) kernel against the dense generalised eigenproblem
+    from scipy.linalg import eigh
+
+    from pendula.time.bodies import gravity_stiffness, planar_mass_matrix
+    from pendula.time.rigid import top_frequency_rigid
+
+    n = 60
+    m = np.ones(n) if uniform else rng.uniform(0.3, 2, n)
+    m[-1] += 50.0
+    ell = np.full(n, 0.1) if uniform else rng.uniform(0.2, 1.5, n)
+    b = RigidBodies.of(n, 0.1, 0.5, 1e-4, 1e-5) if uniform else _bodies(rng, n)
+    k, m0 = gravity_stiffness(b, m, ell, G), planar_mass_matrix(b, m, ell, np.zeros(n))
+    top = float(np.sqrt(eigh(np.diag(k), m0, eigvals_only=True)[-1]))
+    est = top_frequency_rigid(*body_constants(b, m, ell), ell, G)
+    assert top * 1.04 < est < top * 1.06

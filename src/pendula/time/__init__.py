@@ -1,4 +1,5 @@
 """The time domain: cart excitations, linear (Newmark, adaptive) and full nonlinear
-simulation in O(n) per step, and the 2D-FFT dispersion of simulated fields."""
+simulation in O(n) per step (point masses, rigid-body links, spherical chains in 3D), and
+the 2D-FFT dispersion of simulated fields."""
 
 __all__: list[str] = []
