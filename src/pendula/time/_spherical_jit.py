@@ -282,6 +282,17 @@ def _stage(y, v, hy, ky, hv, kv, yt, vt, n):
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
+def _stacked(y, v, acc, vel, par, work, out, forces):
+    # rhs on stacked (alpha, beta) states: par = (mu, ms, inertia, l, g, c, cd),
+    # work = (wk, wa, wd, force)
+    n = y.size // 2
+    mu, ms, inertia, l, g, c, cd = par
+    wk, wa, wd, f = work
+    rhs(y[:n], y[n:], v[:n], v[n:], acc[0], acc[1], vel[0], vel[1], mu, ms, inertia, l, g, c, cd,
+        wk, wa, wd, f, out[:n], out[n:], forces)  # fmt: skip
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
 def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest, w_rest, limit):
     # y = (alpha, beta) stacked (2n), v their rates; acc, vel (samples, 2): the cart's x and
     # y acceleration and velocity at every half step. Statuses as the planar kernels, plus
@@ -293,8 +304,9 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
     v = v0.copy()
     y_out[0] = y
     v_out[0] = v
-    wk, wa, wd = np.zeros((n, NW)), np.zeros((n, 9)), np.zeros((n, 5))
     f = np.empty(n)
+    work = (np.zeros((n, NW)), np.zeros((n, 9)), np.zeros((n, 5)), f)
+    par = (mu, ms, inertia, l, g, c, cd)
     k1 = np.empty(2 * n)
     k2 = np.empty(2 * n)
     k3 = np.empty(2 * n)
@@ -308,29 +320,7 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
     for o in range(1, nout):
         for _ in range(substeps):
             j = 2 * step
-            rhs(
-                y[:n],
-                y[n:],
-                v[:n],
-                v[n:],
-                acc[j, 0],
-                acc[j, 1],
-                vel[j, 0],
-                vel[j, 1],
-                mu,
-                ms,
-                inertia,
-                l,
-                g,
-                c,
-                cd,
-                wk,
-                wa,
-                wd,
-                f,
-                k1[:n],
-                k1[n:],
-            )
+            _stacked(y, v, acc[j], vel[j], par, work, k1, True)
             ratio = 0.0
             spin = 0.0
             for i in range(n):
@@ -345,80 +335,11 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
             if h * w > limit:
                 return y_out[:o], v_out[:o], 1, step, w
             _stage(y, v, 0.5 * h, v, 0.5 * h, k1, yt, v2, n)
-            rhs(
-                yt[:n],
-                yt[n:],
-                v2[:n],
-                v2[n:],
-                acc[j + 1, 0],
-                acc[j + 1, 1],
-                vel[j + 1, 0],
-                vel[j + 1, 1],
-                mu,
-                ms,
-                inertia,
-                l,
-                g,
-                c,
-                cd,
-                wk,
-                wa,
-                wd,
-                f,
-                k2[:n],
-                k2[n:],
-                False,
-            )
+            _stacked(yt, v2, acc[j + 1], vel[j + 1], par, work, k2, False)
             _stage(y, v, 0.5 * h, v2, 0.5 * h, k2, yt, v3, n)
-            rhs(
-                yt[:n],
-                yt[n:],
-                v3[:n],
-                v3[n:],
-                acc[j + 1, 0],
-                acc[j + 1, 1],
-                vel[j + 1, 0],
-                vel[j + 1, 1],
-                mu,
-                ms,
-                inertia,
-                l,
-                g,
-                c,
-                cd,
-                wk,
-                wa,
-                wd,
-                f,
-                k3[:n],
-                k3[n:],
-                False,
-            )
+            _stacked(yt, v3, acc[j + 1], vel[j + 1], par, work, k3, False)
             _stage(y, v, h, v3, h, k3, yt, vt, n)
-            rhs(
-                yt[:n],
-                yt[n:],
-                vt[:n],
-                vt[n:],
-                acc[j + 2, 0],
-                acc[j + 2, 1],
-                vel[j + 2, 0],
-                vel[j + 2, 1],
-                mu,
-                ms,
-                inertia,
-                l,
-                g,
-                c,
-                cd,
-                wk,
-                wa,
-                wd,
-                f,
-                k4[:n],
-                k4[n:],
-                False,
-            )
+            _stacked(yt, vt, acc[j + 2], vel[j + 2], par, work, k4, False)
             for i in range(2 * n):
                 y[i] += h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + vt[i])
                 v[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
