@@ -8,7 +8,9 @@
   integrates the same linear equations adaptively (tridiagonal products).
 * ``nonlinear=True``: the full equations (the paper's Eq. 8) through the rod tensions
   (:mod:`pendula.time._nonlinear_jit`), with ``method="dop853"`` (adaptive, ``rtol``/``atol``)
-  or ``method="rk4"`` (fixed step: the output spacing divided by ``substeps``).
+  or ``method="rk4"`` (fixed step: the output spacing divided by ``substeps``). A chain
+  with rigid-body fields (link masses or inertias, bob inertias) takes the articulated-body
+  kernels of :func:`pendula.simulate_rigid` instead (O(n) too).
 
 Results are time-first: ``angles[k, i]`` is link ``i + 1`` at ``t[k]``.
 """
@@ -27,6 +29,7 @@ from ..core.units import check_memory
 from ..model.damping import Damping, as_damping
 from ._integrate import ivp, rk4
 from ._newmark import newmark, newmark_substeps, top_frequency
+from .bodies import RigidBodies
 from .excitations import Excitation, as_excitation
 from .simulation import Simulation
 
@@ -168,9 +171,6 @@ def simulate(
     >>> sim.angles.shape, sim.info["phase_error"] <= 1e-3
     ((201, 3), True)
     """
-    from ..model.rigid import require_point_masses
-
-    require_point_masses(chain, "simulate (rigid-body dynamics are not in this path)")
     n = chain.n
     tt = _grid(t, n)
     if not isinstance(nonlinear, (bool, np.bool_)):
@@ -203,6 +203,16 @@ def simulate(
         raise ParameterError("method", "'newmark' or 'dop853' for linear runs", method)
     if nonlinear and (d.alpha or d.beta):
         raise ParameterError("damping", "joint dampers and drag only for nonlinear runs")
+    if nonlinear and not (bodies := RigidBodies.from_chain(chain)).is_point_mass:
+        from .rigid import simulate_rigid  # links with mass or inertia: O(n) rigid bodies
+
+        return simulate_rigid(chain, tt, exc, bodies, d, p0, v0, method, rt, at, sub_in)
+    if chain.is_rigid:
+        from ..model.rigid import require_point_masses
+
+        require_point_masses(
+            chain, "a linear simulate (nonlinear=True runs the rigid-body dynamics)"
+        )
     if method == "rk4":  # the cart's acceleration and velocity at every half step
         nbytes = 8.0 * tt.size * (4 * n + 8 + 4 * (sub_in or 1))
         _memory(
