@@ -274,3 +274,19 @@ def test_ball_joints_with_the_bobs_axial_inertia_give_the_same_motion(rng) -> No
         a_ref, b_ref = pc.from_pinocchio(model, data, ids, q)
         assert np.max(np.abs(a_ref - ours.alpha[k])) < 1e-8
         assert np.max(np.abs(b_ref - ours.beta[k])) < 1e-8
+
+
+@pytest.mark.parametrize("n", SIZES)
+def test_the_linear_models_frequencies_equal_pinocchios(rng, n: int) -> None:
+    """``Chain.modes()`` of a rigid-body chain (the tridiagonal pencil in the joints'
+    coordinates, :mod:`pendula.model.rigid`) against Pinocchio's linearisation of the same
+    chain: two independent models of the same hardware."""
+    m, ell, b = _random(rng, n)
+    payload = 0.5 * m[-1]
+    chain = Chain(
+        np.r_[m[:-1], m[-1] - payload], ell, payload=payload, g=G,
+        link_masses=b.link_masses, link_centers=b.link_centers,
+        link_inertias=b.link_inertias, bob_inertias=b.bob_inertias,
+    )  # fmt: skip
+    model = pc.chain_model(m, ell, b)[0]
+    assert _rel(chain.modes().omega, _pin_frequencies(model, _difference(n))) < 1e-10
