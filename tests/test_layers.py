@@ -31,6 +31,7 @@ LAYERS = [
     "plotting",
     "report",
     "paper",
+    "explore",
     "cli",
 ]
 RANK = {name: i for i, name in enumerate(LAYERS)}
@@ -122,7 +123,7 @@ def test_no_module_imports_from_a_higher_layer(module):
 def test_import_pendula_stays_light():
     code = (
         "import sys, pendula; heavy = ['matplotlib', 'xarray', 'numba', 'scipy.optimize', "
-        "'sympy', 'dask', 'zarr']; print([m for m in heavy if m in sys.modules])"
+        "'sympy', 'dask', 'zarr', 'panel', 'bokeh']; print([m for m in heavy if m in sys.modules])"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

@@ -19,6 +19,7 @@ The package is layered; each layer imports only from the layers above it in this
 ``pendula.report``        Markdown/HTML reports, ``analyze``
 ``pendula.plotting``      matplotlib figures of the results
 ``pendula.paper``         the paper's figures and table, on this public API
+``pendula.explore``       the browser explorer (Panel/Bokeh), on this public API
 ``pendula.cli``           the ``pendula`` command
 ========================  ==========================================================
 

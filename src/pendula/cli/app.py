@@ -153,6 +153,7 @@ def _register() -> None:
         analysis_cmds,
         bands_cmd,
         design_cmd,
+        explore_cmd,
         move_cmd,
         paper_cmds,
         simulate_cmd,

@@ -1,0 +1,248 @@
+"""The explorer's Bokeh figures and the data sources the page updates in place.
+
+One frequency range is shared by the band diagram (vertical axis), the frequency response
+(horizontal axis) and the pole chart (vertical axis): zooming one zooms the others.
+Updating a view replaces the data of its :class:`~bokeh.models.ColumnDataSource`, never the
+figure, so a redraw sends only numbers to the browser.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from bokeh.models import ColumnDataSource, DataRange1d, Range1d
+from bokeh.models.annotations import Span
+from bokeh.plotting import figure
+
+from .compute import Views
+from .motion import Animation, Deflection
+
+__all__ = ["Figures", "unit_label"]
+
+_BIG = 1e4  # dB: the shaded gaps span the whole response axis
+_FLOOR = -400.0  # dB: deeper levels are drawn at the floor (exact values are in the data)
+
+
+def unit_label(unit: str) -> str:
+    """Axis label of a frequency unit.
+
+    >>> unit_label("hz"), unit_label("Omega")
+    ('f (Hz)', 'Ω = ω / ω0')
+    """
+    return "f (Hz)" if unit == "hz" else "Ω = ω / ω0"
+
+
+def _empty(*keys: str) -> dict[str, list[float]]:
+    return {k: [] for k in keys}
+
+
+class Figures:
+    """The band diagram, response, pole chart, deflected chain and animation figures."""
+
+    def __init__(self, height: int = 300) -> None:
+        self.freq = Range1d(start=0.0, end=3.5)
+        tools = "pan,wheel_zoom,box_zoom,reset,save"
+        self.gap_src = ColumnDataSource(_empty("lo", "hi"))
+        self.band_src = ColumnDataSource(_empty("lo", "hi"))
+        self.iso_src = ColumnDataSource(_empty("lo", "hi"))
+
+        # band diagram: frequency (shared range) against the wavenumber per cell
+        self.bands = figure(
+            height=height,
+            width=260,
+            y_range=self.freq,
+            x_range=Range1d(start=0.0, end=np.pi),
+            tools=tools,
+            title="Band diagram (equivalent lattice)",
+            x_axis_label="β (rad per cell)",
+        )
+        self.branch_src = ColumnDataSource({"xs": [], "ys": []})
+        self.bands.quad(
+            left=0,
+            right=np.pi,
+            bottom="lo",
+            top="hi",
+            source=self.gap_src,
+            fill_color="#f4a582",
+            fill_alpha=0.5,
+            line_alpha=0,
+        )
+        self.bands.quad(
+            left=0,
+            right=np.pi,
+            bottom="lo",
+            top="hi",
+            source=self.band_src,
+            fill_alpha=0,
+            line_color="#555",
+            line_dash="dashed",
+        )
+        self.bands.multi_line("xs", "ys", source=self.branch_src, line_width=2, color="#2166ac")
+
+        # payload frequency response
+        self.frf = figure(
+            height=height,
+            width=560,
+            x_range=self.freq,
+            tools="tap," + tools,
+            title="Payload acceleration per cart acceleration (click to pick a frequency)",
+            y_axis_label="dB",
+        )
+        self.frf_src = ColumnDataSource(_empty("f", "db"))
+        self.mode_src = ColumnDataSource(_empty("f", "y"))
+        for src, color in ((self.gap_src, "#f4a582"), (self.iso_src, "#1b7837")):
+            self.frf.quad(
+                left="lo",
+                right="hi",
+                bottom=-_BIG,
+                top=_BIG,
+                source=src,
+                fill_color=color,
+                fill_alpha=0.25,
+                line_alpha=0,
+            )
+        self.frf.quad(
+            left="lo",
+            right="hi",
+            bottom=-_BIG,
+            top=_BIG,
+            source=self.band_src,
+            fill_alpha=0,
+            line_color="#555",
+            line_dash="dashed",
+        )
+        line = self.frf.line("f", "db", source=self.frf_src, line_width=1.5, color="#2166ac")
+        self.frf.scatter(
+            "f",
+            "y",
+            source=self.mode_src,
+            marker="inverted_triangle",
+            size=7,
+            color="#b2182b",
+            legend_label="natural frequencies",
+        )
+        self.frf.legend.location = "bottom_left"
+        self.frf.legend.background_fill_alpha = 0.6
+        self.frf.y_range = DataRange1d(renderers=[line], range_padding=0.08)
+        self.pick = Span(location=0.0, dimension="height", line_color="#762a83", line_width=2)
+        self.frf.add_layout(self.pick)
+
+        # poles in the s plane (upper half), frequency on the shared vertical range
+        self.poles = figure(
+            height=height,
+            width=260,
+            y_range=self.freq,
+            tools=tools,
+            title="Poles",
+            x_axis_label="Re s (same unit)",
+        )
+        self.pole_src = ColumnDataSource(_empty("re", "im"))
+        self.eq_src = ColumnDataSource(_empty("re", "im"))
+        self.poles.quad(
+            left=-_BIG,
+            right=_BIG,
+            bottom="lo",
+            top="hi",
+            source=self.gap_src,
+            fill_color="#f4a582",
+            fill_alpha=0.4,
+            line_alpha=0,
+        )
+        pr = self.poles.scatter(
+            "re",
+            "im",
+            source=self.pole_src,
+            marker="x",
+            size=8,
+            color="#2166ac",
+            legend_label="poles",
+        )
+        self.poles.scatter(
+            "re",
+            "im",
+            source=self.eq_src,
+            marker="circle",
+            size=6,
+            fill_alpha=0,
+            color="#b2182b",
+            legend_label="equivalent",
+        )
+        self.poles.legend.location = "top_left"
+        self.poles.legend.background_fill_alpha = 0.6
+        self.poles.x_range = DataRange1d(renderers=[pr], range_padding=0.3, min_interval=1e-3)
+
+        # the deflected chain (steady state at the picked frequency) and the animation
+        self.shape_src = ColumnDataSource(_empty("x", "y"))
+        self.shape = self._chain_figure("Steady state at the picked frequency", self.shape_src)
+        self.shape.x_range = Range1d(start=-1.15, end=1.15)
+        self.shape.xaxis.axis_label = "horizontal position / largest amplitude"
+        self.frame_src = ColumnDataSource(_empty("x", "y"))
+        self.anim = self._chain_figure("Tone burst", self.frame_src)
+        self.anim.xaxis.axis_label = "horizontal position (m)"
+        self.anim.x_range = Range1d(start=-1.0, end=1.0)
+
+    @staticmethod
+    def _chain_figure(title: str, src: ColumnDataSource) -> Any:
+        fig = figure(
+            height=380,
+            width=300,
+            title=title,
+            tools="pan,wheel_zoom,reset,save",
+            y_axis_label="height below the cart (m)",
+        )
+        fig.line("x", "y", source=src, line_width=1.5, color="#444")
+        fig.scatter("x", "y", source=src, size=5, color="#2166ac")
+        return fig
+
+    # ------------------------------------------------------------------ updates
+    def set_unit(self, unit: str) -> None:
+        label = unit_label(unit)
+        self.bands.yaxis.axis_label = label
+        self.frf.xaxis.axis_label = label
+        self.poles.yaxis.axis_label = "Im s as " + label
+
+    def update(self, views: Views) -> None:
+        """Redraw the band diagram, the response and the pole chart for ``views``."""
+        self.set_unit(views.unit)
+        self.freq.start, self.freq.end = 0.0, views.view[1]
+        gaps = np.array(views.gaps, dtype=float).reshape(-1, 2)
+        self.gap_src.data = {"lo": gaps[:, 0], "hi": gaps[:, 1]}
+        self.band_src.data = {"lo": [views.band[0]], "hi": [views.band[1]]}
+        iso = views.isolation or []
+        self.iso_src.data = {"lo": [b.low for b in iso], "hi": [b.high for b in iso]}
+        if views.dispersion is not None:
+            d = views.dispersion
+            w = views.to_unit(d.omega)
+            self.branch_src.data = {"xs": [d.beta] * w.shape[1], "ys": list(w.T)}
+        else:
+            self.branch_src.data = {"xs": [], "ys": []}
+        with np.errstate(divide="ignore"):
+            db = np.maximum(views.frf.db[:, 0], _FLOOR)
+        self.frf_src.data = {"f": views.frf.frequencies, "db": db}
+        nat = views.natural if views.natural is not None else np.zeros(0)
+        top = float(np.nanmax(db)) if db.size else 0.0
+        self.mode_src.data = {"f": nat, "y": np.full(nat.size, top)}
+        if views.poles is not None:
+            p = views.poles.poles
+            p = p[p.imag >= 0]
+            e = views.poles.equivalent
+            e = e[e.imag >= 0]
+            self.pole_src.data = {"re": views.to_unit(p.real), "im": views.to_unit(p.imag)}
+            self.eq_src.data = {"re": views.to_unit(e.real), "im": views.to_unit(e.imag)}
+        else:
+            self.pole_src.data = _empty("re", "im")
+            self.eq_src.data = _empty("re", "im")
+
+    def update_shape(self, shape: Deflection) -> None:
+        self.pick.location = shape.frequency
+        self.shape_src.data = {"x": shape.x, "y": shape.y}
+
+    def set_animation(self, anim: Animation) -> None:
+        span = float(np.max(np.abs(anim.x))) or 1.0
+        self.anim.x_range.start, self.anim.x_range.end = -1.1 * span, 1.1 * span
+        self.show_frame(anim, 0)
+
+    def show_frame(self, anim: Animation, k: int) -> None:
+        k = int(min(max(k, 0), anim.t.size - 1))
+        self.frame_src.data = {"x": anim.x[k], "y": anim.y[k]}

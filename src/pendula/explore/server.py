@@ -1,0 +1,81 @@
+"""Serving the explorer on this machine: one page per browser session, at 127.0.0.1."""
+
+from __future__ import annotations
+
+import socket
+from collections.abc import Callable
+from typing import Any
+
+from ..model.chain import Chain
+
+__all__ = ["free_port", "make_server", "serve", "warm_up"]
+
+
+def free_port(address: str = "127.0.0.1") -> int:
+    """A TCP port that is free on ``address`` now.
+
+    >>> 1024 <= free_port() <= 65535
+    True
+    """
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind((address, 0))
+        return int(s.getsockname()[1])
+
+
+def warm_up() -> None:
+    """Compile the compiled kernels once (numba), so that the first page is quick."""
+    from .compute import compute_views
+    from .motion import deflection
+    from .state import Settings
+
+    v = compute_views(Settings(n=15))
+    deflection(v.chain, 2.0)
+
+
+def make_server(
+    chain: Chain | None = None, port: int = 0, address: str = "127.0.0.1"
+) -> tuple[Any, str]:
+    """A Bokeh server (not started) showing the explorer at ``/``, and its address."""
+    import panel as pn
+
+    from .app import Explorer
+
+    port = free_port(address) if port == 0 else port
+
+    def page() -> Any:
+        return Explorer(chain).servable()
+
+    server = pn.serve(
+        {"/": page},
+        port=port,
+        address=address,
+        websocket_origin=[f"{address}:{port}", f"localhost:{port}"],
+        show=False,
+        start=False,
+        title="pendula explorer",
+        threaded=False,
+    )
+    return server, f"http://{address}:{port}/"
+
+
+def serve(
+    chain: Chain | None = None,
+    port: int = 0,
+    show: bool = True,
+    address: str = "127.0.0.1",
+    announce: Callable[[str], None] = print,
+) -> None:
+    """Serve the explorer until interrupted (Ctrl-C); ``announce`` gets the page's address
+    once the server listens; ``show`` opens it in the default browser."""
+    warm_up()
+    server, url = make_server(chain, port, address)
+    server.start()
+    announce(url)
+    if show:
+        server.io_loop.add_callback(server.show, "/")
+    try:
+        server.io_loop.start()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.stop()
