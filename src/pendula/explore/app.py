@@ -43,7 +43,7 @@ LIVE_LINKS = 2000
 
 def _editable(name: str, start: float, end: float, value: Any, step: float, css: str) -> Any:
     return pn.widgets.EditableFloatSlider(
-        name=name, start=start, end=end, value=value, step=step, css_classes=[css], width=250
+        label=name, start=start, end=end, value=value, step=step, css_classes=[css], width=250
     )
 
 
@@ -60,43 +60,43 @@ class Explorer:
         s = Settings()
         w = pn.widgets
         self.source = w.RadioButtonGroup(
-            name="chain",
+            label="chain",
             options={"ratios": "ratios", "cell pattern": "pattern", "chain file": "file"},
             value="file" if chain is not None else "ratios",
             css_classes=["pe-source"],
         )
-        self.n = w.IntInput(name="n (links)", value=s.n, css_classes=["pe-n"], width=250)
+        self.n = w.IntInput(label="n (links)", value=s.n, css_classes=["pe-n"], width=250)
         self.mu = _editable("mu (mass ratio)", 0.05, 1.0, s.mu, 0.01, "pe-mu")
         self.kappa = _editable("kappa (length ratio)", 0.05, 1.0, s.kappa, 0.01, "pe-kappa")
         self.rho = _editable("log10 rho (payload ratio)", -1.0, 6.0, s.log10_rho, 0.1, "pe-rho")
-        self.mass = w.FloatInput(name="mass of link 1 (kg)", value=s.mass, css_classes=["pe-mass"])
+        self.mass = w.FloatInput(label="mass of link 1 (kg)", value=s.mass, css_classes=["pe-mass"])
         self.length = w.FloatInput(
-            name="length of link 1 (m)", value=s.length, css_classes=["pe-length"]
+            label="length of link 1 (m)", value=s.length, css_classes=["pe-length"]
         )
-        self.cell_masses = w.TextInput(name="cell masses (x mass)", value=s.cell_masses)
-        self.cell_lengths = w.TextInput(name="cell lengths (x length)", value=s.cell_lengths)
+        self.cell_masses = w.TextInput(label="cell masses (x mass)", value=s.cell_masses)
+        self.cell_lengths = w.TextInput(label="cell lengths (x length)", value=s.cell_lengths)
         self.file = w.FileInput(accept=".toml,.json", css_classes=["pe-file"])
-        self.joints = w.FloatInput(name="joint dampers (N m s/rad)", value=s.joints)
-        self.drag = w.FloatInput(name="air drag per mass (N s/m)", value=s.drag)
-        self.zeta = w.FloatInput(name="modal damping ratio", value=s.zeta)
+        self.joints = w.FloatInput(label="joint dampers (N m s/rad)", value=s.joints)
+        self.drag = w.FloatInput(label="air drag per mass (N s/m)", value=s.drag)
+        self.zeta = w.FloatInput(label="modal damping ratio", value=s.zeta)
         self.unit = w.RadioButtonGroup(
-            name="unit",
+            label="unit",
             options={"Omega": "Omega", "Hz": "hz"},
             value=s.unit,
             css_classes=["pe-unit"],
         )
-        self.band_lo = w.FloatInput(name="band of interest: low", value=s.band[0], width=120)
-        self.band_hi = w.FloatInput(name="high", value=s.band[1], width=120)
-        self.threshold = w.FloatInput(name="isolation threshold (dB)", value=s.threshold_db)
-        self.pick_input = w.FloatInput(name="picked frequency", value=2.0, css_classes=["pe-pick"])
-        self.cycles = w.IntInput(name="burst cycles", value=5, width=120)
-        self.amplitude = w.FloatInput(name="burst amplitude (m)", value=0.01, width=120)
-        self.nonlinear = w.Checkbox(name="nonlinear", value=False)
+        self.band_lo = w.FloatInput(label="band of interest: low", value=s.band[0], width=120)
+        self.band_hi = w.FloatInput(label="high", value=s.band[1], width=120)
+        self.threshold = w.FloatInput(label="isolation threshold (dB)", value=s.threshold_db)
+        self.pick_input = w.FloatInput(label="picked frequency", value=2.0, css_classes=["pe-pick"])
+        self.cycles = w.IntInput(label="burst cycles", value=5, width=120)
+        self.amplitude = w.FloatInput(label="burst amplitude (m)", value=0.01, width=120)
+        self.nonlinear = w.Checkbox(label="nonlinear", value=False)
         self.burst = w.Button(
-            name="Simulate tone burst", button_type="primary", css_classes=["pe-burst"]
+            label="Simulate tone burst", color="primary", css_classes=["pe-burst"]
         )
         self.player = w.Player(
-            name="frame",
+            label="frame",
             start=0,
             end=1,
             value=0,
@@ -132,12 +132,13 @@ class Explorer:
                 css_classes=["pe-save-csv"],
             ),
         ]
-        self.error = pn.pane.Alert("", alert_type="danger", visible=False, css_classes=["pe-error"])
+        self.error = pn.pane.HTML("", visible=False, css_classes=["pe-error"])
         self.status = pn.pane.HTML("", css_classes=["pe-status"])
         self.edges = pn.pane.HTML("", css_classes=["pe-gap-edges"])
         self.table = pn.pane.HTML("", css_classes=["pe-table"])
         self.shape_caption = pn.pane.HTML("", css_classes=["pe-deflected-caption"])
-        self.anim_caption = pn.pane.HTML("press Simulate", css_classes=["pe-animation-caption"])
+        self.anim_caption = pn.pane.HTML("", css_classes=["pe-animation-caption"])
+        self._caption("press Simulate for a tone burst at the picked frequency")
         self.fig = Figures()
         self.fig.frf.on_event(Tap, self._tapped)
         self.file_chain = chain
@@ -205,8 +206,8 @@ class Explorer:
         )
         plots = pn.Row(
             pn.pane.Bokeh(f.bands),
-            pn.pane.Bokeh(f.frf, css_classes=["pe-frf"]),
-            pn.pane.Bokeh(f.poles, css_classes=["pe-poles"]),
+            pn.Column(pn.pane.Bokeh(f.frf), css_classes=["pe-frf"]),
+            pn.Column(pn.pane.Bokeh(f.poles), css_classes=["pe-poles"]),
         )
         shapes = pn.Row(
             pn.Column(
@@ -226,7 +227,8 @@ class Explorer:
             ),
             self.table,
         )
-        main = pn.Column("## pendula explorer", self.error, self.edges, self.status, plots, shapes)
+        self.results = pn.Column(self.edges, plots, shapes)
+        main = pn.Column("## pendula explorer", self.error, self.status, self.results)
         return pn.Row(sidebar, main)
 
     def servable(self) -> Any:
@@ -260,7 +262,11 @@ class Explorer:
             self.error.visible = False
             self.error.object = ""
         else:
-            self.error.object = html.escape(f"Not redrawn: {exc}")
+            self.error.object = (
+                '<div class="pe-error-text" style="color: #a00; background: #fdecea; '
+                'border: 1px solid #e0a0a0; padding: 6px 10px; border-radius: 4px">'
+                f"{html.escape(f'Not redrawn: {exc}')}</div>"
+            )
             self.error.visible = True
 
     # ------------------------------------------------------------------ redraws
@@ -279,9 +285,13 @@ class Explorer:
             self._pending = s
         else:
             self._busy = True
-            self.main.loading = True
-            self.status.object = f"computing {n} links..."
-            pn.state.execute(lambda: self._redraw_async(s))
+            self.results.loading = True
+            self.status.object = f'<span class="pe-status-text">computing {n} links...</span>'
+
+            async def run() -> None:
+                await self._redraw_async(s)
+
+            pn.state.execute(run)
 
     async def _redraw_async(self, s: Settings) -> None:
         loop = asyncio.get_running_loop()
@@ -294,11 +304,12 @@ class Explorer:
                 break
             s, self._pending = self._pending, None
         self._busy = False
-        self.main.loading = False
-        if isinstance(views, BaseException):
-            self._show_error(views)
-        else:
-            self._apply(views)
+        with pn.io.unlocked():  # after an await: outside Bokeh's document lock
+            self.results.loading = False
+            if isinstance(views, BaseException):
+                self._show_error(views)
+            else:
+                self._apply(views)
 
     def _redraw(self, s: Settings) -> None:
         try:
@@ -322,8 +333,9 @@ class Explorer:
         self.redraws += 1
         ms = 1e3 * (views.seconds + time.perf_counter() - t0)
         self.status.object = (
-            f'<span class="pe-redraws" data-count="{self.redraws}">redraw {self.redraws}</span>: '
-            f"{views.chain.n} links, computed in {ms:.0f} ms on the server"
+            f'<span class="pe-status-text"><span class="pe-redraws" data-count="{self.redraws}">'
+            f"redraw {self.redraws}</span>: {views.chain.n} links, computed in {ms:.0f} ms on "
+            "the server</span>"
         )
 
     # ------------------------------------------------------------------ picking
@@ -350,8 +362,8 @@ class Explorer:
         self.fig.update_shape(shape)
         unit = "Hz" if v.unit == "hz" else "Omega"
         self.shape_caption.object = (
-            f"steady state at {unit} = <b>{frequency:.4f}</b>: payload / cart "
-            f"{shape.payload_db:.1f} dB"
+            f'<span class="pe-deflected-text">steady state at {unit} = <b>{frequency:.4f}</b>: '
+            f"payload / cart {shape.payload_db:.1f} dB</span>"
         )
 
     # ------------------------------------------------------------------ other controls
@@ -391,7 +403,7 @@ class Explorer:
         v = self.views
         if v is None or self.pick_input.value is None:
             return
-        self.anim_caption.object = "simulating..."
+        self._caption("simulating...")
         self.burst.loading = True
         args = (
             v.chain,
@@ -402,27 +414,39 @@ class Explorer:
             self.amplitude.value,
             self.nonlinear.value,
         )
-        pn.state.execute(lambda: self._simulate_async(args))
+
+        async def run() -> None:
+            await self._simulate_async(args)
+
+        pn.state.execute(run)
 
     async def _simulate_async(self, args: tuple[Any, ...]) -> None:
         loop = asyncio.get_running_loop()
         try:
             anim = await loop.run_in_executor(None, lambda: burst_animation(*args))
         except (PendulaError, TypeError, ValueError) as exc:
-            self.burst.loading = False
-            self.anim_caption.object = html.escape(f"not simulated: {exc}")
+            with pn.io.unlocked():
+                self.burst.loading = False
+                self._caption(f"not simulated: {exc}")
             return
+        with pn.io.unlocked():
+            self._show_animation(anim)
+
+    def _show_animation(self, anim: Animation) -> None:
         self.burst.loading = False
         self.animation = anim
         self.fig.set_animation(anim)
         kind = "nonlinear" if anim.nonlinear else "linear"
-        self.anim_caption.object = (
+        self._caption(
             f"{kind} run, burst at {anim.frequency_hz:.4g} Hz, {anim.t.size} frames over "
             f"{anim.t[-1]:.3g} s; largest payload swing {np.max(np.abs(anim.payload)):.3g} m"
         )
         self.player.disabled = False
         self.player.end = anim.t.size - 1
         self.player.value = 0
+
+    def _caption(self, text: str) -> None:
+        self.anim_caption.object = f'<span class="pe-animation-text">{html.escape(text)}</span>'
 
     def _frame(self, event: Any) -> None:
         if self.animation is not None:

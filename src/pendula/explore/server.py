@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import socket
+import sys
 from collections.abc import Callable
 from typing import Any
 
@@ -28,7 +30,7 @@ def warm_up() -> None:
     from .motion import deflection
     from .state import Settings
 
-    v = compute_views(Settings(n=15))
+    v = compute_views(Settings())
     deflection(v.chain, 2.0)
 
 
@@ -66,7 +68,15 @@ def serve(
     announce: Callable[[str], None] = print,
 ) -> None:
     """Serve the explorer until interrupted (Ctrl-C); ``announce`` gets the page's address
-    once the server listens; ``show`` opens it in the default browser."""
+    once the server listens; ``show`` opens it in the default browser.
+
+    The compiled kernels run on one thread (``NUMBA_NUM_THREADS=1`` unless set): a redraw
+    is many small O(n) calls, for which starting parallel threads costs more than it
+    gains, and much more on a busy machine (measured on 2 shared cores, n = 1000: 140 ms on
+    one thread, 2-6 s on two).
+    """
+    if "numba" not in sys.modules:
+        os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     warm_up()
     server, url = make_server(chain, port, address)
     server.start()

@@ -1,0 +1,236 @@
+"""``pendula explore`` in a real browser: Playwright driving Debian's Chromium.
+
+The test starts ``pendula explore --no-browser`` on a free port, reads the gap edges the
+page shows, moves the mu slider and checks the new edges against
+``Chain.from_ratios(...).band_gaps()`` to the shown precision, enters a bad value and
+checks the message, clicks the frequency response and checks that the deflected chain
+follows, saves the chain file through the page and reads it back, runs the tone-burst
+animation, and measures the redraw time (from the control change to the updated page)
+for n = 40, 1000 and 10^5. Screenshots go to ``artifacts/screenshots/``, the timings to
+``artifacts/explore_timings.json`` (no speed is asserted).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import statistics
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from pendula import Chain, load_chain
+
+CHROMIUM = Path("/usr/bin/chromium")
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update",
+        "--disable-sync"]  # fmt: skip
+ROOT = Path(__file__).resolve().parents[1]
+ARTIFACTS = ROOT / "artifacts"
+SHOTS = ARTIFACTS / "screenshots"
+
+pytestmark = pytest.mark.skipif(
+    not CHROMIUM.exists(),
+    reason="Debian's Chromium is not installed at /usr/bin/chromium (apt-get install chromium)",
+)
+
+
+@pytest.fixture(scope="module")
+def url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    from pendula.explore.server import free_port
+
+    cmd = [sys.executable, "-m", "pendula", "explore", "--no-browser", "--port", str(free_port())]
+    proc = subprocess.Popen(
+        cmd, cwd=tmp_path_factory.mktemp("explore"), stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT, text=True, env=dict(os.environ),
+    )  # fmt: skip
+    found: list[str] = []
+    lines: list[str] = []
+
+    def read() -> None:
+        assert proc.stdout is not None
+        for line in proc.stdout:
+            lines.append(line)
+            m = re.search(r"pendula explore: serving (http://127\.0\.0\.1:\d+/)", line)
+            if m:
+                found.append(m.group(1))
+
+    threading.Thread(target=read, daemon=True).start()
+    deadline = time.monotonic() + 180
+    while not found and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.1)
+    try:
+        assert found, f"the server did not start: {''.join(lines)}"
+        yield found[0]
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:  # pragma: no cover
+            proc.kill()
+            proc.wait(timeout=20)
+        if proc.stdout is not None:
+            proc.stdout.close()
+
+
+@pytest.fixture(scope="module")
+def page(url: str) -> Iterator[Any]:
+    from playwright.sync_api import sync_playwright
+
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
+        context = browser.new_context(
+            viewport={"width": 1500, "height": 1150}, accept_downloads=True
+        )
+        pg = context.new_page()
+        pg.set_default_timeout(60_000)
+        pg.goto(url)
+        pg.locator(".pe-redraws").wait_for()
+        yield pg
+        context.close()
+        browser.close()
+
+
+def redraws(page: Any) -> int:
+    return int(page.locator(".pe-redraws").get_attribute("data-count"))
+
+
+def wait_redraw(page: Any, count: int) -> None:
+    """Wait (each animation frame) until the page shows redraw number ``count``."""
+    status = page.locator(".pe-status").element_handle()
+    page.wait_for_function(
+        "([el, k]) => (el.shadowRoot || el).textContent.includes('redraw ' + k + ':')",
+        arg=[status, count], polling="raf",
+    )  # fmt: skip
+
+
+def shown_edges(page: Any) -> list[tuple[float, float]]:
+    text = page.locator(".pe-gap-edges-value").inner_text()
+    return [tuple(float(x) for x in g.split(" - ")) for g in text.split("; ")]  # type: ignore[misc]
+
+
+def rounded(chain: Chain) -> list[tuple[float, float]]:
+    return [(round(lo, 4), round(hi, 4)) for lo, hi in chain.band_gaps().Omega]
+
+
+def mu_box(page: Any) -> Any:
+    return page.locator(".pe-mu input").first
+
+
+def set_box(page: Any, box: Any, text: str) -> None:
+    box.fill(text)
+    box.press("Enter")
+
+
+def test_moving_mu_redraws_the_gap_edges(page):
+    assert shown_edges(page) == rounded(Chain.from_ratios(40, mu=0.25, rho=1e3))
+    page.screenshot(path=str(SHOTS / "explore-start.png"), full_page=True)
+    k = redraws(page)
+    handle = page.locator(".pe-mu .noUi-handle").first
+    handle.focus()
+    for step in range(1, 6):  # five steps of the slider, each one redraw
+        handle.press("ArrowRight")
+        wait_redraw(page, k + step)
+    mu = float(mu_box(page).input_value())
+    assert mu == pytest.approx(0.30)
+    want = rounded(Chain.from_ratios(40, mu=mu, rho=1e3))
+    assert shown_edges(page) == want != rounded(Chain.from_ratios(40, mu=0.25, rho=1e3))
+    page.screenshot(path=str(SHOTS / "explore-mu-0.30.png"), full_page=True)
+
+
+def test_bad_value_shows_a_message(page):
+    error = page.locator(".pe-error")
+    assert not error.is_visible()
+    k = redraws(page)
+    set_box(page, mu_box(page), "-1")
+    error.wait_for(state="visible")
+    assert "mu must be a finite number > 0 (got -1" in page.locator(".pe-error-text").inner_text()
+    page.screenshot(path=str(SHOTS / "explore-error.png"), full_page=True)
+    assert redraws(page) == k
+    set_box(page, mu_box(page), "0.25")
+    wait_redraw(page, k + 1)
+    error.wait_for(state="hidden")
+    assert shown_edges(page) == rounded(Chain.from_ratios(40, mu=0.25, rho=1e3))
+
+
+def test_click_on_the_response_moves_the_deflected_chain(page):
+    caption = page.locator(".pe-deflected-caption")
+    before = page.locator(".pe-deflected-text").inner_text()
+    box = page.locator(".pe-frf .bk-events").first.bounding_box()
+    # a point 30 % of the way across the figure (left of the gap: a pass band)
+    page.mouse.click(box["x"] + box["width"] * 0.3, box["y"] + box["height"] * 0.5)
+    page.wait_for_function(
+        "([el, old]) => (el.shadowRoot || el).textContent.indexOf(old) < 0",
+        arg=[caption.element_handle(), before.strip()], polling="raf",
+    )  # fmt: skip
+    after = page.locator(".pe-deflected-text").inner_text()
+    picked = float(re.search(r"Omega = ([\d.]+)", after).group(1))
+    old = float(re.search(r"Omega = ([\d.]+)", before).group(1))
+    assert picked != old and 0.3 < picked < 1.4  # the pass band below the gap
+    assert float(page.locator(".pe-pick input").first.input_value()) == pytest.approx(
+        picked, abs=1e-4
+    )
+    page.locator(".pe-deflected").screenshot(path=str(SHOTS / "explore-deflected.png"))
+
+
+def test_save_the_chain_file_through_the_page(page, tmp_path):
+    with page.expect_download() as info:
+        page.locator(".pe-save-chain button").click()
+    path = tmp_path / "saved.toml"
+    info.value.save_as(path)
+    assert info.value.suggested_filename == "chain.toml"
+    assert load_chain(path) == Chain.from_ratios(40, mu=0.25, rho=1e3)
+
+
+def test_tone_burst_animation(page):
+    page.locator(".pe-burst button").click()
+    caption = page.locator(".pe-animation-caption")
+    page.wait_for_function(
+        "el => (el.shadowRoot || el).textContent.includes('frames')",
+        arg=caption.element_handle(), polling=200,
+    )  # fmt: skip
+    text = page.locator(".pe-animation-text").inner_text()
+    assert re.search(r"linear run, burst at [\d.]+ Hz, 150 frames", text), text
+    page.screenshot(path=str(SHOTS / "explore-burst.png"), full_page=True)
+
+
+def test_redraw_times_in_the_browser(page):
+    """Time from a control change (Enter in the mu box) to the page showing the redraw."""
+    timings: dict[str, Any] = {}
+    n_box = page.locator(".pe-n input").first
+    for n in (40, 1000, 100_000):
+        if int(n_box.input_value()) != n:
+            k = redraws(page)
+            set_box(page, n_box, str(n))
+            wait_redraw(page, k + 1)
+        k = redraws(page)
+        samples = []
+        for i in range(5):
+            box = mu_box(page)
+            mu = 0.25 if float(box.input_value()) == 0.3 else 0.3
+            box.fill(str(mu))
+            t0 = time.perf_counter()
+            box.press("Enter")
+            wait_redraw(page, k + 1 + i)
+            samples.append(1e3 * (time.perf_counter() - t0))
+        want = rounded(Chain.from_ratios(n, mu=mu, rho=1e3))
+        assert shown_edges(page) == want
+        status = page.locator(".pe-status-text").inner_text()
+        assert f"{n} links" in status
+        timings[str(n)] = {
+            "median_ms": round(statistics.median(samples), 1),
+            "samples_ms": [round(s, 1) for s in samples],
+            "last_server_ms": float(re.search(r"computed in (\d+) ms", status).group(1)),
+        }
+        page.screenshot(path=str(SHOTS / f"explore-n{n}.png"), full_page=True)
+    ARTIFACTS.mkdir(exist_ok=True)
+    (ARTIFACTS / "explore_timings.json").write_text(json.dumps(timings, indent=2) + "\n")
+    print("redraw times (ms, browser):", json.dumps(timings))
