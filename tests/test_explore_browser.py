@@ -202,35 +202,56 @@ def test_tone_burst_animation(page):
     page.screenshot(path=str(SHOTS / "explore-burst.png"), full_page=True)
 
 
+ARM_TIMER = """([input, status, k]) => {
+    // time from the Enter key in `input` to the next frame painted after the page shows
+    // redraw number k (the status line changes in the same message as the figures' data)
+    const root = status.shadowRoot || status;
+    window.__redraw = new Promise(resolve => {
+        let t0 = null;
+        input.addEventListener("keydown", e => {
+            if (e.key === "Enter") t0 = performance.now();
+        }, {capture: true, once: true});
+        const seen = new MutationObserver(() => {
+            if (t0 !== null && root.textContent.includes("redraw " + k + ":")) {
+                seen.disconnect();
+                requestAnimationFrame(() => resolve(performance.now() - t0));
+            }
+        });
+        seen.observe(root, {subtree: true, childList: true, characterData: true});
+    });
+}"""
+
+
 def test_redraw_times_in_the_browser(page):
-    """Time from a control change (Enter in the mu box) to the page showing the redraw."""
+    """Redraw time, measured in the browser, from the control change (Enter in the mu box)
+    to the first frame painted after the update; n = 40, 1000 and 10^5."""
     timings: dict[str, Any] = {}
     n_box = page.locator(".pe-n input").first
+    status = page.locator(".pe-status").element_handle()
     for n in (40, 1000, 100_000):
         if int(n_box.input_value()) != n:
             k = redraws(page)
             set_box(page, n_box, str(n))
             wait_redraw(page, k + 1)
-        k = redraws(page)
         samples = []
-        for i in range(5):
+        for _ in range(5):
+            k = redraws(page)
             box = mu_box(page)
             mu = 0.25 if float(box.input_value()) == 0.3 else 0.3
             box.fill(str(mu))
-            t0 = time.perf_counter()
+            page.evaluate(ARM_TIMER, [box.element_handle(), status, k + 1])
             box.press("Enter")
-            wait_redraw(page, k + 1 + i)
-            samples.append(1e3 * (time.perf_counter() - t0))
+            samples.append(float(page.evaluate("() => window.__redraw")))
         want = rounded(Chain.from_ratios(n, mu=mu, rho=1e3))
         assert shown_edges(page) == want
-        status = page.locator(".pe-status-text").inner_text()
-        assert f"{n} links" in status
+        text = page.locator(".pe-status-text").inner_text()
+        assert f"{n} links" in text
         timings[str(n)] = {
             "median_ms": round(statistics.median(samples), 1),
             "samples_ms": [round(s, 1) for s in samples],
-            "last_server_ms": float(re.search(r"computed in (\d+) ms", status).group(1)),
+            "server_ms_last": float(re.search(r"computed in (\d+) ms", text).group(1)),
         }
         page.screenshot(path=str(SHOTS / f"explore-n{n}.png"), full_page=True)
     ARTIFACTS.mkdir(exist_ok=True)
     (ARTIFACTS / "explore_timings.json").write_text(json.dumps(timings, indent=2) + "\n")
-    print("redraw times (ms, browser):", json.dumps(timings))
+    print("redraw times (ms, in the browser):", json.dumps(timings))

@@ -133,11 +133,16 @@ class Explorer:
             ),
         ]
         self.error = pn.pane.HTML("", visible=False, css_classes=["pe-error"])
-        self.status = pn.pane.HTML("", css_classes=["pe-status"])
-        self.edges = pn.pane.HTML("", css_classes=["pe-gap-edges"])
-        self.table = pn.pane.HTML("", css_classes=["pe-table"])
-        self.shape_caption = pn.pane.HTML("", css_classes=["pe-deflected-caption"])
-        self.anim_caption = pn.pane.HTML("", css_classes=["pe-animation-caption"])
+        # fixed sizes: the page does not jump when a text changes
+        self.status = pn.pane.HTML("", css_classes=["pe-status"], width=900, height=22)
+        self.edges = pn.pane.HTML("", css_classes=["pe-gap-edges"], width=900, height=22)
+        self.table = pn.pane.HTML("", css_classes=["pe-table"], width=560)
+        self.shape_caption = pn.pane.HTML(
+            "", css_classes=["pe-deflected-caption"], width=300, height=40
+        )
+        self.anim_caption = pn.pane.HTML(
+            "", css_classes=["pe-animation-caption"], width=300, height=40
+        )
         self._caption("press Simulate for a tone burst at the picked frequency")
         self.fig = Figures()
         self.fig.frf.on_event(Tap, self._tapped)
@@ -169,6 +174,8 @@ class Explorer:
         ]
         for c in controls:
             c.param.watch(self._changed, "value")
+        self.source.param.watch(self._source_shown, "value")
+        self._source_shown()
         self.unit.param.watch(self._unit_changed, "value")
         self.file.param.watch(self._file_loaded, "value")
         self.pick_input.param.watch(self._picked, "value")
@@ -321,6 +328,10 @@ class Explorer:
 
     def _apply(self, views: Views) -> None:
         t0 = time.perf_counter()
+        with pn.io.hold():  # one message to the browser for the whole redraw
+            self._apply_views(views, t0)
+
+    def _apply_views(self, views: Views, t0: float) -> None:
         self._show_error(None)
         self.views = views
         self.fig.update(views)
@@ -380,6 +391,16 @@ class Explorer:
             finally:
                 self._quiet = False
         self._changed()
+
+    def _source_shown(self, *events: Any) -> None:
+        """Show the controls of the chosen chain source only."""
+        src = self.source.value
+        for box in (self.mu, self.kappa):
+            box.visible = src == "ratios"
+        for box in (self.cell_masses, self.cell_lengths):
+            box.visible = src == "pattern"
+        for box in (self.n, self.rho, self.mass, self.length):
+            box.visible = src != "file"
 
     def _file_loaded(self, event: Any) -> None:
         if not event.new:

@@ -173,12 +173,6 @@ def compute_views(settings: Settings) -> Views:
         notes.append(f"isolation bands: computed for n <= {LIMITS['isolation']}")
     w_view = to_rad_s(np.array(view), unit, chain.omega0)
     mode_count = int(chain.sturm_count(w_view[1]) - chain.sturm_count(w_view[0]))
-    natural = None
-    if n <= LIMITS["modes"]:
-        m = chain.modes(band=view, unit=unit)
-        natural = np.asarray(m.Omega if unit == "Omega" else m.hz, dtype=float)
-    else:
-        notes.append(f"{mode_count} natural frequencies in view; drawn for n <= {LIMITS['modes']}")
     poles = None
     limit = LIMITS["poles"] if damping.is_zero else LIMITS["damped_poles"]
     if n <= limit:
@@ -186,6 +180,15 @@ def compute_views(settings: Settings) -> Views:
     else:
         kind = "undamped" if damping.is_zero else "damped"
         notes.append(f"pole chart: {kind} poles drawn for n <= {limit}")
+    natural = None
+    if poles is not None and damping.is_zero:  # the undamped poles are +-i omega_k
+        w = np.sort(poles.poles.imag[poles.poles.imag > 0])
+        natural = from_rad_s(w[(w >= w_view[0]) & (w <= w_view[1])], unit, chain.omega0)
+    elif n <= LIMITS["modes"]:
+        m = chain.modes(band=view, unit=unit)
+        natural = np.asarray(m.Omega if unit == "Omega" else m.hz, dtype=float)
+    else:
+        notes.append(f"{mode_count} natural frequencies in view; drawn for n <= {LIMITS['modes']}")
     w_band = to_rad_s(np.array(band), unit, chain.omega0)
     band_modes = int(chain.sturm_count(w_band[1]) - chain.sturm_count(w_band[0]))
     inside = (f >= band[0]) & (f <= band[1])

@@ -166,6 +166,8 @@ def isolation_bands(
         if not gaps or hi <= lo:
             continue
         wlo, whi = (float(x) for x in to_rad_s(np.array([lo, hi]), unit, omega0))
+        if not any(g[0] < whi and wlo < g[1] for g in gaps):
+            continue  # no part of it can meet a gap: skip the modes' search
         # split the interval at the natural frequencies that the output does not show
         cuts = np.concatenate(([wlo], _modes_between(chain, wlo, whi), [whi]))
         for a, b in zip(cuts[:-1], cuts[1:], strict=True):
