@@ -26,10 +26,10 @@ def explore(
         bool, typer.Option("--no-browser", help="Do not open the page in a browser.")
     ] = False,
 ) -> None:
-    """Explore a chain in the browser: live band diagram, frequency response, poles, the
+    r"""Explore a chain in the browser: live band diagram, frequency response, poles, the
     deflected chain and a tone-burst animation, with controls for the chain, the damping and
     the band of interest. Prints the page's address (127.0.0.1) and serves until
-    interrupted (Ctrl-C). Needs the explore extra: pip install "pendula[explore]"."""
+    interrupted (Ctrl-C). Needs the explore extra: pip install "pendula\[explore]"."""
     if not 0 <= port <= 65535:
         raise ParameterError("--port", "a port number from 0 to 65535", port)
     chain = load(chain_file) if chain_file is not None else None
