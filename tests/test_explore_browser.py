@@ -20,6 +20,7 @@ import subprocess
 import sys
 import threading
 import time
+import zipfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -27,6 +28,7 @@ from typing import Any
 import pytest
 
 from pendula import Chain, load_chain
+from pendula.explore.compute import FRF_POINTS
 
 CHROMIUM = Path("/usr/bin/chromium")
 ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -188,6 +190,13 @@ def test_save_the_chain_file_through_the_page(page, tmp_path):
     info.value.save_as(path)
     assert info.value.suggested_filename == "chain.toml"
     assert load_chain(path) == Chain.from_ratios(40, mu=0.25, rho=1e3)
+    with page.expect_download() as info:
+        page.locator(".pe-save-data button").click()
+    info.value.save_as(tmp_path / "data.zip")
+    with zipfile.ZipFile(tmp_path / "data.zip") as z:
+        assert {"frf.nc", "frf.csv", "bands.nc", "chain.toml"} <= set(z.namelist())
+        rows = z.read("frf.csv").decode().splitlines()
+    assert rows[0].startswith("frequency,mass,magnitude_db") and len(rows) == FRF_POINTS + 1
 
 
 def test_tone_burst_animation(page):

@@ -33,6 +33,13 @@ def unit_label(unit: str) -> str:
     return "f (Hz)" if unit == "hz" else "Ω = ω / ω0"
 
 
+def _sizes(count: int) -> Any:
+    """Marker sizes: the cart large, the masses smaller the more of them are drawn."""
+    size = np.full(count, 5.0 if count <= 101 else 2.5)
+    size[0] = 10.0
+    return size
+
+
 def _empty(*keys: str) -> dict[str, list[float]]:
     return {k: [] for k in keys}
 
@@ -87,7 +94,7 @@ class Figures:
             x_range=self.freq,
             tools="tap," + tools,
             title="Payload acceleration per cart acceleration (click to pick a frequency)",
-            y_axis_label="dB",
+            y_axis_label="dB (deeper than -400 drawn at -400)",
         )
         self.frf_src = ColumnDataSource(_empty("f", "db"))
         self.mode_src = ColumnDataSource(_empty("f", "y"))
@@ -173,11 +180,11 @@ class Figures:
         self.poles.x_range = DataRange1d(renderers=[pr], range_padding=0.3, min_interval=1e-3)
 
         # the deflected chain (steady state at the picked frequency) and the animation
-        self.shape_src = ColumnDataSource(_empty("x", "y"))
+        self.shape_src = ColumnDataSource(_empty("x", "y", "size"))
         self.shape = self._chain_figure("Steady state at the picked frequency", self.shape_src)
         self.shape.x_range = Range1d(start=-1.15, end=1.15)
         self.shape.xaxis.axis_label = "horizontal position / largest amplitude"
-        self.frame_src = ColumnDataSource(_empty("x", "y"))
+        self.frame_src = ColumnDataSource(_empty("x", "y", "size"))
         self.anim = self._chain_figure("Tone burst", self.frame_src)
         self.anim.xaxis.axis_label = "horizontal position (m)"
         self.anim.x_range = Range1d(start=-1.0, end=1.0)
@@ -192,7 +199,7 @@ class Figures:
             y_axis_label="height below the cart (m)",
         )
         fig.line("x", "y", source=src, line_width=1.5, color="#444")
-        fig.scatter("x", "y", source=src, size=5, color="#2166ac")
+        fig.scatter("x", "y", source=src, size="size", color="#2166ac")
         return fig
 
     # ------------------------------------------------------------------ updates
@@ -236,7 +243,7 @@ class Figures:
 
     def update_shape(self, shape: Deflection) -> None:
         self.pick.location = shape.frequency
-        self.shape_src.data = {"x": shape.x, "y": shape.y}
+        self.shape_src.data = {"x": shape.x, "y": shape.y, "size": _sizes(shape.x.size)}
 
     def set_animation(self, anim: Animation) -> None:
         span = float(np.max(np.abs(anim.x))) or 1.0
@@ -245,4 +252,4 @@ class Figures:
 
     def show_frame(self, anim: Animation, k: int) -> None:
         k = int(min(max(k, 0), anim.t.size - 1))
-        self.frame_src.data = {"x": anim.x[k], "y": anim.y[k]}
+        self.frame_src.data = {"x": anim.x[k], "y": anim.y[k], "size": _sizes(anim.x.shape[1])}
