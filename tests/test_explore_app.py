@@ -13,6 +13,7 @@ from typer.testing import CliRunner
 from pendula import Chain, load_chain
 from pendula.cli.app import _register, app
 from pendula.explore.app import Explorer
+from pendula.explore.motion import burst_animation
 
 
 @pytest.fixture(scope="module")
@@ -87,3 +88,20 @@ def test_command_refuses_bad_arguments(tmp_path):
     bad.write_text("masses = [1.0]\n")
     res = runner.invoke(app, ["explore", str(bad), "--no-browser"])
     assert res.exit_code == 2 and "'masses' needs 'lengths'" in res.output
+
+
+def test_page_from_a_chain_file_and_the_animation_player():
+    chain = Chain.periodic(8, [1.0, 0.3], [0.2, 0.1], payload=20.0)
+    p = Explorer(chain)
+    assert p.source.value == "file" and p.views.chain == chain
+    assert not p.mu.visible and not p.n.visible
+    p.source.value = "pattern"
+    assert p.cell_masses.visible and not p.mu.visible and p.views.chain.n == 40
+    p.source.value = "file"
+    anim = burst_animation(chain, 1.5, frames=12)
+    p._show_animation(anim)
+    assert p.player.end == 11 and not p.player.disabled
+    assert "linear run" in p.anim_caption.object and "12 frames" in p.anim_caption.object
+    p.player.value = 7
+    assert list(p.fig.frame_src.data["x"]) == list(anim.x[7])
+    assert list(p.fig.frame_src.data["y"]) == list(anim.y[7])
