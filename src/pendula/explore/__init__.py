@@ -3,7 +3,8 @@
 The layer after :mod:`pendula.paper`: :mod:`~pendula.explore.state` (the controls' values,
 checked, as a chain and a damping) and :mod:`~pendula.explore.compute` (what the page
 shows, through pendula's public API) need no browser and no Panel;
-:mod:`~pendula.explore.figures` (Bokeh figures), :mod:`~pendula.explore.app` (the page) and
+:mod:`~pendula.explore.figures` (Bokeh figures), :mod:`~pendula.explore.controls` (the
+page's widgets and layout), :mod:`~pendula.explore.app` (its behaviour) and
 :mod:`~pendula.explore.server` (serving it) import Panel and Bokeh (``pip install
 "pendula[explore]"``).
 """

@@ -1,15 +1,13 @@
-"""The explorer's page: Panel controls wired to the views.
+"""The explorer's page: the controls of :mod:`.controls` wired to the views.
 
-:class:`Explorer` builds one page (one per browser session). Every control change reads
+:class:`Explorer` is one page (one per browser session). Every control change reads
 the controls into :class:`~pendula.explore.state.Settings`, computes
 :class:`~pendula.explore.compute.Views` and updates the figures in place. Chains of up to
 :data:`LIVE_LINKS` links are redrawn in the callback; longer ones in a worker thread while
 the page shows a loading indicator (the latest setting wins). A bad value shows the
 library's message in the page's error box (``pe-error``) and leaves the views as they were.
 
-Stable CSS classes for tests and styling: ``pe-mu``, ``pe-n``, ``pe-error``,
-``pe-gap-edges``, ``pe-status``, ``pe-table``, ``pe-frf``, ``pe-deflected``,
-``pe-deflected-caption``, ``pe-animation``, ``pe-animation-caption``, ``pe-save-chain``.
+The page's stable CSS classes are listed in :mod:`pendula.explore.controls`.
 """
 
 from __future__ import annotations
@@ -29,9 +27,8 @@ from ..core.errors import PendulaError
 from ..model.chain import Chain
 from ..model.io import load_chain
 from .compute import Views, compute_views
-from .export import chain_file, data_zip, figures_zip, frf_csv
-from .figures import Figures
-from .motion import Animation, Deflection, burst_animation, deflection
+from .controls import Page
+from .motion import Animation, burst_animation, deflection
 from .state import Settings
 from .tables import gap_edges_html, summary_html
 
@@ -41,13 +38,7 @@ __all__ = ["Explorer", "LIVE_LINKS"]
 LIVE_LINKS = 2000
 
 
-def _editable(name: str, start: float, end: float, value: Any, step: float, css: str) -> Any:
-    return pn.widgets.EditableFloatSlider(
-        label=name, start=start, end=end, value=value, step=step, css_classes=[css], width=250
-    )
-
-
-class Explorer:
+class Explorer(Page):
     """One explorer page.
 
     Parameters
@@ -57,104 +48,12 @@ class Explorer:
     """
 
     def __init__(self, chain: Chain | None = None) -> None:
-        s = Settings()
-        w = pn.widgets
-        self.source = w.RadioButtonGroup(
-            label="chain",
-            options={"ratios": "ratios", "cell pattern": "pattern", "chain file": "file"},
-            value="file" if chain is not None else "ratios",
-            css_classes=["pe-source"],
-        )
-        self.n = w.IntInput(label="n (links)", value=s.n, css_classes=["pe-n"], width=250)
-        self.mu = _editable("mu (mass ratio)", 0.05, 1.0, s.mu, 0.01, "pe-mu")
-        self.kappa = _editable("kappa (length ratio)", 0.05, 1.0, s.kappa, 0.01, "pe-kappa")
-        self.rho = _editable("log10 rho (payload ratio)", -1.0, 6.0, s.log10_rho, 0.1, "pe-rho")
-        self.mass = w.FloatInput(label="mass of link 1 (kg)", value=s.mass, css_classes=["pe-mass"])
-        self.length = w.FloatInput(
-            label="length of link 1 (m)", value=s.length, css_classes=["pe-length"]
-        )
-        self.cell_masses = w.TextInput(label="cell masses (x mass)", value=s.cell_masses)
-        self.cell_lengths = w.TextInput(label="cell lengths (x length)", value=s.cell_lengths)
-        self.file = w.FileInput(accept=".toml,.json", css_classes=["pe-file"])
-        self.joints = w.FloatInput(label="joint dampers (N m s/rad)", value=s.joints)
-        self.drag = w.FloatInput(label="air drag per mass (N s/m)", value=s.drag)
-        self.zeta = w.FloatInput(label="modal damping ratio", value=s.zeta)
-        self.unit = w.RadioButtonGroup(
-            label="unit",
-            options={"Omega": "Omega", "Hz": "hz"},
-            value=s.unit,
-            css_classes=["pe-unit"],
-        )
-        self.band_lo = w.FloatInput(label="band of interest: low", value=s.band[0], width=120)
-        self.band_hi = w.FloatInput(label="high", value=s.band[1], width=120)
-        self.threshold = w.FloatInput(label="isolation threshold (dB)", value=s.threshold_db)
-        self.pick_input = w.FloatInput(label="picked frequency", value=2.0, css_classes=["pe-pick"])
-        self.cycles = w.IntInput(label="burst cycles", value=5, width=120)
-        self.amplitude = w.FloatInput(label="burst amplitude (m)", value=0.01, width=120)
-        self.nonlinear = w.Checkbox(label="nonlinear", value=False)
-        self.burst = w.Button(
-            label="Simulate tone burst", color="primary", css_classes=["pe-burst"]
-        )
-        self.player = w.Player(
-            label="frame",
-            start=0,
-            end=1,
-            value=0,
-            interval=40,
-            loop_policy="loop",
-            width=300,
-            css_classes=["pe-player"],
-            disabled=True,
-        )
-        self.downloads = [
-            w.FileDownload(
-                callback=self._chain_bytes,
-                filename="chain.toml",
-                label="Save chain file",
-                css_classes=["pe-save-chain"],
-            ),
-            w.FileDownload(
-                callback=self._figure_bytes,
-                filename="pendula-figures.zip",
-                label="Save figures (PNG)",
-                css_classes=["pe-save-figures"],
-            ),
-            w.FileDownload(
-                callback=self._data_bytes,
-                filename="pendula-data.zip",
-                label="Save data (netCDF)",
-                css_classes=["pe-save-data"],
-            ),
-            w.FileDownload(
-                callback=self._csv_bytes,
-                filename="frf.csv",
-                label="Save response (CSV)",
-                css_classes=["pe-save-csv"],
-            ),
-        ]
-        self.error = pn.pane.HTML("", visible=False, css_classes=["pe-error"])
-        # fixed sizes: the page does not jump when a text changes
-        self.status = pn.pane.HTML("", css_classes=["pe-status"], width=900, height=22)
-        self.edges = pn.pane.HTML("", css_classes=["pe-gap-edges"], width=900, height=22)
-        self.table = pn.pane.HTML("", css_classes=["pe-table"], width=560)
-        self.shape_caption = pn.pane.HTML(
-            "", css_classes=["pe-deflected-caption"], width=300, height=40
-        )
-        self.anim_caption = pn.pane.HTML(
-            "", css_classes=["pe-animation-caption"], width=300, height=40
-        )
-        self._caption("press Simulate for a tone burst at the picked frequency")
-        self.fig = Figures()
+        super().__init__(chain)
         self.fig.frf.on_event(Tap, self._tapped)
-        self.file_chain = chain
-        self.views: Views | None = None
-        self.shape: Deflection | None = None
-        self.animation: Animation | None = None
         self.redraws = 0
         self._busy = False
         self._quiet = False
         self._pending: Settings | None = None
-        self.main = self._layout()
         controls = [
             self.source,
             self.n,
@@ -174,95 +73,12 @@ class Explorer:
         ]
         for c in controls:
             c.param.watch(self._changed, "value")
-        self.source.param.watch(self._source_shown, "value")
-        self._source_shown()
         self.unit.param.watch(self._unit_changed, "value")
         self.file.param.watch(self._file_loaded, "value")
         self.pick_input.param.watch(self._picked, "value")
         self.burst.on_click(self._simulate)
         self.player.param.watch(self._frame, "value")
         self._changed()
-
-    # ------------------------------------------------------------------ layout
-    def _layout(self) -> Any:
-        f = self.fig
-        sidebar = pn.Column(
-            "### Chain",
-            self.source,
-            self.n,
-            self.mu,
-            self.kappa,
-            self.rho,
-            self.mass,
-            self.length,
-            self.cell_masses,
-            self.cell_lengths,
-            "chain file (.toml, .json)",
-            self.file,
-            "### Damping",
-            self.joints,
-            self.drag,
-            self.zeta,
-            "### Band of interest",
-            self.unit,
-            pn.Row(self.band_lo, self.band_hi),
-            self.threshold,
-            "### Save",
-            *self.downloads,
-            width=280,
-        )
-        plots = pn.Row(
-            pn.pane.Bokeh(f.bands),
-            pn.Column(pn.pane.Bokeh(f.frf), css_classes=["pe-frf"]),
-            pn.Column(pn.pane.Bokeh(f.poles), css_classes=["pe-poles"]),
-        )
-        shapes = pn.Row(
-            pn.Column(
-                pn.pane.Bokeh(f.shape),
-                self.shape_caption,
-                self.pick_input,
-                css_classes=["pe-deflected"],
-            ),
-            pn.Column(
-                pn.pane.Bokeh(f.anim),
-                self.anim_caption,
-                pn.Row(self.cycles, self.amplitude),
-                self.nonlinear,
-                self.burst,
-                self.player,
-                css_classes=["pe-animation"],
-            ),
-            self.table,
-        )
-        self.results = pn.Column(self.edges, plots, shapes)
-        main = pn.Column("## pendula explorer", self.error, self.status, self.results)
-        return pn.Row(sidebar, main)
-
-    def servable(self) -> Any:
-        """The page's root layout."""
-        return self.main
-
-    # ------------------------------------------------------------------ settings
-    def settings(self) -> Settings:
-        """The controls' values."""
-        return Settings(
-            source=self.source.value,
-            n=self.n.value,
-            mu=self.mu.value,
-            kappa=self.kappa.value,
-            log10_rho=self.rho.value,
-            mass=self.mass.value,
-            length=self.length.value,
-            cell_masses=self.cell_masses.value,
-            cell_lengths=self.cell_lengths.value,
-            file_chain=self.file_chain,
-            joints=self.joints.value,
-            drag=self.drag.value,
-            zeta=self.zeta.value,
-            unit=self.unit.value,
-            band=(self.band_lo.value, self.band_hi.value),
-            threshold_db=self.threshold.value,
-        )
 
     def _show_error(self, exc: BaseException | str | None) -> None:
         if exc is None:
@@ -392,16 +208,6 @@ class Explorer:
                 self._quiet = False
         self._changed()
 
-    def _source_shown(self, *events: Any) -> None:
-        """Show the controls of the chosen chain source only."""
-        src = self.source.value
-        for box in (self.mu, self.kappa):
-            box.visible = src == "ratios"
-        for box in (self.cell_masses, self.cell_lengths):
-            box.visible = src == "pattern"
-        for box in (self.n, self.rho, self.mass, self.length):
-            box.visible = src != "file"
-
     def _file_loaded(self, event: Any) -> None:
         if not event.new:
             return
@@ -466,35 +272,6 @@ class Explorer:
         self.player.end = anim.t.size - 1
         self.player.value = 0
 
-    def _caption(self, text: str) -> None:
-        self.anim_caption.object = f'<span class="pe-animation-text">{html.escape(text)}</span>'
-
     def _frame(self, event: Any) -> None:
         if self.animation is not None:
             self.fig.show_frame(self.animation, event.new)
-
-    # ------------------------------------------------------------------ downloads
-    def _need_views(self) -> Views:
-        if self.views is None:
-            raise PendulaError("nothing computed yet")
-        return self.views
-
-    def _chain_bytes(self) -> Any:
-        import io
-
-        return io.BytesIO(chain_file(self._need_views()))
-
-    def _figure_bytes(self) -> Any:
-        import io
-
-        return io.BytesIO(figures_zip(self._need_views()))
-
-    def _data_bytes(self) -> Any:
-        import io
-
-        return io.BytesIO(data_zip(self._need_views(), self.shape))
-
-    def _csv_bytes(self) -> Any:
-        import io
-
-        return io.BytesIO(frf_csv(self._need_views()))
