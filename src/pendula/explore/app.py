@@ -1,0 +1,277 @@
+"""The explorer's page: the controls of :mod:`.controls` wired to the views.
+
+:class:`Explorer` is one page (one per browser session). Every control change reads
+the controls into :class:`~pendula.explore.state.Settings`, computes
+:class:`~pendula.explore.compute.Views` and updates the figures in place. Chains of up to
+:data:`LIVE_LINKS` links are redrawn in the callback; longer ones in a worker thread while
+the page shows a loading indicator (the latest setting wins). A bad value shows the
+library's message in the page's error box (``pe-error``) and leaves the views as they were.
+
+The page's stable CSS classes are listed in :mod:`pendula.explore.controls`.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import html
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import panel as pn
+from bokeh.events import Tap
+
+from ..core.errors import PendulaError
+from ..model.chain import Chain
+from ..model.io import load_chain
+from .compute import Views, compute_views
+from .controls import Page
+from .motion import Animation, burst_animation, deflection
+from .state import Settings
+from .tables import gap_edges_html, summary_html
+
+__all__ = ["Explorer", "LIVE_LINKS"]
+
+#: Longest chain redrawn inside the callback; longer ones are computed in a thread.
+LIVE_LINKS = 2000
+
+
+class Explorer(Page):
+    """One explorer page.
+
+    Parameters
+    ----------
+    chain : Chain, optional
+        A chain to start from (as a loaded chain file); otherwise the paper's case II.
+    """
+
+    def __init__(self, chain: Chain | None = None) -> None:
+        super().__init__(chain)
+        self.fig.frf.on_event(Tap, self._tapped)
+        self.redraws = 0
+        self._busy = False
+        self._quiet = False
+        self._pending: Settings | None = None
+        controls = [
+            self.source,
+            self.n,
+            self.mu,
+            self.kappa,
+            self.rho,
+            self.mass,
+            self.length,
+            self.cell_masses,
+            self.cell_lengths,
+            self.joints,
+            self.drag,
+            self.zeta,
+            self.band_lo,
+            self.band_hi,
+            self.threshold,
+        ]
+        for c in controls:
+            c.param.watch(self._changed, "value")
+        self.unit.param.watch(self._unit_changed, "value")
+        self.file.param.watch(self._file_loaded, "value")
+        self.pick_input.param.watch(self._picked, "value")
+        self.burst.on_click(self._simulate)
+        self.player.param.watch(self._frame, "value")
+        self._changed()
+
+    def _show_error(self, exc: BaseException | str | None) -> None:
+        if exc is None:
+            self.error.visible = False
+            self.error.object = ""
+        else:
+            self.error.object = (
+                '<div class="pe-error-text" style="color: #a00; background: #fdecea; '
+                'border: 1px solid #e0a0a0; padding: 6px 10px; border-radius: 4px">'
+                f"{html.escape(f'Not redrawn: {exc}')}</div>"
+            )
+            self.error.visible = True
+
+    # ------------------------------------------------------------------ redraws
+    def _changed(self, *events: Any) -> None:
+        if self._quiet:
+            return
+        try:
+            s = self.settings()
+            n = s.chain().n  # cheap; checks the chain before any analysis
+        except (PendulaError, TypeError, ValueError) as exc:
+            self._show_error(exc)
+            return
+        if n <= LIVE_LINKS:
+            self._redraw(s)
+        elif self._busy:
+            self._pending = s
+        else:
+            self._busy = True
+            self.results.loading = True
+            self.status.object = f'<span class="pe-status-text">computing {n} links...</span>'
+
+            async def run() -> None:
+                await self._redraw_async(s)
+
+            pn.state.execute(run)
+
+    async def _redraw_async(self, s: Settings) -> None:
+        loop = asyncio.get_running_loop()
+        while True:
+            try:
+                views: Views | BaseException = await loop.run_in_executor(None, compute_views, s)
+            except (PendulaError, TypeError, ValueError) as exc:
+                views = exc
+            if self._pending is None:
+                break
+            s, self._pending = self._pending, None
+        self._busy = False
+        with pn.io.unlocked():  # after an await: outside Bokeh's document lock
+            self.results.loading = False
+            if isinstance(views, BaseException):
+                self._show_error(views)
+            else:
+                self._apply(views)
+
+    def _redraw(self, s: Settings) -> None:
+        try:
+            views = compute_views(s)
+        except (PendulaError, TypeError, ValueError) as exc:
+            self._show_error(exc)
+            return
+        self._apply(views)
+
+    def _apply(self, views: Views) -> None:
+        t0 = time.perf_counter()
+        with pn.io.hold():  # one message to the browser for the whole redraw
+            self._apply_views(views, t0)
+
+    def _apply_views(self, views: Views, t0: float) -> None:
+        self._show_error(None)
+        self.views = views
+        self.fig.update(views)
+        pick = self.pick_input.value
+        if not (pick and views.view[0] <= pick <= views.view[1]):
+            pick = float(np.mean(views.gaps[-1])) if views.gaps else float(np.mean(views.band))
+        self._set_pick(pick)
+        self.edges.object = gap_edges_html(views)
+        self.table.object = summary_html(views)
+        self.redraws += 1
+        ms = 1e3 * (views.seconds + time.perf_counter() - t0)
+        self.status.object = (
+            f'<span class="pe-status-text"><span class="pe-redraws" data-count="{self.redraws}">'
+            f"redraw {self.redraws}</span>: {views.chain.n} links, computed in {ms:.0f} ms on "
+            "the server</span>"
+        )
+
+    # ------------------------------------------------------------------ picking
+    def _tapped(self, event: Any) -> None:
+        if event.x is not None and event.x > 0:
+            self.pick_input.value = round(float(event.x), 6)
+
+    def _picked(self, event: Any) -> None:
+        if self.views is not None and not self._quiet and event.new is not None:
+            self._set_pick(event.new)
+
+    def _set_pick(self, frequency: float) -> None:
+        v = self.views
+        if v is None:
+            return
+        try:
+            shape = deflection(v.chain, frequency, v.unit, v.damping)
+        except (PendulaError, TypeError, ValueError) as exc:
+            self._show_error(exc)
+            return
+        self.shape = shape
+        if self.pick_input.value != frequency:
+            self.pick_input.value = frequency
+        self.fig.update_shape(shape)
+        unit = "Hz" if v.unit == "hz" else "Omega"
+        self.shape_caption.object = (
+            f'<span class="pe-deflected-text">steady state at {unit} = <b>{frequency:.4f}</b>: '
+            f"payload / cart {shape.payload_db:.1f} dB</span>"
+        )
+
+    # ------------------------------------------------------------------ other controls
+    def _unit_changed(self, event: Any) -> None:
+        """Keep the band of interest and the pick on the same physical frequencies."""
+        v = self.views
+        if v is not None:
+            f = 2 * np.pi / v.omega0 if event.new == "Omega" else v.omega0 / (2 * np.pi)
+            self._quiet = True
+            try:
+                for box in (self.band_lo, self.band_hi, self.pick_input):
+                    if box.value is not None:
+                        box.value = round(box.value * f, 6)
+            finally:
+                self._quiet = False
+        self._changed()
+
+    def _file_loaded(self, event: Any) -> None:
+        if not event.new:
+            return
+        name = Path(self.file.filename or "chain.toml").name
+        suffix = ".json" if name.lower().endswith(".json") else ".toml"
+        with tempfile.TemporaryDirectory(prefix="pendula-explore-") as tmp:
+            path = Path(tmp) / f"uploaded{suffix}"
+            path.write_bytes(event.new)
+            try:
+                self.file_chain = load_chain(path)
+            except PendulaError as exc:
+                self._show_error(str(exc).replace(str(path), name))
+                return
+        if self.source.value != "file":
+            self.source.value = "file"  # redraws
+        else:
+            self._changed()
+
+    def _simulate(self, event: Any) -> None:
+        v = self.views
+        if v is None or self.pick_input.value is None:
+            return
+        self._caption("simulating...")
+        self.burst.loading = True
+        args = (
+            v.chain,
+            float(self.pick_input.value),
+            v.unit,
+            v.damping,
+            self.cycles.value,
+            self.amplitude.value,
+            self.nonlinear.value,
+        )
+
+        async def run() -> None:
+            await self._simulate_async(args)
+
+        pn.state.execute(run)
+
+    async def _simulate_async(self, args: tuple[Any, ...]) -> None:
+        loop = asyncio.get_running_loop()
+        try:
+            anim = await loop.run_in_executor(None, lambda: burst_animation(*args))
+        except (PendulaError, TypeError, ValueError) as exc:
+            with pn.io.unlocked():
+                self.burst.loading = False
+                self._caption(f"not simulated: {exc}")
+            return
+        with pn.io.unlocked():
+            self._show_animation(anim)
+
+    def _show_animation(self, anim: Animation) -> None:
+        self.burst.loading = False
+        self.animation = anim
+        self.fig.set_animation(anim)
+        kind = "nonlinear" if anim.nonlinear else "linear"
+        self._caption(
+            f"{kind} run, burst at {anim.frequency_hz:.4g} Hz, {anim.t.size} frames over "
+            f"{anim.t[-1]:.3g} s; largest payload swing {np.max(np.abs(anim.payload)):.3g} m"
+        )
+        self.player.disabled = False
+        self.player.end = anim.t.size - 1
+        self.player.value = 0
+
+    def _frame(self, event: Any) -> None:
+        if self.animation is not None:
+            self.fig.show_frame(self.animation, event.new)
