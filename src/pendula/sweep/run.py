@@ -1,0 +1,316 @@
+"""Running a sweep on dask.distributed, chunk by chunk into its Zarr store, resumably.
+
+Each task computes one chunk (a block of up to ``chunk_size`` chains, hundreds by default)
+with the metrics' vectorised kernels and returns the values to the driver, which writes the
+chunk into the store and then records it in the chunk log (:mod:`pendula.sweep.store`).
+Workers need no access to the store. A re-run of the same sweep submits only the chunks the
+log does not hold; a killed worker's tasks are recomputed by Dask (and never written twice:
+only the driver writes, once per finished chunk); a killed driver loses at most the chunks
+in flight. Every chain is computed from the spec alone (its coordinates and its seed), so a
+chunk's values do not depend on which worker, run or order computed it: an interrupted and
+resumed sweep gives, bit for bit, the store of an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import secrets
+import socket
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..core.errors import ParameterError
+from .metrics import ChainBatch, Metric, MetricContext, evaluate, get_metric
+from .spec import SweepSpec, load_sweep
+from .store import (
+    DEFAULT_CHUNK,
+    Blocks,
+    Writer,
+    block_shape,
+    create_store,
+    done_chunks,
+    is_store,
+    open_store,
+    remove_store,
+)
+
+__all__ = ["run_sweep", "open_sweep", "SweepRun", "compute_chunk", "sweep_status"]
+
+#: Tasks kept in flight per worker thread (the rest wait in the driver).
+IN_FLIGHT = 4
+
+
+def compute_chunk(
+    spec: SweepSpec, blocks: Blocks, chunk: int, metrics: list[Metric]
+) -> dict[str, Any]:
+    """Every metric of the chains of ``chunk``, flat in C order (the task's body)."""
+    nominal = []
+    chains = []
+    for point in blocks.points(chunk):
+        p = spec.params_at(point)
+        c = spec.nominal_at(p)
+        nominal.append(c)
+        chains.append(spec.disturbed(c, int(p["seed"])) if spec.disorder else c)
+    batch = ChainBatch(chains, nominal, bool(spec.disorder))
+    ctx = MetricContext(spec.metrics["unit"], spec.metrics["band"])
+    return evaluate(metrics, batch, ctx)
+
+
+def _limit_threads() -> None:
+    """One compute thread per task on a worker (the worker's threads are the parallelism)."""
+    from ..core._numba import load_numba
+
+    nb = load_numba()
+    if nb.get_num_threads() != 1:
+        nb.set_num_threads(1)
+
+
+def _task(spec: SweepSpec, blocks: Blocks, chunk: int, metrics: list[Metric]) -> dict[str, Any]:
+    _limit_threads()
+    return compute_chunk(spec, blocks, chunk, metrics)
+
+
+@dataclass(frozen=True)
+class SweepRun:
+    """What :func:`run_sweep` did: the ``store``, its ``chunks`` in all, those ``computed``
+    by this run and those found ``done`` before it, the wall time and the dashboard."""
+
+    store: Path
+    chunks: int
+    computed: int
+    skipped: int
+    chains: int
+    seconds: float
+    dashboard: str | None
+    workers: int
+
+    @property
+    def rate(self) -> float:
+        """Chains per second of this run (computed chunks only)."""
+        per = self.chains / self.chunks if self.chunks else 0.0
+        return per * self.computed / self.seconds if self.seconds > 0 else float("nan")
+
+    def to_xarray(self) -> Any:
+        return open_sweep(self.store)
+
+    def plot(self, x: str, y: str, var: str, ax: Any = None, **sel: Any) -> Any:
+        from ..plotting.sweep import plot_sweep
+
+        return plot_sweep(self.to_xarray(), x, y, var, ax=ax, **sel)
+
+
+def open_sweep(store: str | Path) -> Any:
+    """The store as an ``xarray.Dataset`` (dimensions: the ``[vary]`` axes; variables: the
+    metrics, with ``units``); chunks not yet computed are NaN (:func:`sweep_status`)."""
+    import xarray as xr
+
+    p = Path(store)
+    if not is_store(p):
+        from .store import SweepStoreError
+
+        raise SweepStoreError(f"{p} is not a pendula sweep store")
+    return xr.open_zarr(p)
+
+
+def sweep_status(store: str | Path) -> dict[str, int]:
+    """``{"chunks": total, "done": written}`` of a store."""
+    import json
+
+    p = Path(store)
+    ds_attrs = json.loads((p / ".zattrs").read_text())
+    spec = SweepSpec.from_dict(json.loads(ds_attrs["pendula_sweep_spec"]))
+    blocks = Blocks(spec.shape, tuple(ds_attrs["pendula_sweep_chunks"]))
+    return {"chunks": blocks.count, "done": len(done_chunks(p) & set(range(blocks.count)))}
+
+
+def _dashboard_port() -> str:
+    with socket.socket() as s:
+        try:
+            s.bind(("127.0.0.1", 8787))
+        except OSError:
+            return ":0"
+    return ":8787"
+
+
+def _client(
+    scheduler: Any, workers: int | None, dashboard: bool
+) -> tuple[Any, Any, bool]:
+    """``(client, cluster, owned)``: a LocalCluster of ``workers`` processes when
+    ``scheduler`` is None, else a client of the given address (or the given Client)."""
+    from distributed import Client, LocalCluster
+
+    if scheduler is None:
+        n = workers or os.cpu_count() or 1
+        cluster = LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=_dashboard_port() if dashboard else None,
+            silence_logs=logging.ERROR,
+            env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
+        )
+        return Client(cluster), cluster, True
+    if isinstance(scheduler, str):
+        return Client(scheduler), None, True
+    if hasattr(scheduler, "submit") and hasattr(scheduler, "scheduler_info"):
+        return scheduler, None, False
+    raise ParameterError("scheduler", "None, an address such as tcp://host:8786 or a Client",
+                         scheduler)  # fmt: skip
+
+
+def run_sweep(
+    spec: SweepSpec | str | Path,
+    store: str | Path,
+    scheduler: Any = None,
+    workers: int | None = None,
+    chunk_size: int | None = None,
+    overwrite: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+    log: Callable[[str], None] | None = print,
+    dashboard: bool = True,
+) -> SweepRun:
+    """Run (or resume) a sweep into the Zarr store ``store``.
+
+    Parameters
+    ----------
+    spec : SweepSpec or path of a sweep file
+    store : path
+        The Zarr store (a folder). If it exists and holds this sweep, only the chunks its
+        log does not hold are computed; if it holds another sweep it is refused unless
+        ``overwrite``.
+    scheduler : None, str, "inline" or distributed.Client
+        None: a ``LocalCluster`` of ``workers`` processes (default: the machine's cores),
+        one thread each. An address (``tcp://host:8786``): that cluster. A ``Client``: it.
+        ``"inline"``: no Dask, every chunk in this process (small sweeps, debugging).
+    workers : int, optional
+        Worker processes of the local cluster.
+    chunk_size : int, optional
+        Chains per task and per Zarr chunk (default :data:`~pendula.sweep.store.DEFAULT_CHUNK`);
+        a store keeps the chunks it was made with.
+    overwrite : bool
+        Replace a store of another sweep (or of another chunk size).
+    progress : callable, optional
+        ``progress(done, total)`` after each chunk written (chunks, those done before
+        included).
+    log : callable, optional
+        Where the dashboard's address and notes are printed (``print``; None: silent).
+    dashboard : bool
+        Start the local cluster's dashboard (port 8787 when free).
+
+    Returns
+    -------
+    SweepRun
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> spec = SweepSpec(base={"ratios": {"n": 15, "rho": 1e3}}, vary={"mu": [0.25, 0.5]},
+    ...                  metrics={"names": ["gap_upper"]})
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "s.zarr"
+    >>> r = run_sweep(spec, out, scheduler="inline", log=None)
+    >>> [round(float(x), 4) for x in open_sweep(out).gap_upper]   # sqrt(2 / mu)
+    [2.8284, 2.0]
+    """
+    t0 = time.perf_counter()
+    if not isinstance(spec, SweepSpec):
+        spec = load_sweep(spec)
+    if chunk_size is not None and (
+        isinstance(chunk_size, bool) or not isinstance(chunk_size, int | np.integer)
+        or chunk_size < 1
+    ):  # fmt: skip
+        raise ParameterError("chunk_size", "an integer >= 1", chunk_size)
+    if workers is not None and (isinstance(workers, bool) or not 1 <= int(workers) <= 4096):
+        raise ParameterError("workers", "an integer from 1 to 4096", workers)
+    metrics = [get_metric(n) for n in spec.metric_names]
+    path = Path(store)
+    say = log or (lambda s: None)
+    if path.exists():
+        if overwrite:
+            if is_store(path):
+                remove_store(path)
+            elif path.is_dir() and not any(path.iterdir()):
+                path.rmdir()
+            else:
+                remove_store(path)  # raises: not a sweep store
+            blocks = create_store(path, spec, chunk_size or DEFAULT_CHUNK)
+        else:
+            blocks = open_store(path, spec)
+            if chunk_size is not None and blocks.block != block_shape(spec.shape, chunk_size):
+                raise ParameterError(
+                    "chunk_size", f"that of the store ({int(np.prod(blocks.block))} chains "
+                    f"per chunk, blocks {blocks.block}) or overwrite", chunk_size,
+                )  # fmt: skip
+    else:
+        blocks = create_store(path, spec, chunk_size or DEFAULT_CHUNK)
+    done = done_chunks(path)
+    todo = [c for c in range(blocks.count) if c not in done]
+    skipped = blocks.count - len(todo)
+    if skipped:
+        say(f"resuming {path}: {skipped} of {blocks.count} chunks already done")
+    writer = Writer(path, blocks, spec.metric_names)
+    run_id = secrets.token_hex(6)
+    n_done = skipped
+    if progress is not None:
+        progress(n_done, blocks.count)
+    if not todo:
+        return SweepRun(path, blocks.count, 0, skipped, spec.size, time.perf_counter() - t0,
+                        None, 0)  # fmt: skip
+    if isinstance(scheduler, str) and scheduler == "inline":
+        for c in todo:
+            writer.write(c, compute_chunk(spec, blocks, c, metrics), run_id)
+            n_done += 1
+            if progress is not None:
+                progress(n_done, blocks.count)
+        return SweepRun(path, blocks.count, len(todo), skipped, spec.size,
+                        time.perf_counter() - t0, None, 1)  # fmt: skip
+    from distributed import as_completed
+
+    client, cluster, owned = _client(scheduler, workers, dashboard)
+    try:
+        link = client.dashboard_link if (dashboard or scheduler is not None) else None
+        nworkers = len(client.scheduler_info(n_workers=-1)["workers"]) if hasattr(
+            client, "scheduler_info") else 0  # fmt: skip
+        say(f"dask: {nworkers} workers; dashboard {link}" if link else f"dask: {nworkers} workers")
+        spec_f = client.scatter(spec, broadcast=True)
+        window = max(8, IN_FLIGHT * max(1, _threads(client)))
+        pending = iter(todo)
+
+        def submit(c: int) -> Any:
+            return client.submit(_task, spec_f, blocks, c, metrics, key=f"pendula-sweep-{run_id}-{c}",
+                                 pure=False)  # fmt: skip
+
+        first = [submit(c) for _, c in zip(range(window), pending, strict=False)]
+        futures = {f.key: c for f, c in zip(first, todo, strict=False)}
+        ac = as_completed(first, with_results=True)
+        for fut, values in ac:
+            c = futures.pop(fut.key)
+            writer.write(c, values, run_id)
+            n_done += 1
+            if progress is not None:
+                progress(n_done, blocks.count)
+            nxt = next(pending, None)
+            if nxt is not None:
+                f2 = submit(nxt)
+                futures[f2.key] = nxt
+                ac.add(f2)
+        return SweepRun(path, blocks.count, len(todo), skipped, spec.size,
+                        time.perf_counter() - t0, link, nworkers)  # fmt: skip
+    finally:
+        if owned:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+def _threads(client: Any) -> int:
+    try:
+        info = client.scheduler_info(n_workers=-1)["workers"]
+        return int(sum(w.get("nthreads", 1) for w in info.values()))
+    except Exception:  # noqa: BLE001 - only sizes the window
+        return 1
