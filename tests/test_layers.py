@@ -28,6 +28,7 @@ LAYERS = [
     "time",
     "motion",
     "design",
+    "sweep",
     "plotting",
     "report",
     "paper",
@@ -122,7 +123,7 @@ def test_no_module_imports_from_a_higher_layer(module):
 def test_import_pendula_stays_light():
     code = (
         "import sys, pendula; heavy = ['matplotlib', 'xarray', 'numba', 'scipy.optimize', "
-        "'sympy', 'dask', 'zarr']; print([m for m in heavy if m in sys.modules])"
+        "'sympy', 'dask', 'distributed', 'zarr']; print([m for m in heavy if m in sys.modules])"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

@@ -16,6 +16,7 @@ The package is layered; each layer imports only from the layers above it in this
 ``pendula.time``          excitations, linear and nonlinear simulation, 2D FFT
 ``pendula.motion``        command shapers and sway-free moves of the cart
 ``pendula.design``        chains designed for a band, tolerances, disorder
+``pendula.sweep``         parameter studies on Dask, resumable, results in Zarr
 ``pendula.report``        Markdown/HTML reports, ``analyze``
 ``pendula.plotting``      matplotlib figures of the results
 ``pendula.paper``         the paper's figures and table, on this public API
@@ -23,7 +24,7 @@ The package is layered; each layer imports only from the layers above it in this
 ========================  ==========================================================
 
 Everything a user needs is importable from ``pendula`` itself; heavier parts load on first
-use, so ``import pendula`` imports neither matplotlib, xarray nor numba.
+use, so ``import pendula`` imports neither matplotlib, xarray, numba, dask nor zarr.
 
 >>> import pendula
 >>> chain = pendula.Chain.from_ratios(15, mu=0.25, rho=1e3)
@@ -115,6 +116,12 @@ _LAZY: dict[str, tuple[str, str | None]] = {
     "DisorderGapMap": ("design.disorder", "DisorderGapMap"),
     "disorder_gap_map": ("design.disorder", "disorder_gap_map"),
     "random_chain": ("design.disorder", "random_chain"),
+    # sweep: parameter studies on Dask
+    "SweepSpec": ("sweep.spec", "SweepSpec"),
+    "load_sweep": ("sweep.spec", "load_sweep"),
+    "run_sweep": ("sweep.run", "run_sweep"),
+    "open_sweep": ("sweep.run", "open_sweep"),
+    "register_metric": ("sweep.metrics", "register_metric"),
     # motion
     "motion": ("motion", None),
     "Shaper": ("motion.shapers", "Shaper"),

@@ -156,6 +156,7 @@ def _register() -> None:
         move_cmd,
         paper_cmds,
         simulate_cmd,
+        sweep_cmd,
         tolerance_cmd,
     )
 
