@@ -67,11 +67,13 @@ def serial_metrics(chain, nominal, disordered):
         lo, hi = gaps[0] if gaps else (np.nan, np.nan)
     else:
         edges = [e for e in finite_gaps(nominal).edges if np.all(np.isfinite(e))]
-        a, b = edges[0]
-        ia = nominal.sturm_count(a * (1 + 1e-9)) - 1
-        ib = nominal.sturm_count(b * (1 - 1e-9))
-        om = chain.modes().omega
-        lo, hi = om[ia] / w0, om[ib] / w0
+        lo = hi = np.nan
+        if edges:
+            a, b = edges[0]
+            ia = nominal.sturm_count(a * (1 + 1e-9)) - 1
+            ib = nominal.sturm_count(b * (1 - 1e-9))
+            om = chain.modes().omega
+            lo, hi = om[ia] / w0, om[ib] / w0
     f = np.linspace(BAND[0], BAND[1], 401)
     frf = chain.frequency_response(f * w0, unit="rad/s", output="acceleration")
     inside = chain.sturm_count(BAND[1] * w0) - chain.sturm_count(BAND[0] * w0)

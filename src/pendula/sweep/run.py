@@ -151,7 +151,7 @@ def _client(
             n_workers=n,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=_dashboard_port() if dashboard else None,
+            dashboard_address=_dashboard_port() if dashboard else ":0",
             silence_logs=logging.ERROR,
             env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
         )
@@ -201,7 +201,8 @@ def run_sweep(
     log : callable, optional
         Where the dashboard's address and notes are printed (``print``; None: silent).
     dashboard : bool
-        Start the local cluster's dashboard (port 8787 when free).
+        Print the dashboard's address (the local cluster's is on port 8787 when free,
+        else on a free port; with False on a free port, not printed).
 
     Returns
     -------
@@ -273,9 +274,10 @@ def run_sweep(
 
     client, cluster, owned = _client(scheduler, workers, dashboard)
     try:
-        link = client.dashboard_link if (dashboard or scheduler is not None) else None
-        nworkers = len(client.scheduler_info(n_workers=-1)["workers"]) if hasattr(
-            client, "scheduler_info") else 0  # fmt: skip
+        info = client.scheduler_info(n_workers=-1)
+        has = "dashboard" in info.get("services", {})
+        link = client.dashboard_link if has and (dashboard or not owned) else None
+        nworkers = len(info["workers"])
         say(f"dask: {nworkers} workers; dashboard {link}" if link else f"dask: {nworkers} workers")
         spec_f = client.scatter(spec, broadcast=True)
         window = max(8, IN_FLIGHT * max(1, _threads(client)))
