@@ -20,7 +20,6 @@ from pendula.sweep import (
 )
 from pendula.sweep.store import LOG_NAME, block_shape, read_log
 
-
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 N = 12
 BAND = (1.6, 2.4)
@@ -29,10 +28,15 @@ BAND = (1.6, 2.4)
 def grid_spec(**over):
     d = {
         "base": {"ratios": {"n": N, "mu": 0.25, "rho": 1e3}},
-        "vary": {"mu": {"start": 0.1, "stop": 1.0, "num": 7},
-                 "rho": {"start": 10.0, "stop": 1e4, "num": 4, "log": True}},  # fmt: skip
-        "metrics": {"names": ["gap_lower", "gap_upper", "band_level_db", "lowest_mode"],
-                    "band": list(BAND), "unit": "Omega"},  # fmt: skip
+        "vary": {
+            "mu": {"start": 0.1, "stop": 1.0, "num": 7},
+            "rho": {"start": 10.0, "stop": 1e4, "num": 4, "log": True},
+        },  # fmt: skip
+        "metrics": {
+            "names": ["gap_lower", "gap_upper", "band_level_db", "lowest_mode"],
+            "band": list(BAND),
+            "unit": "Omega",
+        },  # fmt: skip
     }
     d.update(over)
     return SweepSpec.from_dict(d)
@@ -162,9 +166,11 @@ def test_user_metric_and_other_units(tmp_path):
     def ratio(chain, ctx):
         return chain.payload / chain.total_mass
 
-    spec = SweepSpec(base={"pattern": {"n": 6, "masses": [1.0, 0.5], "lengths": [0.2]}},
-                     vary={"payload": [1.0, 10.0, 100.0]},
-                     metrics={"names": ["payload_over_total", "lowest_mode"], "unit": "hz"})
+    spec = SweepSpec(
+        base={"pattern": {"n": 6, "masses": [1.0, 0.5], "lengths": [0.2]}},
+        vary={"payload": [1.0, 10.0, 100.0]},
+        metrics={"names": ["payload_over_total", "lowest_mode"], "unit": "hz"},
+    )
     out = tmp_path / "u.zarr"
     run_sweep(spec, out, scheduler="inline", log=None)
     ds = open_sweep(out).load()
@@ -238,8 +244,15 @@ BAD = [
     ({"vary": {"mu": {"start": 0.1, "stop": 1, "num": 3, "step": 1}}}, "vary.mu.step"),
     ({"vary": {"rho": {"start": 0.0, "stop": 1, "num": 3, "log": True}}}, "vary.rho"),
     ({"vary": {"mu": {"sobol": 10, "low": 0.1, "high": 1.0}}}, "vary.mu.sobol"),
-    ({"vary": {"mu": {"sobol": 8, "low": 0.1, "high": 1.0},
-               "rho": {"random": 8, "low": 1.0, "high": 2.0}}}, "vary.mu"),  # fmt: skip
+    (
+        {
+            "vary": {
+                "mu": {"sobol": 8, "low": 0.1, "high": 1.0},
+                "rho": {"random": 8, "low": 1.0, "high": 2.0},
+            }
+        },
+        "vary.mu",
+    ),  # fmt: skip
     ({"vary": {"payload": [1.0]}}, "vary.payload"),
     ({"vary": {"n": [10, 12.5]}}, "vary.n[1]"),
     ({"vary": {"mu": [0.5, 0.5]}}, "vary.mu"),
@@ -277,7 +290,7 @@ def test_sweep_file_and_errors_naming_the_file(tmp_path):
                    '[metrics]\nnames = ["gap_upper"]\n')  # fmt: skip
     with pytest.raises(SweepSpecError, match=r"bad.toml: vary.mu\[1\] must be a finite number"):
         load_sweep(bad)
-    bad.write_text('[base]\nratios = { n = 10 }\n[vary]\nmu = [0.1]\n[metric]\nnames = []\n')
+    bad.write_text("[base]\nratios = { n = 10 }\n[vary]\nmu = [0.1]\n[metric]\nnames = []\n")
     with pytest.raises(SweepSpecError, match="bad.toml: metric"):
         load_sweep(bad)
 

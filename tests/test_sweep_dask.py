@@ -13,7 +13,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from pendula.sweep import SweepSpec, open_sweep, run_sweep
@@ -40,12 +39,17 @@ def client():
 def spec(**over):
     d = {
         "base": {"ratios": {"n": 12, "mu": 0.25, "rho": 1e3}},
-        "vary": {"mu": {"start": 0.1, "stop": 1.0, "num": 6},
-                 "rho": {"start": 10.0, "stop": 1e4, "num": 3, "log": True},
-                 "seed": [0, 1, 2, 3]},  # fmt: skip
+        "vary": {
+            "mu": {"start": 0.1, "stop": 1.0, "num": 6},
+            "rho": {"start": 10.0, "stop": 1e4, "num": 3, "log": True},
+            "seed": [0, 1, 2, 3],
+        },  # fmt: skip
         "disorder": {"mass_tol": 0.02, "length_tol": 0.01},
-        "metrics": {"names": ["gap_lower", "gap_upper", "band_level_db", "lowest_mode"],
-                    "band": [1.6, 2.4], "unit": "Omega"},  # fmt: skip
+        "metrics": {
+            "names": ["gap_lower", "gap_upper", "band_level_db", "lowest_mode"],
+            "band": [1.6, 2.4],
+            "unit": "Omega",
+        },  # fmt: skip
     }
     d.update(over)
     return SweepSpec.from_dict(d)
@@ -93,8 +97,10 @@ def slow_top_tension(chain, ctx):
 
 
 def test_a_worker_killed_mid_task_is_recovered(client, tmp_path):
-    s = spec(metrics={"names": ["slow_top_tension", "lowest_mode"], "unit": "Omega"},
-             vary={"mu": [0.2, 0.4, 0.6, 0.8], "rho": [10.0, 100.0, 1e3], "seed": [0, 1]})
+    s = spec(
+        metrics={"names": ["slow_top_tension", "lowest_mode"], "unit": "Omega"},
+        vary={"mu": [0.2, 0.4, 0.6, 0.8], "rho": [10.0, 100.0, 1e3], "seed": [0, 1]},
+    )
     before = client.run(os.getpid)
     killed: list[int] = []
 
@@ -165,7 +171,7 @@ def test_a_driver_killed_with_sigkill_resumes_to_the_same_store(tmp_path):
     assert resumed.returncode == 0, stderr.decode()
     assert f"{len(first)} of {total} chunks already done" in stdout.decode()
     log = chunks_once(out, total)
-    second = [e["chunk"] for e in log[len(first):]]
+    second = [e["chunk"] for e in log[len(first) :]]
     assert not set(first) & set(second)  # the restart computed only the missing chunks
     assert len({e["run"] for e in log}) == 2
     ref = tmp_path / "ref.zarr"

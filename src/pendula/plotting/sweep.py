@@ -73,7 +73,7 @@ def plot_sweep(
         xs = np.asarray(ds[x].values, dtype=float)
         ys = np.asarray(ds[y].values, dtype=float)
         art = ax.pcolormesh(xs, ys, masked, cmap=cmap, shading="nearest")
-    for name, vals, setter in ((x, xs, ax.set_xscale), (y, ys, ax.set_yscale)):
+    for vals, setter in ((xs, ax.set_xscale), (ys, ax.set_yscale)):
         if _geometric(np.unique(vals)):
             setter("log")
     ax.set_xlabel(_LABELS.get(x, x))

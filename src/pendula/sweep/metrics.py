@@ -122,7 +122,7 @@ class ChainBatch:
                     springs = g * np.cumsum(beads[:, ::-1], axis=1)[:, ::-1] / lengths
                     out.append((part, springs, beads))
             self.cache["groups"] = out
-        return self.cache["groups"]  # type: ignore[no-any-return]
+        return self.cache["groups"]
 
     def to_unit(self, omega: NDArray[np.float64], unit: str) -> NDArray[np.float64]:
         """Frequencies (rad/s, one per chain) in ``unit``."""
@@ -234,7 +234,7 @@ def _first_gap(chain: Chain) -> tuple[float, float]:
 
 def _gaps(batch: ChainBatch, ctx: MetricContext) -> tuple[NDArray[np.float64], ...]:
     if "gaps" in batch.cache:
-        return batch.cache["gaps"]  # type: ignore[no-any-return]
+        return batch.cache["gaps"]
     lo = np.full(len(batch), np.nan)
     hi = np.full(len(batch), np.nan)
     if not batch.disordered:

@@ -138,9 +138,7 @@ def _dashboard_port() -> str:
     return ":8787"
 
 
-def _client(
-    scheduler: Any, workers: int | None, dashboard: bool
-) -> tuple[Any, Any, bool]:
+def _client(scheduler: Any, workers: int | None, dashboard: bool) -> tuple[Any, Any, bool]:
     """``(client, cluster, owned)``: a LocalCluster of ``workers`` processes when
     ``scheduler`` is None, else a client of the given address (or the given Client)."""
     from distributed import Client, LocalCluster
@@ -284,8 +282,8 @@ def run_sweep(
         pending = iter(todo)
 
         def submit(c: int) -> Any:
-            return client.submit(_task, spec_f, blocks, c, metrics, key=f"pendula-sweep-{run_id}-{c}",
-                                 pure=False)  # fmt: skip
+            key = f"pendula-sweep-{run_id}-{c}"
+            return client.submit(_task, spec_f, blocks, c, metrics, key=key, pure=False)
 
         first = [submit(c) for _, c in zip(range(window), pending, strict=False)]
         futures = {f.key: c for f, c in zip(first, todo, strict=False)}

@@ -238,7 +238,7 @@ class SweepSpec:
             nominal = chain_from_dict(f.base, source=f"{src or 'sweep'} [base]")
         except PendulaError as exc:
             raise SweepSpecError("base", "a valid chain-file table", detail(exc), src) from None
-        form = "ratios" if "ratios" in f.base else ("pattern" if "pattern" in f.base else "explicit")
+        form = next((k for k in ("ratios", "pattern") if k in f.base), "explicit")
         s(self, "_form", form)
         s(self, "_nominal", nominal)
         if not f.vary:
@@ -452,7 +452,7 @@ class SweepSpec:
     @property
     def nominal(self) -> Chain:
         """The base chain, as written."""
-        return self.__dict__["_nominal"]  # type: ignore[no-any-return]
+        return self.__dict__["_nominal"]
 
     def params_at(self, index: tuple[int, ...]) -> dict[str, Any]:
         """The varied parameters' values at grid point ``index`` (one index per dim)."""

@@ -125,10 +125,10 @@ def _dataset(spec: SweepSpec, block: tuple[int, ...]) -> Any:
     data = {}
     for name in spec.metric_names:
         m = get_metric(name)
-        attrs = {"units": m.unit_in(unit), "long_name": m.description or name}
+        var_attrs = {"units": m.unit_in(unit), "long_name": m.description or name}
         arr = da.full(spec.shape, np.nan, chunks=block, dtype=float)
-        data[name] = (spec.dims, arr, attrs)
-    attrs = {
+        data[name] = (spec.dims, arr, var_attrs)
+    attrs: dict[str, Any] = {
         "pendula_sweep_hash": spec.hash,
         "pendula_sweep_spec": json.dumps(spec.to_dict(), sort_keys=True),
         "pendula_sweep_chunks": list(block),
@@ -236,7 +236,7 @@ class Writer:
         self.path = Path(path)
         self.blocks = blocks
         group = zarr.open_group(str(self.path), mode="r+", zarr_format=2)
-        self.arrays = {n: group[n] for n in names}
+        self.arrays: dict[str, Any] = {n: group[n] for n in names}
 
     def write(self, chunk: int, values: dict[str, Any], run: str) -> None:
         sl = self.blocks.slices(chunk)
