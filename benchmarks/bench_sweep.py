@@ -17,7 +17,6 @@ for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MK
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
-import logging  # noqa: E402
 import shutil  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
@@ -28,7 +27,8 @@ import numpy as np  # noqa: E402
 from pendula import Chain  # noqa: E402
 from pendula.sweep import SweepSpec, compute_chunk, run_sweep  # noqa: E402
 from pendula.sweep.metrics import get_metric  # noqa: E402
-from pendula.sweep.store import DEFAULT_CHUNK, Blocks, block_shape  # noqa: E402
+from pendula.sweep.run import local_cluster  # noqa: E402
+from pendula.sweep.store import DEFAULT_CHUNK, Blocks, block_shape, create_store  # noqa: E402
 
 BAND = [1.6, 2.4]
 METRICS = ["gap_lower", "gap_upper", "band_level_db", "lowest_mode"]
@@ -79,29 +79,33 @@ def serial_loop_rate(s: SweepSpec, count: int) -> float:
     return len(pts) / (time.perf_counter() - t)
 
 
-def dask_run(s: SweepSpec, workers: int, store: Path) -> tuple[float, float]:
-    """Wall time of run_sweep on a warm LocalCluster of ``workers`` (startup excluded), and
-    the startup."""
-    from distributed import Client, LocalCluster
+def dask_run(s: SweepSpec, workers: int, store: Path) -> tuple[float, float, float]:
+    """On a warm LocalCluster of ``workers`` (its startup excluded, and the creation of the
+    empty store too): the wall time of run_sweep, the time the workers spent computing
+    (Dask's task stream), best of :data:`REPEAT`; and the startup."""
+    from distributed import Client, get_task_stream
 
     t0 = time.perf_counter()
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=":0", silence_logs=logging.ERROR,
-                           env={"NUMBA_NUM_THREADS": "1"})  # fmt: skip
+    cluster = local_cluster(workers, dashboard=False)  # run_sweep's own
     client = Client(cluster)
     warm = spec(s.nominal.n, 2, 2, list(s.metric_names))
     run_sweep(warm, store.with_suffix(".warm.zarr"), scheduler=client, chunk_size=2, log=None)
-    client.run(lambda: None)
     startup = time.perf_counter() - t0
-    wall = np.inf
+    wall = busy = np.inf
     for i in range(REPEAT):
-        t = time.perf_counter()
-        run_sweep(s, store if i == 0 else store.with_suffix(f".{i}.zarr"), scheduler=client,
-                  log=None)  # fmt: skip
-        wall = min(wall, time.perf_counter() - t)
+        path = store if i == 0 else store.with_suffix(f".{i}.zarr")
+        create_store(path, s, DEFAULT_CHUNK)
+        with get_task_stream(client) as ts:
+            t = time.perf_counter()
+            run_sweep(s, path, scheduler=client, log=None)
+            w = time.perf_counter() - t
+        b = sum(ss["stop"] - ss["start"] for task in ts.data for ss in task["startstops"]
+                if ss["action"] == "compute")  # fmt: skip
+        if w < wall:
+            wall, busy = w, b
     client.close()
     cluster.close()
-    return wall, startup
+    return wall, busy, startup
 
 
 def main() -> None:
@@ -129,7 +133,7 @@ def main() -> None:
             print(f"{label:<22}" + "".join(f"{r:>14.4g}" for r in rates))
         print("(gap_lower and gap_upper are computed together: one row)")
 
-        nmu, nrho = (32, 64) if args.quick else (64, 128)
+        nmu, nrho = (32, 64) if args.quick else (128, 128)
         s = spec(40, nmu, nrho, METRICS)
         blocks = Blocks(s.shape, block_shape(s.shape, DEFAULT_CHUNK))
         metrics = [get_metric(m) for m in METRICS]
@@ -154,17 +158,20 @@ def main() -> None:
         print(f"  inline run (compute, new store): {s.size / inline:10.1f} chains/s")
         walls = {}
         for w in (1, 2):
-            wall, startup = dask_run(s, w, tmp / f"dask{w}.zarr")
+            wall, busy, startup = dask_run(s, w, tmp / f"dask{w}.zarr")
             walls[w] = wall
             print(
                 f"  LocalCluster, {w} worker{'s' if w > 1 else ' '}:        "
                 f"{s.size / wall:10.1f} chains/s ({s.size / wall / serial:.1f}x the loop; "
                 f"startup {startup:.1f} s not counted)"
             )
+            per = busy / blocks.count
+            idle = (wall * w - busy) / blocks.count
+            print(f"    tasks computing {per * 1e3:.1f} ms each; the rest of the workers' "
+                  f"time, {idle * 1e3:.2f} ms per task, is overhead: {idle / per:.1%}")  # fmt: skip
         over = walls[1] / bare - 1
-        print(f"  overhead per task at {DEFAULT_CHUNK} chains (1 worker against the bare "
-              f"compute): {over:+.1%} ({(walls[1] - bare) / blocks.count * 1e3:.2f} ms per "
-              "task)")  # fmt: skip
+        print(f"  1 worker against the bare compute in one process: {over:+.1%} "
+              f"({(walls[1] - bare) / blocks.count * 1e3:.2f} ms per task)")  # fmt: skip
         print(
             f"  scaling 1 -> 2 workers: {walls[1] / walls[2]:.2f}x "
             f"(machine: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f})"

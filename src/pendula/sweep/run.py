@@ -40,7 +40,14 @@ from .store import (
     remove_store,
 )
 
-__all__ = ["run_sweep", "open_sweep", "SweepRun", "compute_chunk", "sweep_status"]
+__all__ = [
+    "run_sweep",
+    "open_sweep",
+    "SweepRun",
+    "compute_chunk",
+    "sweep_status",
+    "local_cluster",
+]
 
 #: Tasks kept in flight per worker thread (the rest wait in the driver).
 IN_FLIGHT = 4
@@ -138,14 +145,17 @@ def _dashboard_port() -> str:
     return ":8787"
 
 
-def _client(scheduler: Any, workers: int | None, dashboard: bool) -> tuple[Any, Any, bool]:
-    """``(client, cluster, owned)``: a LocalCluster of ``workers`` processes when
-    ``scheduler`` is None, else a client of the given address (or the given Client)."""
-    from distributed import Client, LocalCluster
+def local_cluster(workers: int | None = None, dashboard: bool = True) -> Any:
+    """The embedded default: a ``LocalCluster`` of ``workers`` processes (default: the
+    machine's cores), one thread each, numba and BLAS on one thread, logs silenced, and
+    every submitted task queued on the workers at once (``worker-saturation: inf``: a
+    worker never waits for the driver between two tasks)."""
+    import dask
+    from distributed import LocalCluster
 
-    if scheduler is None:
-        n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(
+    n = workers or os.cpu_count() or 1
+    with dask.config.set({"distributed.scheduler.worker-saturation": "inf"}):
+        return LocalCluster(
             n_workers=n,
             threads_per_worker=1,
             processes=True,
@@ -153,6 +163,15 @@ def _client(scheduler: Any, workers: int | None, dashboard: bool) -> tuple[Any, 
             silence_logs=logging.ERROR,
             env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
         )
+
+
+def _client(scheduler: Any, workers: int | None, dashboard: bool) -> tuple[Any, Any, bool]:
+    """``(client, cluster, owned)``: a LocalCluster of ``workers`` processes when
+    ``scheduler`` is None, else a client of the given address (or the given Client)."""
+    from distributed import Client
+
+    if scheduler is None:
+        cluster = local_cluster(workers, dashboard)
         return Client(cluster), cluster, True
     if isinstance(scheduler, str):
         return Client(scheduler), None, True
