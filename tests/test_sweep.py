@@ -157,6 +157,12 @@ def test_sobol_samples(tmp_path):
     for i in range(16):
         c = Chain.from_ratios(N, mu=float(ds.mu[i]), rho=float(ds.rho[i]))
         assert float(ds.gap_upper[i]) == pytest.approx(c.band_gaps().Omega[0][1], rel=1e-12)
+    from pendula.plotting.sweep import plot_sweep
+
+    fig = plot_sweep(ds, "mu", "rho", "gap_upper")  # sampled: coloured points
+    (points,) = fig.axes[0].collections
+    np.testing.assert_array_equal(points.get_array(), ds.gap_upper.values)
+    assert fig.axes[0].get_yscale() == "linear"  # samples are not a geometric grid
 
 
 def test_user_metric_and_other_units(tmp_path):
@@ -313,3 +319,30 @@ def test_store_records_the_spec(inline_store):
     assert ds.attrs["pendula_sweep_hash"] == grid_spec().hash
     assert SweepSpec.from_dict(json.loads(ds.attrs["pendula_sweep_spec"])).hash == grid_spec().hash
     assert (inline_store / LOG_NAME).is_file()
+
+
+def test_cli_plot_and_errors(tmp_path, inline_store):
+    from typer.testing import CliRunner
+
+    from pendula.cli.app import _register, app
+
+    _register()
+    runner = CliRunner()
+    png = tmp_path / "map.png"
+    args = ["sweep", "plot", str(inline_store), "--x", "mu", "--y", "rho", "--var", "gap_upper"]
+    r = runner.invoke(app, [*args, "--png", str(png)])
+    assert r.exit_code == 0, r.output
+    assert png.stat().st_size > 0
+    r = runner.invoke(app, [*args[:-1], "gap_width", "--png", str(tmp_path / "x.png")])
+    assert r.exit_code == 2 and "--var must be one of" in r.output
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[base]\nratios = { n = 10 }\n[vary]\nmu = [0.1, -2.0]\n'
+                   '[metrics]\nnames = ["gap_upper"]\n')  # fmt: skip
+    for cmd in (["sweep"], ["sweep", "run"]):  # the spelling and the subcommand
+        r = runner.invoke(app, [*cmd, str(bad), "--out", str(tmp_path / "o.zarr")])
+        assert r.exit_code == 2, r.output
+        assert "pendula: error:" in r.output and "vary.mu[1] must be > 0" in r.output
+    assert not (tmp_path / "o.zarr").exists()
+    r = runner.invoke(app, ["sweep", str(EXAMPLES / "gap_sweep.toml"), "--out",
+                            str(inline_store)])  # fmt: skip
+    assert r.exit_code == 2 and "holds another sweep" in r.output

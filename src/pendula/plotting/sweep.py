@@ -59,8 +59,7 @@ def plot_sweep(
     fig, ax = axes(ax, figsize=(6.4, 4.8))
     from matplotlib import colormaps
 
-    cmap = colormaps["viridis"].copy()
-    cmap.set_bad("0.8")
+    cmap = colormaps["viridis"].with_extremes(bad="0.8")
     values = np.asarray(da.values, dtype=float)
     masked = np.ma.masked_invalid(values)
     if sampled:

@@ -406,7 +406,12 @@ class SweepSpec:
         if kind == "sobol":
             from scipy.stats import qmc
 
-            u = qmc.Sobol(d, scramble=True, rng=np.random.default_rng(seed)).random(n)
+            rng = np.random.default_rng(seed)
+            try:
+                sobol = qmc.Sobol(d, scramble=True, rng=rng)
+            except TypeError:  # scipy < 1.15 names it seed
+                sobol = qmc.Sobol(d, scramble=True, seed=rng)
+            u = sobol.random(n)
         else:
             u = np.random.default_rng(seed).random((n, d))
         params = {}
