@@ -118,8 +118,9 @@ def run(
 
     def progress(done: int, total: int) -> None:
         now = time.perf_counter()
-        if "t0" not in state:
-            state.update(t0=now, d0=done)
+        # the rate counts from the first chunk written (not from the cluster's start)
+        if "t0" not in state or (done > state["d0"] and not state.get("started")):
+            state.update(t0=now, d0=done, started="t0" in state)
         el = now - state["t0"]
         rate = (done - state["d0"]) / el if el > 0 else 0.0
         if bar is not None:
