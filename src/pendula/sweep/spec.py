@@ -52,50 +52,20 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 from pydantic import ValidationError
 
 from ..core.errors import ParameterError, PendulaError
 from ..core.units import check_unit
-from ..model.chain import MAX_LINKS, Chain
+from ..model.chain import Chain
 from ..model.io import StrictModel, chain_from_dict, read_table
+from .axes import VARIABLE, Axis, SweepSpecError, parse_axes
 
 __all__ = ["SweepSpec", "SweepSpecError", "Axis", "load_sweep", "VARIABLE", "FORMAT"]
 
 #: Version of the store layout and of the meaning of a spec (part of the spec hash).
 FORMAT = "pendula-sweep-1"
-#: What each base form lets vary.
-VARIABLE = {
-    "ratios": ("n", "mu", "kappa", "rho", "mass", "length", "g"),
-    "pattern": ("n", "payload", "g"),
-    "explicit": ("payload", "g"),
-}
-_NONNEGATIVE = ("rho", "payload")
 #: Most chains one sweep may hold (the store's index is int64; the grid is never formed).
 MAX_CHAINS = 10**12
-
-
-class SweepSpecError(ParameterError):
-    """A sweep file or specification has a bad key or value; ``name`` is the field."""
-
-    def __init__(self, name: str, allowed: str, got: object = None, source: str = "") -> None:
-        super().__init__(name, allowed, got)
-        if source:
-            self.args = (f"{source}: {self.args[0]}",)
-
-
-@dataclass(frozen=True)
-class Axis:
-    """One dimension of the sweep: ``name`` and its coordinate ``values``; a ``sample``
-    dimension also carries the sampled parameters (``params``: name -> values)."""
-
-    name: str
-    values: NDArray[Any]
-    params: dict[str, NDArray[np.float64]] = field(default_factory=dict)
-
-    @property
-    def size(self) -> int:
-        return int(self.values.size)
 
 
 class _Disorder(StrictModel):
@@ -143,42 +113,6 @@ def _schema_error(exc: ValidationError, source: str) -> SweepSpecError:
     return SweepSpecError(key, want.get(e["type"], e["msg"]), e.get("input"), source=source)
 
 
-def _number(field_: str, x: Any, source: str) -> float:
-    if isinstance(x, bool) or not isinstance(x, int | float) or not math.isfinite(x):
-        raise SweepSpecError(field_, "a finite number", x, source=source)
-    return float(x)
-
-
-def _grid_entry(key: str, entry: dict[str, Any], source: str) -> NDArray[np.float64]:
-    allowed = {"start", "stop", "num", "log"}
-    for k in entry:
-        if k not in allowed:
-            raise SweepSpecError(f"vary.{key}.{k}", "one of start, stop, num, log", source=source)
-    for k in ("start", "stop", "num"):
-        if k not in entry:
-            raise SweepSpecError(f"vary.{key}.{k}", "given (it is required)", source=source)
-    a = _number(f"vary.{key}.start", entry["start"], source)
-    b = _number(f"vary.{key}.stop", entry["stop"], source)
-    num = entry["num"]
-    if isinstance(num, bool) or not isinstance(num, int) or num < 1:
-        raise SweepSpecError(f"vary.{key}.num", "an integer >= 1", num, source=source)
-    log = entry.get("log", False)
-    if not isinstance(log, bool):
-        raise SweepSpecError(f"vary.{key}.log", "true or false", log, source=source)
-    if log:
-        if a <= 0 or b <= 0:
-            raise SweepSpecError(
-                f"vary.{key}", "start > 0 and stop > 0 with log = true", (a, b), source=source
-            )
-        return np.geomspace(a, b, num)
-    return np.linspace(a, b, num)
-
-
-def _sample_kind(entry: dict[str, Any]) -> str | None:
-    kinds = [k for k in ("sobol", "random") if k in entry]
-    return kinds[0] if len(kinds) == 1 else ("both" if kinds else None)
-
-
 @dataclass(frozen=True)
 class SweepSpec:
     """A parameter study: ``base`` chain, ``vary`` axes, ``disorder``, ``metrics``.
@@ -212,7 +146,7 @@ class SweepSpec:
     ...           metrics={"names": ["gap_upper"]})
     Traceback (most recent call last):
     ...
-    pendula.sweep.spec.SweepSpecError: vary.mu[1] must be > 0 (got -1.0)
+    pendula.sweep.axes.SweepSpecError: vary.mu[1] must be > 0 (got -1.0)
     """
 
     base: dict[str, Any]
@@ -243,7 +177,7 @@ class SweepSpec:
         s(self, "_nominal", nominal)
         if not f.vary:
             raise SweepSpecError("vary", "at least one parameter to vary", source=src)
-        s(self, "axes", self._axes(f, form))
+        s(self, "axes", parse_axes(f.vary, form, f.seed, src))
         if self.size > MAX_CHAINS:
             raise SweepSpecError("vary", f"at most {MAX_CHAINS:.0e} chains in all", self.size, src)
         # disorder
@@ -303,127 +237,6 @@ class SweepSpec:
             except PendulaError as exc:
                 raise SweepSpecError("vary", "values that make valid chains", detail(exc),
                                      src) from None  # fmt: skip
-
-    # ------------------------------------------------------------------ axes
-    def _axes(self, f: _File, form: str) -> tuple[Axis, ...]:
-        src = self.source
-        allowed = (*VARIABLE[form], "seed")
-        axes: list[Axis] = []
-        sampled: dict[str, dict[str, Any]] = {}
-        sample_pos = -1
-        for key, entry in f.vary.items():
-            if key not in allowed:
-                raise SweepSpecError(f"vary.{key}", f"one of {', '.join(allowed)} "
-                                     f"(for the {form} form)", source=src)  # fmt: skip
-            if isinstance(entry, dict) and _sample_kind(entry) is not None:
-                if key in ("n", "seed"):
-                    raise SweepSpecError(f"vary.{key}", "a list (integers are not sampled)",
-                                         entry, src)  # fmt: skip
-                if sample_pos < 0:
-                    sample_pos = len(axes)
-                sampled[key] = entry
-                continue
-            if isinstance(entry, dict):
-                values = _grid_entry(key, entry, src)
-            elif isinstance(entry, list) and entry:
-                values = np.array([self._value(key, i, x) for i, x in enumerate(entry)])
-            else:
-                raise SweepSpecError(
-                    f"vary.{key}", "a non-empty list, {start, stop, num, log} or "
-                    "{sobol|random = N, low, high}", entry, src,
-                )  # fmt: skip
-            if key in ("n", "seed"):
-                if not np.all(values == np.round(values)):
-                    raise SweepSpecError(f"vary.{key}", "a list of integers", entry, src)
-                values = values.astype(np.int64)
-            if len(np.unique(values)) != values.size:
-                raise SweepSpecError(f"vary.{key}", "distinct values", entry, src)
-            self._check_values(key, values)
-            axes.append(Axis(key, values))
-        if sampled:
-            axes.insert(sample_pos, self._samples(sampled, f.seed))
-        return tuple(axes)
-
-    def _value(self, key: str, i: int, x: Any) -> float:
-        if key in ("n", "seed"):
-            if isinstance(x, bool) or not isinstance(x, int):
-                raise SweepSpecError(f"vary.{key}[{i}]", "an integer", x, self.source)
-            return float(x)
-        return _number(f"vary.{key}[{i}]", x, self.source)
-
-    def _check_values(self, key: str, values: NDArray[Any]) -> None:
-        for i, x in enumerate(values.tolist()):
-            bad = ""
-            if key == "n" and not 1 <= x <= MAX_LINKS:
-                bad = f"an integer from 1 to {MAX_LINKS}"
-            elif key == "seed" and x < 0:
-                bad = "an integer >= 0"
-            elif key in _NONNEGATIVE and x < 0:
-                bad = ">= 0"
-            elif key not in (*_NONNEGATIVE, "n", "seed") and x <= 0:
-                bad = "> 0"
-            if bad:
-                raise SweepSpecError(f"vary.{key}[{i}]", bad, x, self.source)
-
-    def _samples(self, entries: dict[str, dict[str, Any]], seed: int) -> Axis:
-        src = self.source
-        kinds = {_sample_kind(e) for e in entries.values()}
-        sizes = {e.get("sobol", e.get("random")) for e in entries.values()}
-        first = next(iter(entries))
-        if kinds == {"both"} or len(kinds) != 1:
-            raise SweepSpecError(f"vary.{first}", "sampled the same way as the others "
-                                 "(all sobol or all random)", source=src)  # fmt: skip
-        kind = kinds.pop()
-        if len(sizes) != 1:
-            raise SweepSpecError(f"vary.{first}.{kind}", "the same N for every sampled entry",
-                                 sorted(map(str, sizes)), src)  # fmt: skip
-        n = sizes.pop()
-        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-            raise SweepSpecError(f"vary.{first}.{kind}", "an integer >= 1", n, src)
-        if kind == "sobol" and n & (n - 1):
-            raise SweepSpecError(f"vary.{first}.sobol", "a power of 2 (Sobol balance)", n, src)
-        lows, highs, logs = [], [], []
-        for key, e in entries.items():
-            for k in e:
-                if k not in (kind, "low", "high", "log"):
-                    raise SweepSpecError(f"vary.{key}.{k}", f"one of {kind}, low, high, log",
-                                         source=src)  # fmt: skip
-            for k in ("low", "high"):
-                if k not in e:
-                    raise SweepSpecError(f"vary.{key}.{k}", "given (it is required)", source=src)
-            lo = _number(f"vary.{key}.low", e["low"], src)
-            hi = _number(f"vary.{key}.high", e["high"], src)
-            log = e.get("log", False)
-            if not isinstance(log, bool):
-                raise SweepSpecError(f"vary.{key}.log", "true or false", log, src)
-            if not lo < hi or (log and lo <= 0):
-                raise SweepSpecError(f"vary.{key}", "low < high (and low > 0 with log)",
-                                     (lo, hi), src)  # fmt: skip
-            lows.append(lo)
-            highs.append(hi)
-            logs.append(log)
-        d = len(entries)
-        if kind == "sobol":
-            from scipy.stats import qmc
-
-            rng = np.random.default_rng(seed)
-            try:
-                sobol = qmc.Sobol(d, scramble=True, rng=rng)
-            except TypeError:  # scipy < 1.15 names it seed
-                sobol = qmc.Sobol(d, scramble=True, seed=rng)
-            u = sobol.random(n)
-        else:
-            u = np.random.default_rng(seed).random((n, d))
-        params = {}
-        for j, key in enumerate(entries):
-            lo, hi = lows[j], highs[j]
-            if logs[j]:
-                x = np.exp(np.log(lo) + u[:, j] * (np.log(hi) - np.log(lo)))
-            else:
-                x = lo + u[:, j] * (hi - lo)
-            self._check_values(key, x)
-            params[key] = x
-        return Axis("sample", np.arange(n, dtype=np.int64), params)
 
     # ------------------------------------------------------------------ derived
     @property
