@@ -28,6 +28,7 @@ LAYERS = [
     "time",
     "motion",
     "design",
+    "sweep",
     "plotting",
     "report",
     "paper",
@@ -123,7 +124,7 @@ def test_no_module_imports_from_a_higher_layer(module):
 def test_import_pendula_stays_light():
     code = (
         "import sys, pendula; heavy = ['matplotlib', 'xarray', 'numba', 'scipy.optimize', "
-        "'sympy', 'dask', 'zarr', 'pinocchio', 'panel', 'bokeh']; "
+        "'sympy', 'dask', 'distributed', 'zarr', 'pinocchio', 'panel', 'bokeh']; "
         "print([m for m in heavy if m in sys.modules])"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

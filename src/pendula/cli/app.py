@@ -158,6 +158,7 @@ def _register() -> None:
         paper_cmds,
         pareto_cmd,
         simulate_cmd,
+        sweep_cmd,
         tolerance_cmd,
     )
 
