@@ -1,9 +1,10 @@
 """pendula: dynamics, band gaps and isolation design of chains of pendulums.
 
-A cart carries a chain of massless links and point masses ending in a payload. pendula
-builds the exact linear model (tridiagonal structure, O(n) analyses), natural frequencies,
-frequency responses, the paper's equivalent lattice and its band gaps, and linear and
-nonlinear simulations.
+A cart carries a chain of links and masses ending in a payload: point masses on massless
+links, as in the paper, or rigid links with mass and inertia. pendula builds the exact linear
+model (tridiagonal structure, O(n) analyses), natural frequencies, frequency responses, the
+paper's equivalent lattice and its band gaps, linear and nonlinear simulations (planar and
+3D), chains designed for a band, parameter sweeps on Dask, and a browser explorer.
 
 The package is layered; each layer imports only from the layers above it in this list:
 
