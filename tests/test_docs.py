@@ -97,6 +97,13 @@ def test_cli_reference_lists_every_command(site: Path) -> None:
             for opt in getattr(param, "opts", []):
                 if opt.startswith("--"):
                     assert opt in page, (name, opt)
+        for sub, subcmd in getattr(cmd, "commands", {}).items():  # a group's subcommands
+            assert f'id="cli-{name}-{sub}"' in page, (name, sub)
+            assert f"Usage: pendula {name} {sub} [OPTIONS]" in page, (name, sub)
+            for param in subcmd.params:
+                for opt in getattr(param, "opts", []):
+                    if opt.startswith("--"):
+                        assert opt in page, (name, sub, opt)
 
 
 def test_api_reference_has_every_public_name(site: Path) -> None:

@@ -69,11 +69,16 @@ class PendulaCli(SphinxDirective):
             lines += [f"   * - :ref:`pendula {name} <cli-{name}>`", f"     - {first}"]
         lines += ["", "``pendula --help``:", "", ".. code-block:: text", ""]
         lines += ["   " + s for s in cli_help([]).splitlines()]
-        for name in cmds:
+        for name, cmd in cmds.items():
             title = f"pendula {name}"
             lines += ["", f".. _cli-{name}:", "", title, "-" * len(title), ""]
             lines += [".. code-block:: text", ""]
             lines += ["   " + s if s else "" for s in cli_help([name]).splitlines()]
+            for sub in sorted(getattr(cmd, "commands", {})):  # a group: each subcommand
+                title = f"pendula {name} {sub}"
+                lines += ["", f".. _cli-{name}-{sub}:", "", title, "~" * len(title), ""]
+                lines += [".. code-block:: text", ""]
+                lines += ["   " + s if s else "" for s in cli_help([name, sub]).splitlines()]
         container = nodes.container(classes=["pendula-cli"])
         nested_parse_with_titles(self.state, StringList(lines, source="pendula --help"), container)
         return container.children
