@@ -69,25 +69,9 @@ def _run(
     else:
         lev0, _ = prob.levels(z0, gradient=False)
     x0 = np.append(z0, lev0.max() + 0.1)
-    bounds = prob.bounds()
-    if fixed_masses:
-        p = prob.nfree
-        bounds = [(z0[i], z0[i]) for i in range(p)] + bounds[p:]
-    it = [0]
-
-    def callback(x: Arr) -> None:
-        it[0] += 1
-        lev, _ = prob.levels(x[:-1], gradient=False)
-        viol = max(0.0, -min(float(np.min(np.atleast_1d(c["fun"](x)))) for c in cons[1:]))
-        history.append((start, it[0], float(lev.max()), viol))
-
-    res = minimize(
-        lambda x: x[-1], x0,
-        jac=(lambda x: np.eye(x.size)[-1]) if analytic else None,
-        method="SLSQP", bounds=bounds, constraints=cons, callback=callback,
-        options={"maxiter": maxiter, "ftol": 1e-7},
-    )  # fmt: skip
-    return np.asarray(res.x[:-1])
+    # the epigraph's own constraint (t >= levels) holds at every iterate: not a violation
+    return _slsqp(prob, x0, prob.bounds(), cons, cons[1:], history, start, 1.0,
+                  analytic, maxiter, 1e-7, fixed_masses)  # fmt: skip
 
 
 def _run_margin(
@@ -103,21 +87,35 @@ def _run_margin(
     u_lo, u_hi = np.log1p(spec.margin), np.log(2.0)
     x0 = np.append(z0, np.clip(np.log1p(max(m0, 0.0)), u_lo, u_hi))
     bounds = prob.bounds()[:-1] + [(u_lo, u_hi)]
+    return _slsqp(prob, x0, bounds, cons, cons, history, start, -1.0, True, maxiter, 1e-9,
+                  fixed_masses)  # fmt: skip
+
+
+def _slsqp(
+    prob: Problem, x0: Arr, bounds: list[tuple[float, float]], cons: list[dict[str, Any]],
+    watched: list[dict[str, Any]], history: list[tuple[int, int, float, float]], start: int,
+    sign: float, analytic: bool, maxiter: int, ftol: float, fixed_masses: bool,
+) -> Arr:  # fmt: skip
+    """SLSQP on ``sign * x[-1]`` (the epigraph level or the negated margin), recording the
+    level on the grid and the worst violation of the ``watched`` constraints per
+    iteration; the masses held at ``x0`` with ``fixed_masses``. Returns ``z``."""
     if fixed_masses:
         p = prob.nfree
-        bounds = [(z0[i], z0[i]) for i in range(p)] + bounds[p:]
+        bounds = [(x0[i], x0[i]) for i in range(p)] + bounds[p:]
     it = [0]
 
     def callback(x: Arr) -> None:
         it[0] += 1
         lev, _ = prob.levels(x[:-1], gradient=False)
-        viol = max(0.0, -min(float(np.min(np.atleast_1d(c["fun"](x)))) for c in cons))
+        viol = max(0.0, -min(float(np.min(np.atleast_1d(c["fun"](x)))) for c in watched))
         history.append((start, it[0], float(lev.max()), viol))
 
+    unit = np.zeros(x0.size)
+    unit[-1] = sign
     res = minimize(
-        lambda x: -x[-1], x0, jac=lambda x: -np.eye(x.size)[-1], method="SLSQP",
-        bounds=bounds, constraints=cons, callback=callback,
-        options={"maxiter": maxiter, "ftol": 1e-9},
+        lambda x: sign * x[-1], x0, jac=(lambda x: unit) if analytic else None,
+        method="SLSQP", bounds=bounds, constraints=cons, callback=callback,
+        options={"maxiter": maxiter, "ftol": ftol},
     )  # fmt: skip
     return np.asarray(res.x[:-1])
 

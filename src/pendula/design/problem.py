@@ -176,26 +176,7 @@ class Problem:
                 return j
 
             out.append({"type": "ineq", "fun": mass_fun, **({"jac": mass_jac} if analytic else {})})
-        for index, sign, edge in ((k_below - 1, -1.0, lo), (k_below, 1.0, hi)):
-            if not 0 <= index < self.n:
-                continue
-
-            def gap_fun(
-                x: Arr, index: int = index, sign: float = sign, edge: float = edge
-            ) -> float:
-                m, ell = self.unpack(x[:-1])
-                lam, _, _ = string_eigen(m, ell, s.payload, s.g, index)
-                return float(sign * (np.log(max(lam, 1e-300)) - 2 * np.log(edge)))
-
-            def gap_jac(x: Arr, index: int = index, sign: float = sign) -> Arr:
-                m, ell = self.unpack(x[:-1])
-                lam, dm, dl = string_eigen(m, ell, s.payload, s.g, index)
-                j = np.zeros(x.size)
-                j[:p] = sign * (dm * m) @ self.P / lam
-                j[p : 2 * p] = sign * (dl * ell) @ self.P / lam
-                return j
-
-            out.append({"type": "ineq", "fun": gap_fun, **({"jac": gap_jac} if analytic else {})})
+        out += self._gap_constraints(k_below, lo, hi, 0.0, analytic)
         return out
 
     def margin_constraints(self, k_below: int, required_db: float) -> list[dict[str, Any]]:
@@ -203,7 +184,6 @@ class Problem:
         the levels on the grid at most ``required_db``, the totals, and the modes around
         the band outside ``low e^-u .. high e^u``."""
         s = self.spec
-        p = self.nfree
         lo, hi = s.band_rad_s
         base = self.constraints(k_below, analytic=True)
 
@@ -217,6 +197,18 @@ class Problem:
 
         out: list[dict[str, Any]] = [{"type": "ineq", "fun": levels_fun, "jac": levels_jac}]
         out += base[1 : 3 if s.total_mass is not None else 2]  # the totals: u not in them
+        out += self._gap_constraints(k_below, lo, hi, -2.0, True)
+        return out
+
+    def _gap_constraints(
+        self, k_below: int, lo: float, hi: float, shift: float, analytic: bool
+    ) -> list[dict[str, Any]]:
+        """The highest mode below the band at most ``lo`` and the lowest above at least
+        ``hi``, in log frequency squared, plus ``shift * x[-1]`` (0, or -2 for the margin
+        objective's ``u``: the edges move out to ``lo e^-u``, ``hi e^u``)."""
+        s = self.spec
+        p = self.nfree
+        out: list[dict[str, Any]] = []
         for index, sign, edge in ((k_below - 1, -1.0, lo), (k_below, 1.0, hi)):
             if not 0 <= index < self.n:
                 continue
@@ -226,7 +218,8 @@ class Problem:
             ) -> float:
                 m, ell = self.unpack(x[:-1])
                 lam, _, _ = string_eigen(m, ell, s.payload, s.g, index)
-                return float(sign * (np.log(max(lam, 1e-300)) - 2 * np.log(edge)) - 2 * x[-1])
+                val = sign * (np.log(max(lam, 1e-300)) - 2 * np.log(edge)) + shift * x[-1]
+                return float(val)
 
             def gap_jac(x: Arr, index: int = index, sign: float = sign) -> Arr:
                 m, ell = self.unpack(x[:-1])
@@ -234,8 +227,8 @@ class Problem:
                 j = np.zeros(x.size)
                 j[:p] = sign * (dm * m) @ self.P / lam
                 j[p : 2 * p] = sign * (dl * ell) @ self.P / lam
-                j[-1] = -2.0
+                j[-1] = shift
                 return j
 
-            out.append({"type": "ineq", "fun": gap_fun, "jac": gap_jac})
+            out.append({"type": "ineq", "fun": gap_fun, **({"jac": gap_jac} if analytic else {})})
         return out
