@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import pendula
 from pendula import DesignSpec, load_chain
@@ -83,3 +84,18 @@ def test_infeasible_spec_exits_2_with_the_nearest_band(tmp_path: Path) -> None:
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "nearest achievable band" in lines[0]
+
+
+@pytest.mark.parametrize(
+    ("option", "value"),
+    [("--length-tol", "150%"), ("--mass-tol", "1"), ("--samples", "0"), ("--mass-tol", "x")],
+)
+def test_bad_report_tolerances_are_refused_before_the_design(
+    option: str, value: str, tmp_path: Path
+) -> None:
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SPEC)
+    proc = _run(str(spec), "--out", "out", option, value, cwd=tmp_path)
+    assert proc.returncode == 2
+    assert proc.stderr.startswith(f"pendula: error: {option} must be"), proc.stderr
+    assert not (tmp_path / "out").exists()  # nothing designed, nothing written

@@ -110,4 +110,4 @@ def test_pareto_command(tmp_path: Path) -> None:
     assert "| total_length (m) |" in (tmp_path / "out" / "report.md").read_text()
     bad = subprocess.run(run[:5] + ["--over", "height", "--out", "o2"], capture_output=True,
                          text=True, cwd=tmp_path)  # fmt: skip
-    assert bad.returncode == 2 and "over must be" in bad.stderr
+    assert bad.returncode == 2 and bad.stderr.startswith("pendula: error: --over must be")

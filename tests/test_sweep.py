@@ -277,6 +277,10 @@ BAD = [
     ({"base": {"ratios": {"n": 0}}}, "base"),
     ({"base": {"ratios": {"n": 10}, "pattern": {"n": 4}}}, "base"),
     ({"seed": 1.5}, "seed"),
+    # rigid-body links would be swept as their point-mass twin: refused
+    ({"base": {"ratios": {"n": 10, "rho": 1e3}, "link_masses": 0.1}}, "link_masses"),
+    ({"base": {"pattern": {"n": 4, "bob_inertias": [1e-4, 0.0]}}}, "bob_inertias"),
+    ({"vary": {"link_inertias": [0.0, 1e-3]}}, "link_inertias"),
 ]
 
 

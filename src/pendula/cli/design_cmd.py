@@ -7,6 +7,7 @@ from typing import Annotated, Any
 
 import typer
 
+from ..core.errors import ParameterError
 from ._options import out_console, progress_bar
 from ._util import ForceOpt, handles_errors, output_folder
 from .app import command
@@ -64,7 +65,7 @@ def design(
     from ..core.results import save_dataset
     from ..design.optimize import design as run
     from ..design.spec import DesignSpec
-    from ..design.tolerance import tolerance_analysis
+    from ..design.tolerance import check_tolerance, tolerance_analysis
     from ..plotting._common import use_headless_backend
     from ..report.writer import Panel, write_report
     from .tolerance_cmd import parse_fraction
@@ -77,6 +78,12 @@ def design(
     lt = parse_fraction("--length-tol", length_tol) if length_tol is not None else (
         r.length_tol if r is not None else 0.01)  # fmt: skip
     dist = r.distribution if r is not None else "uniform"
+    # the report's tolerance analysis runs after the design: its inputs are checked first
+    check_tolerance("--mass-tol", mt, dist)
+    check_tolerance("--length-tol", lt, dist)
+    if isinstance(samples, bool) or samples < 1:
+        raise ParameterError("--samples", "an integer >= 1", samples)
+    defaults = r is None and mass_tol is None and length_tol is None
     with progress_bar("designing", 1) as update:
         d = run(spec, seed=seed, progress=update)
     use_headless_backend()
@@ -129,7 +136,12 @@ def design(
         Panel(
             "tolerance",
             f"the parts' tolerances: {100 * mt:g} % on every mass, {100 * lt:g} % on every "
-            f"length ({dist}, {samples} chains; payload acceleration)",
+            f"length ({dist}, {samples} chains; payload acceleration)"
+            + (
+                " (the command's default tolerances: the spec has no [robust] table)"
+                if defaults
+                else ""
+            ),
             figure=tfig,
             text="\n".join(_tolerance_rows(d, tol)),
         ),  # fmt: skip

@@ -33,6 +33,10 @@ def explore(
     if not 0 <= port <= 65535:
         raise ParameterError("--port", "a port number from 0 to 65535", port)
     chain = load(chain_file) if chain_file is not None else None
+    if chain is not None:
+        from ..explore.state import require_point_chain
+
+        require_point_chain(chain)
     try:
         from ..explore.server import serve
     except ImportError as exc:  # pragma: no cover - the extra is missing

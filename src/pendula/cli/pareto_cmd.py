@@ -7,6 +7,7 @@ from typing import Annotated
 
 import typer
 
+from ..core.errors import ParameterError
 from ._options import out_console, progress_bar
 from ._util import ForceOpt, handles_errors, output_folder
 from .app import command
@@ -37,11 +38,15 @@ def pareto(
     """
     from ..core.atomic import save_figure
     from ..core.results import save_dataset
-    from ..design.pareto import pareto_front
+    from ..design.pareto import BUDGETS, pareto_front
     from ..design.spec import DesignSpec
     from ..plotting._common import use_headless_backend
     from ..report.writer import Panel, write_report
 
+    if over not in BUDGETS:
+        raise ParameterError("--over", "total_mass or total_length", over)
+    if points < 2:
+        raise ParameterError("--points", "an integer >= 2", points)
     output_folder(out, "--out", force, PARETO_FILES, inputs=[spec_file])
     spec = DesignSpec.from_file(spec_file)
     with progress_bar("designing", points) as update:

@@ -38,13 +38,16 @@ from .tolerance_result import ToleranceAnalysis
 if TYPE_CHECKING:  # pragma: no cover
     from ..model.chain import Chain
 
-__all__ = ["ToleranceAnalysis", "tolerance_analysis", "draw_samples", "DISTRIBUTIONS"]
+__all__ = [
+    "ToleranceAnalysis", "tolerance_analysis", "check_tolerance", "draw_samples", "DISTRIBUTIONS",
+]  # fmt: skip
 
 #: Most samples x links x frequencies one analysis evaluates.
 MAX_WORK = 5e10
 
 
-def _tolerance(name: str, value: Any, distribution: str) -> float:
+def check_tolerance(name: str, value: Any, distribution: str = "uniform") -> float:
+    """A relative tolerance: >= 0 and below 1 (uniform) or 1/3 (normal, 3-sigma cut)."""
     t = v.nonnegative_scalar(name, value)
     top = 1.0 if distribution == "uniform" else 1.0 / 3.0
     if t >= top:
@@ -107,8 +110,8 @@ def tolerance_analysis(
 
     if distribution not in DISTRIBUTIONS:
         raise ParameterError("distribution", "'uniform' or 'normal'", distribution)
-    mass_tol = _tolerance("mass_tol", mass_tol, distribution)
-    length_tol = _tolerance("length_tol", length_tol, distribution)
+    mass_tol = check_tolerance("mass_tol", mass_tol, distribution)
+    length_tol = check_tolerance("length_tol", length_tol, distribution)
     samples = v.positive_int("samples", samples)
     points = v.positive_int("points", points, minimum=2)
     unit = check_unit(unit)

@@ -8,6 +8,7 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
+from ..core.errors import ParameterError
 from ..model.chain import Chain
 
 __all__ = ["free_port", "make_server", "serve", "warm_up"]
@@ -47,16 +48,21 @@ def make_server(
     def page() -> Any:
         return Explorer(chain).servable()
 
-    server = pn.serve(
-        {"/": page},
-        port=port,
-        address=address,
-        websocket_origin=[f"{address}:{port}", f"localhost:{port}"],
-        show=False,
-        start=False,
-        title="pendula explorer",
-        threaded=False,
-    )
+    try:
+        server = pn.serve(
+            {"/": page},
+            port=port,
+            address=address,
+            websocket_origin=[f"{address}:{port}", f"localhost:{port}"],
+            show=False,
+            start=False,
+            title="pendula explorer",
+            threaded=False,
+        )
+    except OSError as exc:  # the port is taken (or not ours to bind)
+        raise ParameterError(
+            "--port", f"a free port on {address} (0 picks one): {exc.strerror}", port
+        ) from None
     return server, f"http://{address}:{port}/"
 
 

@@ -18,7 +18,7 @@ from ..core.errors import ParameterError
 from ..model.chain import Chain
 from ..model.damping import Damping
 
-__all__ = ["Settings", "parse_list", "SOURCES", "UNITS"]
+__all__ = ["require_point_chain", "Settings", "parse_list", "SOURCES", "UNITS"]
 
 #: Where the chain comes from: the paper's ratios, a repeating cell, or a chain file.
 SOURCES = ("ratios", "pattern", "file")
@@ -146,6 +146,7 @@ class Settings:
         if self.source == "file":
             if self.file_chain is None:
                 raise ParameterError("chain file", "loaded first (choose a .toml or .json file)")
+            require_point_chain(self.file_chain)
             return self.file_chain
         n = self.n
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
@@ -188,3 +189,13 @@ class Settings:
     def threshold(self) -> float:
         """The isolation threshold in dB, checked (< 0)."""
         return _number("isolation threshold", self.threshold_db, "a level < 0 dB", lambda v: v < 0)
+
+
+def require_point_chain(chain: Chain) -> None:
+    """Refuse a chain with rigid-body links: the explorer's poles, animation and lattice
+    model point masses only (an error naming the chain file, not a page that fails)."""
+    if chain.is_rigid:
+        raise ParameterError(
+            "chain file", "a point-mass chain: the explorer does not show rigid-body links "
+            "(link_masses, link_inertias, bob_inertias) yet; pendula modes, frf and bands do",
+        )  # fmt: skip

@@ -58,6 +58,7 @@ from ..core.errors import ParameterError, PendulaError
 from ..core.units import check_unit
 from ..model.chain import Chain
 from ..model.io import StrictModel, chain_from_dict, read_table
+from ..model.rigid import RIGID_FIELDS
 from .axes import VARIABLE, Axis, SweepSpecError, parse_axes
 
 __all__ = ["SweepSpec", "SweepSpecError", "Axis", "load_sweep", "VARIABLE", "FORMAT"]
@@ -175,6 +176,15 @@ class SweepSpec:
         form = next((k for k in ("ratios", "pattern") if k in f.base), "explicit")
         s(self, "_form", form)
         s(self, "_nominal", nominal)
+        # the metrics' kernels are the beaded string of point masses: a rigid-body chain
+        # would be swept as its point-mass twin, so it is refused
+        rigid = [k for k in RIGID_FIELDS if k in _flat_keys(f.base) or k in f.vary]
+        if nominal.is_rigid or rigid:
+            key = rigid[0] if rigid else "base"
+            raise SweepSpecError(
+                key, "absent: sweeps model point-mass chains (rigid-body links are not swept "
+                "yet)", source=src,
+            )  # fmt: skip
         if not f.vary:
             raise SweepSpecError("vary", "at least one parameter to vary", source=src)
         s(self, "axes", parse_axes(f.vary, form, f.seed, src))
@@ -195,8 +205,8 @@ class SweepSpec:
                 raise SweepSpecError("vary.seed", "a list of seeds with [disorder]", source=src)
             s(self, "disorder", d.model_dump())
         elif "seed" in self.dims:
-            raise SweepSpecError("disorder", "given with a seed axis (mass_tol, length_tol)",
-                                 source=src)  # fmt: skip
+            raise SweepSpecError("disorder", "a [disorder] table (mass_tol, length_tol) when "
+                                 "vary has a seed axis", source=src)  # fmt: skip
         # metrics
         from .metrics import get_metric
 
@@ -393,3 +403,12 @@ def detail(exc: BaseException) -> str:
 def load_sweep(path: str | Path) -> SweepSpec:
     """Read a sweep file; see :class:`SweepSpec` and the module docstring."""
     return SweepSpec.from_file(path)
+
+
+def _flat_keys(table: dict[str, Any]) -> set[str]:
+    """The keys of a chain-file table and of its ``[ratios]``/``[pattern]`` sub-table."""
+    keys = set(table)
+    for sub in ("ratios", "pattern"):
+        if isinstance(table.get(sub), dict):
+            keys |= set(table[sub])
+    return keys
