@@ -211,8 +211,8 @@ def simulate(
         from ..model.rigid import require_point_masses
 
         require_point_masses(
-            chain, "a linear simulation (nonlinear=True or --nonlinear runs the rigid-body "
-            "dynamics)"
+            chain,
+            "a linear simulation (nonlinear=True or --nonlinear runs the rigid-body dynamics)",
         )
     if method == "rk4":  # the cart's acceleration and velocity at every half step
         nbytes = 8.0 * tt.size * (4 * n + 8 + 4 * (sub_in or 1))
