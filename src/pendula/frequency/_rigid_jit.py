@@ -6,10 +6,11 @@ for the offsets and one for the absolute positions (``Z u = (-w^2 b + i w c) x``
 ``Z X = (f_k + i w f_c + w^2 f_m) x``), eliminated from the payload up without pivoting
 (the continued fraction of the string), frequencies in parallel.
 
-:func:`rigid_tridiagonal` is the string's continued fraction of
-:mod:`pendula.frequency._string` with the springs ``kappa_j = k_j (1 + i w beta) +
+:func:`rigid_tridiagonal` is the string's continued fraction (see
+:mod:`pendula.frequency._string`) with the springs ``kappa_j = k_j (1 + i w beta) +
 (w^2 - i w alpha) e_j`` and the node masses ``b`` (no joint dampers): every output without
-subtraction, and bit for bit the point-mass recursion when ``e = 0``.
+subtraction. Both kernels also serve the point-mass chain (``e = 0``: ``md = b = m``,
+``ml = fm = 0``), where they add exact zeros and so give its recursion bit for bit.
 """
 
 import numpy as np

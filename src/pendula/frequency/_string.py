@@ -42,176 +42,18 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..core._numba import load_numba, threads
+from ..core._numba import threads
 
 __all__ = ["string_tridiagonal", "string_banded"]
-
-_EPS = 2.220446049250313e-16
 
 
 @cache
 def _compiled() -> dict[str, Any]:
-    nb = load_numba()
+    # the general (rigid-body) kernels, with the inertia coupling ``e`` absent: the same
+    # operations as the point-mass recursion (adding exact zeros), so bit for bit its results
+    from . import _rigid_jit
 
-    @nb.njit(cache=True, parallel=True)
-    def tridiagonal(k, m, c, alpha, kf, jw, lam, lengths, idx, nthreads):  # pragma: no cover
-        n = k.size
-        nf = lam.size
-        zero = kf[0] * 0
-        one = zero + 1.0
-        X_out = np.empty((nf, idx.size), dtype=kf.dtype)
-        u_out = np.empty((nf, idx.size), dtype=kf.dtype)
-        p_out = np.empty((nf, idx.size), dtype=kf.dtype)
-        flag = np.zeros(nf, dtype=np.bool_)
-        has_alpha = alpha != 0.0
-        nt = min(nthreads, nf)
-        for t in nb.prange(nt):
-            R = np.empty(n, dtype=kf.dtype)
-            S = np.empty(n, dtype=kf.dtype)
-            SG = np.empty(n, dtype=kf.dtype)
-            G = np.empty(n, dtype=kf.dtype)
-            for f in range(t, nf, nt):
-                q = kf[f]
-                iw = jw[f]
-                w2 = lam[f]
-                ks = zero
-                s_nx = zero
-                sg_nx = zero
-                g_nx = zero
-                for i in range(n - 1, -1, -1):
-                    kt = k[i] * q
-                    base = iw * c[i] - w2 * m[i]
-                    a = iw * (alpha * m[i])
-                    E = base + a + ks * s_nx
-                    den = kt + E
-                    if den == 0:
-                        if i == 0:
-                            flag[f] = True
-                        den = zero + (abs(kt) + abs(E)) * _EPS
-                        if den == 0:
-                            den = zero + 1e-300
-                    inv = one / den
-                    R[i] = kt * inv
-                    S[i] = E * inv
-                    s_nx = S[i]
-                    if has_alpha:
-                        sg = (base + ks * sg_nx) * inv
-                        g = (a + ks * g_nx) * inv
-                        SG[i] = sg
-                        G[i] = g
-                        sg_nx = sg
-                        g_nx = g
-                    ks = kt
-                Xp = one
-                up = zero
-                j = 0
-                for i in range(n):
-                    if has_alpha:
-                        Xi = R[i] * Xp + G[i]
-                        ui = SG[i] + R[i] * up
-                        d1 = S[i] * Xp
-                        d2 = S[i] * up
-                        if abs(d1) + abs(G[i]) <= abs(SG[i]) + abs(d2):
-                            dl = d1 - G[i]
-                        else:
-                            dl = SG[i] - d2
-                    else:
-                        Xi = R[i] * Xp
-                        ui = S[i] + R[i] * up
-                        dl = S[i] * Xp
-                    while j < idx.size and idx[j] == i:
-                        X_out[f, j] = Xi
-                        u_out[f, j] = ui
-                        p_out[f, j] = dl / lengths[i]
-                        j += 1
-                    Xp = Xi
-                    up = ui
-        return X_out, u_out, p_out, flag
-
-    @nb.njit(cache=True, parallel=True)
-    def banded(kd, kl, cd, cl1, cl2, m, c, fk, fc, w, lengths, idx, nthreads):  # pragma: no cover
-        # Z = K + i w C - w^2 m, K tridiagonal (kd, kl: kl[i] = Z[i, i-1]), C pentadiagonal
-        # (cd, cl1, cl2: cl2[i] = C[i, i-2]); rhs_u = -w^2 m + i w c, rhs_X = fk + i w fc.
-        n = kd.size
-        nf = w.size
-        X_out = np.empty((nf, idx.size), dtype=np.complex128)
-        u_out = np.empty((nf, idx.size), dtype=np.complex128)
-        p_out = np.empty((nf, idx.size), dtype=np.complex128)
-        flag = np.zeros(nf, dtype=np.bool_)
-        nt = min(nthreads, nf)
-        for t in nb.prange(nt):
-            A0 = np.empty(n, dtype=np.complex128)
-            A1 = np.empty(n, dtype=np.complex128)
-            B1 = np.empty(n, dtype=np.complex128)
-            RU = np.empty(n, dtype=np.complex128)
-            RX = np.empty(n, dtype=np.complex128)
-            for f in range(t, nf, nt):
-                iw = 1j * w[f]
-                w2 = w[f] * w[f]
-                for i in range(n):
-                    A0[i] = kd[i] + iw * cd[i] - w2 * m[i]
-                    A1[i] = kl[i] + iw * cl1[i]
-                    RU[i] = iw * c[i] - w2 * m[i]
-                    RX[i] = fk[i] + iw * fc[i]
-                for i in range(n - 1):
-                    B1[i] = A1[i + 1]
-                for j in range(n - 1, -1, -1):
-                    piv = A0[j]
-                    if piv == 0:
-                        if j == 0:
-                            flag[f] = True
-                        piv = (abs(kd[j]) + w2 * m[j] + 1e-300) * _EPS + 0j
-                        A0[j] = piv
-                    a2 = iw * cl2[j]
-                    if j >= 1:
-                        fct = B1[j - 1] / piv
-                        A0[j - 1] -= fct * A1[j]
-                        A1[j - 1] -= fct * a2
-                        RU[j - 1] -= fct * RU[j]
-                        RX[j - 1] -= fct * RX[j]
-                    if j >= 2:
-                        fct = (iw * cl2[j]) / piv
-                        B1[j - 2] -= fct * A1[j]
-                        A0[j - 2] -= fct * a2
-                        RU[j - 2] -= fct * RU[j]
-                        RX[j - 2] -= fct * RX[j]
-                x1 = 1.0 + 0j
-                x2 = 1.0 + 0j
-                v1 = 0j
-                v2 = 0j
-                jj = 0
-                for i in range(n):
-                    a2 = iw * cl2[i]
-                    if i == 0:
-                        Xi = RX[0] / A0[0]
-                        ui = RU[0] / A0[0]
-                    elif i == 1:
-                        Xi = (RX[1] - A1[1] * x1) / A0[1]
-                        ui = (RU[1] - A1[1] * v1) / A0[1]
-                    else:
-                        Xi = (RX[i] - A1[i] * x1 - a2 * x2) / A0[i]
-                        ui = (RU[i] - A1[i] * v1 - a2 * v2) / A0[i]
-                    dX = x1 - Xi if i > 0 else 1.0 - Xi
-                    du = ui - v1
-                    sX = abs(x1) + abs(Xi) if i > 0 else 1.0 + abs(Xi)
-                    su = abs(ui) + abs(v1)
-                    # relative cancellation of each difference: take the better one
-                    if abs(dX) * su >= abs(du) * sX:
-                        dl = dX
-                    else:
-                        dl = du
-                    while jj < idx.size and idx[jj] == i:
-                        X_out[f, jj] = Xi
-                        u_out[f, jj] = ui
-                        p_out[f, jj] = dl / lengths[i]
-                        jj += 1
-                    x2 = x1
-                    x1 = Xi
-                    v2 = v1
-                    v1 = ui
-        return X_out, u_out, p_out, flag
-
-    return {"tridiagonal": tridiagonal, "banded": banded}
+    return {"tridiagonal": _rigid_jit.rigid_tridiagonal, "banded": _rigid_jit.rigid_banded}
 
 
 Arrays = tuple[
@@ -244,9 +86,10 @@ def string_tridiagonal(
     else:
         kf = np.ones_like(w)
         jw = np.zeros_like(w)
+    k = _f(springs)
     X, u, p, flag = _compiled()["tridiagonal"](
-        _f(springs), _f(masses), _f(drag), float(alpha), kf, jw, w * w, _f(lengths),
-        np.ascontiguousarray(idx, dtype=np.int64), threads(),
+        k, np.zeros_like(k), _f(masses), _f(drag), float(alpha), kf, np.zeros_like(kf), jw,
+        w * w, _f(lengths), np.ascontiguousarray(idx, dtype=np.int64), threads(),
     )  # fmt: skip
     return (
         np.asarray(X, dtype=complex),
@@ -264,8 +107,10 @@ def string_banded(
 ) -> Arrays:
     """The same for the pentadiagonal string (joint dampers); ``parts`` from
     :func:`pendula.frequency.damped.string_parts`."""
+    kd, kl, cd, cl1, cl2, m, c, fk, fc = (_f(a) for a in parts)
+    z = np.zeros_like(m)  # no inertia coupling: md = b = m, ml = fm = 0
     X, u, p, flag = _compiled()["banded"](
-        *(_f(a) for a in parts), _f(omegas), _f(lengths),
+        kd, kl, m, z, cd, cl1, cl2, m, c, fk, fc, z, _f(omegas), _f(lengths),
         np.ascontiguousarray(idx, dtype=np.int64), threads(),
     )  # fmt: skip
     return X, u, p, np.asarray(flag)
