@@ -21,9 +21,54 @@ from ..core._numba import load_numba
 
 nb = load_numba()
 
-__all__ = ["rhs", "rhs_alloc", "rk4"]
+__all__ = ["advance", "flags", "rhs", "rhs_alloc", "rk4", "stage", "step_status"]
 
 # Top-level functions: numba's disk cache fails for jitted closures that call closures.
+# flags, stage, advance and step_status are shared with the rigid-body and spherical kernels.
+
+
+@nb.njit(cache=True)
+def flags(c, cd):
+    # (any joint damper, any drag): the terms are skipped when absent
+    damped = False
+    dragged = False
+    for i in range(c.size):
+        if c[i] != 0.0:
+            damped = True
+        if cd[i] != 0.0:
+            dragged = True
+    return damped, dragged
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def stage(y, v, hy, ky, hv, kv, yt, vt):
+    # an RK4 stage's state: yt = y + hy ky, vt = v + hv kv
+    for i in range(y.size):
+        yt[i] = y[i] + hy * ky[i]
+        vt[i] = v[i] + hv * kv[i]
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def advance(y, v, h, v2, v3, vt, k1, k2, k3, k4):
+    # the RK4 step from the stages' rates (v, v2, v3, vt) and accelerations (k1 .. k4)
+    for i in range(y.size):
+        y[i] += h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + vt[i])
+        v[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def step_status(h, w_rest, ratio, v, limit):
+    # the frequency estimate (at-rest top frequency scaled by sqrt(ratio) plus the largest
+    # spin rate |v_i|) and the status: 0 the step is fine, 1 too large, 2 not finite
+    spin = 0.0
+    for i in range(v.size):
+        spin = max(spin, abs(v[i]))
+    w = w_rest * np.sqrt(ratio) + spin
+    if not np.isfinite(w):
+        return 2, w
+    if h * w > limit:
+        return 1, w
+    return 0, w
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
@@ -35,13 +80,7 @@ def rhs(phi, dphi, xdd, xd, im, il, l, g, c, cd, T, sd, piv, cc, rr, P, out):
     # (-cos(phi[i+1] - phi[i]) / m[i]), rr eliminated right-hand side, P damper forces.
     # xd is the cart's velocity, cd the drag coefficients (used only when nonzero).
     n = phi.size
-    damped = False
-    dragged = False
-    for i in range(n):
-        if c[i] != 0.0:
-            damped = True
-        if cd[i] != 0.0:
-            dragged = True
+    damped, dragged = flags(c, cd)
     if damped:
         for i in range(n):
             q = -c[i] * (dphi[i] - (dphi[i - 1] if i > 0 else 0.0))
@@ -165,30 +204,18 @@ def rk4(phi0, dphi0, acc, vel, dt, substeps, nout, m, l, g, c, cd, rest, w_rest,
             j = 2 * step
             rhs(y, v, acc[j], vel[j], im, il, l, g, c, cd, T, a, b, cc, rt, P, k1)
             ratio = 0.0
-            spin = 0.0
             for i in range(n):
                 ratio = max(ratio, abs(T[i]) / rest[i])
-                spin = max(spin, abs(v[i]))
-            w = w_rest * np.sqrt(ratio) + spin
-            if not np.isfinite(w):
-                return phi_out[:o], dphi_out[:o], 2, step, w
-            if h * w > limit:
-                return phi_out[:o], dphi_out[:o], 1, step, w
-            for i in range(n):
-                yt[i] = y[i] + 0.5 * h * v[i]
-                v2[i] = v[i] + 0.5 * h * k1[i]
+            status, w = step_status(h, w_rest, ratio, v, limit)
+            if status:
+                return phi_out[:o], dphi_out[:o], status, step, w
+            stage(y, v, 0.5 * h, v, 0.5 * h, k1, yt, v2)
             rhs(yt, v2, acc[j + 1], vel[j + 1], im, il, l, g, c, cd, T, a, b, cc, rt, P, k2)
-            for i in range(n):
-                yt[i] = y[i] + 0.5 * h * v2[i]
-                v3[i] = v[i] + 0.5 * h * k2[i]
+            stage(y, v, 0.5 * h, v2, 0.5 * h, k2, yt, v3)
             rhs(yt, v3, acc[j + 1], vel[j + 1], im, il, l, g, c, cd, T, a, b, cc, rt, P, k3)
-            for i in range(n):
-                yt[i] = y[i] + h * v3[i]
-                vt[i] = v[i] + h * k3[i]
+            stage(y, v, h, v3, h, k3, yt, vt)
             rhs(yt, vt, acc[j + 2], vel[j + 2], im, il, l, g, c, cd, T, a, b, cc, rt, P, k4)
-            for i in range(n):
-                y[i] += h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + vt[i])
-                v[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
+            advance(y, v, h, v2, v3, vt, k1, k2, k3, k4)
             step += 1
         phi_out[o] = y
         dphi_out[o] = v

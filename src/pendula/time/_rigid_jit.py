@@ -25,6 +25,7 @@ down): ``a_1`` is the cart's acceleration; each ``phi_k''`` and ``a_{k+1}`` in t
 import numpy as np
 
 from ..core._numba import load_numba
+from ._nonlinear_jit import advance, flags, stage, step_status
 
 nb = load_numba()
 
@@ -36,10 +37,7 @@ def rhs(phi, dphi, xdd, xd, mu, ms, inertia, l, g, c, cd, wk, wa, force, out, fo
     # wk (n, 5): gx, gy, eta, sin, cos; wa (n, 5): a11, a12, a22, bx, by, for the joint
     # forces (only when ``forces``); separate arrays, so that a pass streams what it uses
     n = phi.size
-    dragged = False
-    for i in range(n):
-        if cd[i] != 0.0:
-            dragged = True
+    dragged = flags(c, cd)[1]
     # drag on each bob's absolute horizontal velocity, into out (free until the end)
     # (a separate pass only with drag: otherwise the sines are taken in the backward pass)
     vx = xd
@@ -123,23 +121,8 @@ def rhs(phi, dphi, xdd, xd, mu, ms, inertia, l, g, c, cd, wk, wa, force, out, fo
 def rhs_alloc(phi, dphi, xdd, xd, mu, ms, inertia, l, g, c, cd):
     n = phi.size
     out = np.empty(n)
-    rhs(
-        phi,
-        dphi,
-        xdd,
-        xd,
-        mu,
-        ms,
-        inertia,
-        l,
-        g,
-        c,
-        cd,
-        np.empty((n, 5)),
-        np.empty((n, 5)),
-        np.empty(n),
-        out,
-    )
+    wk, wa = np.empty((n, 5)), np.empty((n, 5))
+    rhs(phi, dphi, xdd, xd, mu, ms, inertia, l, g, c, cd, wk, wa, np.empty(n), out)
     return out
 
 
@@ -176,30 +159,18 @@ def rk4(
             j = 2 * step
             rhs(y, v, acc[j], vel[j], mu, ms, inertia, l, g, c, cd, wk, wa, f, k1)
             ratio = 0.0
-            spin = 0.0
             for i in range(n):
                 ratio = max(ratio, f[i] / rest[i])
-                spin = max(spin, abs(v[i]))
-            w = w_rest * np.sqrt(ratio) + spin
-            if not np.isfinite(w):
-                return phi_out[:o], dphi_out[:o], 2, step, w
-            if h * w > limit:
-                return phi_out[:o], dphi_out[:o], 1, step, w
-            for i in range(n):
-                yt[i] = y[i] + 0.5 * h * v[i]
-                v2[i] = v[i] + 0.5 * h * k1[i]
+            status, w = step_status(h, w_rest, ratio, v, limit)
+            if status:
+                return phi_out[:o], dphi_out[:o], status, step, w
+            stage(y, v, 0.5 * h, v, 0.5 * h, k1, yt, v2)
             rhs(yt, v2, acc[j + 1], vel[j + 1], mu, ms, inertia, l, g, c, cd, wk, wa, f, k2, False)
-            for i in range(n):
-                yt[i] = y[i] + 0.5 * h * v2[i]
-                v3[i] = v[i] + 0.5 * h * k2[i]
+            stage(y, v, 0.5 * h, v2, 0.5 * h, k2, yt, v3)
             rhs(yt, v3, acc[j + 1], vel[j + 1], mu, ms, inertia, l, g, c, cd, wk, wa, f, k3, False)
-            for i in range(n):
-                yt[i] = y[i] + h * v3[i]
-                vt[i] = v[i] + h * k3[i]
+            stage(y, v, h, v3, h, k3, yt, vt)
             rhs(yt, vt, acc[j + 2], vel[j + 2], mu, ms, inertia, l, g, c, cd, wk, wa, f, k4, False)
-            for i in range(n):
-                y[i] += h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + vt[i])
-                v[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
+            advance(y, v, h, v2, v3, vt, k1, k2, k3, k4)
             step += 1
         phi_out[o] = y
         dphi_out[o] = v

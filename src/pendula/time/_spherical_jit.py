@@ -25,6 +25,7 @@ evaluation.
 import numpy as np
 
 from ..core._numba import load_numba
+from ._nonlinear_jit import advance, flags, stage, step_status
 
 nb = load_numba()
 
@@ -64,13 +65,7 @@ def rhs(
 ):
     # the joint forces (and the columns 12-20) only when ``forces``
     n = al.size
-    damped = False
-    dragged = False
-    for i in range(n):
-        if c[i] != 0.0:
-            damped = True
-        if cd[i] != 0.0:
-            dragged = True
+    damped, dragged = flags(c, cd)
     vx = xd
     vy = yd
     pre = damped or dragged  # else the sines are taken in the backward pass
@@ -248,37 +243,9 @@ def rhs_alloc(al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd):
     oa = np.empty(n)
     ob = np.empty(n)
     wk, wa, wd = np.zeros((n, NW)), np.zeros((n, 9)), np.zeros((n, 5))
-    rhs(
-        al,
-        be,
-        da,
-        db,
-        xdd,
-        ydd,
-        xd,
-        yd,
-        mu,
-        ms,
-        inertia,
-        l,
-        g,
-        c,
-        cd,
-        wk,
-        wa,
-        wd,
-        np.empty(n),
-        oa,
-        ob,
-    )
+    rhs(al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd, wk, wa, wd, np.empty(n), oa,
+        ob)  # fmt: skip
     return oa, ob
-
-
-@nb.njit(cache=True, fastmath=True, error_model="numpy")
-def _stage(y, v, hy, ky, hv, kv, yt, vt, n):
-    for i in range(2 * n):
-        yt[i] = y[i] + hy * ky[i]
-        vt[i] = v[i] + hv * kv[i]
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
@@ -322,27 +289,20 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
             j = 2 * step
             _stacked(y, v, acc[j], vel[j], par, work, k1, True)
             ratio = 0.0
-            spin = 0.0
             for i in range(n):
                 ratio = max(ratio, f[i] / rest[i])
                 if abs(np.cos(y[n + i])) < 1e-6:
                     return y_out[:o], v_out[:o], 3, step, 0.0
-            for i in range(2 * n):
-                spin = max(spin, abs(v[i]))
-            w = w_rest * np.sqrt(ratio) + spin
-            if not np.isfinite(w):
-                return y_out[:o], v_out[:o], 2, step, w
-            if h * w > limit:
-                return y_out[:o], v_out[:o], 1, step, w
-            _stage(y, v, 0.5 * h, v, 0.5 * h, k1, yt, v2, n)
+            status, w = step_status(h, w_rest, ratio, v, limit)
+            if status:
+                return y_out[:o], v_out[:o], status, step, w
+            stage(y, v, 0.5 * h, v, 0.5 * h, k1, yt, v2)
             _stacked(yt, v2, acc[j + 1], vel[j + 1], par, work, k2, False)
-            _stage(y, v, 0.5 * h, v2, 0.5 * h, k2, yt, v3, n)
+            stage(y, v, 0.5 * h, v2, 0.5 * h, k2, yt, v3)
             _stacked(yt, v3, acc[j + 1], vel[j + 1], par, work, k3, False)
-            _stage(y, v, h, v3, h, k3, yt, vt, n)
+            stage(y, v, h, v3, h, k3, yt, vt)
             _stacked(yt, vt, acc[j + 2], vel[j + 2], par, work, k4, False)
-            for i in range(2 * n):
-                y[i] += h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + vt[i])
-                v[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
+            advance(y, v, h, v2, v3, vt, k1, k2, k3, k4)
             step += 1
         y_out[o] = y
         v_out[o] = v
