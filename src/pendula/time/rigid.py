@@ -9,6 +9,7 @@ inertia the two agree to round-off (tested to 1e-14 at the right-hand side).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -54,6 +55,84 @@ def top_frequency_rigid(mu: Array, ms: Array, inertia: Array, ell: Array, g: flo
         lam = float(np.dot(x, y) / np.dot(x, x)) if n > 1 else float(y[0] / x[0])
         x = y
     return 1.05 * float(np.sqrt(max(lam, 0.0)))
+
+
+@dataclass(frozen=True)
+class Setup:
+    """The checked inputs shared by :func:`simulate_rigid` and
+    :func:`pendula.time.spherical.simulate_spherical`."""
+
+    bodies: RigidBodies
+    substeps: int
+    rtol: float
+    atol: float
+    joints: Array
+    drag: Array
+    mu: Array
+    ms: Array
+    inertia: Array
+
+
+def rigid_setup(
+    chain: Chain, bodies: RigidBodies | None, damping: Damping | dict[str, Any] | None,
+    method: str, rtol: float, atol: float, substeps: int | None,
+) -> Setup:  # fmt: skip
+    """Check the bodies, method, tolerances, substeps and damping (joint dampers and drag
+    only) of a rigid-body run; the dampers' coefficients and the bodies' constants."""
+    from .simulate import _tolerance
+
+    n = chain.n
+    b = RigidBodies.from_chain(chain) if bodies is None else bodies
+    if not isinstance(b, RigidBodies) or b.n != n:
+        raise ParameterError("bodies", f"RigidBodies for {n} links", bodies)
+    if method not in ("dop853", "rk4"):
+        raise ParameterError("method", "'dop853' or 'rk4'", method)
+    sub = 1 if substeps is None else v.positive_int("substeps", substeps)
+    rt = _tolerance("rtol", rtol, 1e-13, 0.1)
+    at = _tolerance("atol", atol, 1e-300, 1.0)
+    d = as_damping(damping)
+    if d.zeta > 0 or d.alpha or d.beta:
+        raise ParameterError("damping", "joint dampers and drag only for nonlinear runs")
+    c = d.joint_coefficients(n) if d.has_joints else np.zeros(n)
+    cd = d.drag_coefficients(n) if d.has_drag else np.zeros(n)
+    mu, ms, inertia = body_constants(b, chain.point_masses, chain.lengths)
+    return Setup(b, sub, rt, at, c, cd, mu, ms, inertia)
+
+
+def dop853(f: Callable[[float, Array], Array], tt: Array, y0: Array, rt: float, at: float) -> Any:
+    """``solve_ivp(f, ...)`` with DOP853 at the outputs ``tt``; a failure is a ParameterError."""
+    from scipy.integrate import solve_ivp
+
+    sol = solve_ivp(f, (tt[0], tt[-1]), y0, method="DOP853", t_eval=tt, rtol=rt, atol=at)
+    if not sol.success:  # pragma: no cover - DOP853 fails only on non-finite states
+        raise ParameterError("t", "a span the integrator can cover", detail=sol.message)
+    return sol
+
+
+def rk4_grid(tt: Array, sub: int, w_top: float) -> tuple[float, Array, str]:
+    """The RK4 step ``h`` (checked against the top frequency ``w_top``), the half-step times
+    at which the cart is sampled, and the remedy named when a step is too large."""
+    dt = float(tt[1] - tt[0])
+    h = dt / sub
+    remedy = f'more substeps (>= {int(np.ceil(dt * w_top / RK4_LIMIT))}), or method="dop853"'
+    if h * w_top > RK4_LIMIT:
+        raise ParameterError("substeps", f"h <= {RK4_LIMIT / w_top:.3g} s", h, detail=remedy)
+    return h, tt[0] + h / 2 * np.arange(2 * sub * (tt.size - 1) + 1), remedy
+
+
+def rk4_failed(
+    status: int, tt: Array, step: int, h: float, w: float, sub: int, remedy: str
+) -> None:
+    """Raise for a nonzero RK4 kernel ``status`` (1 step too large, 2 not finite, 3 the
+    spherical angles' singularity)."""
+    if status:
+        what = {1: "enough for the motion's current frequencies", 2: "a finite run"}
+        raise ParameterError(
+            "substeps",
+            what.get(status, "a motion off the angles' singularity (cos b = 0)"),
+            sub,
+            detail=f"stopped at t={tt[0] + step * h:.6g} s ({w:.4g} rad/s); use {remedy}",
+        )
 
 
 @dataclass(frozen=True, repr=False)
@@ -132,31 +211,18 @@ def simulate_rigid(
     >>> bool(sim.energy_drift() < 1e-7), sim.angles.shape
     (True, (51, 3))
     """
-    from .simulate import _grid, _initial, _memory, _tolerance
+    from .simulate import _grid, _initial, _memory, _planar
 
     n = chain.n
     tt = _grid(t, n)
-    b = RigidBodies.from_chain(chain) if bodies is None else bodies
-    if not isinstance(b, RigidBodies) or b.n != n:
-        raise ParameterError("bodies", f"RigidBodies for {n} links", bodies)
-    if method not in ("dop853", "rk4"):
-        raise ParameterError("method", "'dop853' or 'rk4'", method)
-    sub = 1 if substeps is None else v.positive_int("substeps", substeps)
-    rt = _tolerance("rtol", rtol, 1e-13, 0.1)
-    at = _tolerance("atol", atol, 1e-300, 1.0)
+    st = rigid_setup(chain, bodies, damping, method, rtol, atol, substeps)
     exc = as_excitation(excitation)
-    d = as_damping(damping)
-    if d.zeta > 0 or d.alpha or d.beta:
-        raise ParameterError("damping", "joint dampers and drag only for nonlinear runs")
-    c = d.joint_coefficients(n) if d.has_joints else np.zeros(n)
-    cd = d.drag_coefficients(n) if d.has_drag else np.zeros(n)
     p0 = _initial("phi0", phi0, n)
     v0 = _initial("dphi0", dphi0, n)
-    mu, ms, inertia = body_constants(b, chain.point_masses, chain.lengths)
+    mu, ms, inertia, c, cd = st.mu, st.ms, st.inertia, st.joints, st.drag
     k = rigid_kernels()
     info: dict[str, Any] = {}
     if method == "dop853":
-        from scipy.integrate import solve_ivp
 
         def f(time: float, y: Array) -> Array:
             _, xd, xdd = exc._pva(np.array([time]))
@@ -168,32 +234,15 @@ def simulate_rigid(
                 )
             return np.concatenate((y[n:], acc))
 
-        sol = solve_ivp(f, (tt[0], tt[-1]), np.concatenate((p0, v0)), method="DOP853",
-                        t_eval=tt, rtol=rt, atol=at)  # fmt: skip
-        if not sol.success:  # pragma: no cover - DOP853 fails only on non-finite states
-            raise ParameterError("t", "a span the integrator can cover", detail=sol.message)
+        sol = dop853(f, tt, np.concatenate((p0, v0)), st.rtol, st.atol)
         phi, dphi = sol.y[:n].T.copy(), sol.y[n:].T.copy()
         info["nfev"] = int(sol.nfev)
     else:
+        sub = st.substeps
         _memory(8.0 * tt.size * (4 * n + 8 + 4 * sub), "simulate_rigid (rk4)", "fewer samples")
         phi, dphi = _rk4(chain, tt, exc, mu, ms, inertia, c, cd, p0, v0, sub)
         info["substeps"] = sub
-    x, xd, xdd = exc._pva(tt)
-    return RigidSimulation(
-        t=tt,
-        angles=phi,
-        angular_velocities=dphi,
-        cart_position=x,
-        cart_velocity=xd,
-        cart_acceleration=xdd,
-        lengths=chain.lengths,
-        point_masses=chain.point_masses,
-        g=chain.g,
-        nonlinear=True,
-        method=method,
-        info=info,
-        bodies=b,
-    )
+    return _planar(RigidSimulation, chain, tt, exc, phi, dphi, True, method, info, bodies=st.bodies)
 
 
 def _rk4(
@@ -209,24 +258,13 @@ def _rk4(
     v0: Array,
     sub: int,
 ) -> tuple[Array, Array]:
-    dt = float(tt[1] - tt[0])
-    h = dt / sub
     w_top = top_frequency_rigid(mu, ms, inertia, chain.lengths, chain.g)
-    remedy = f'more substeps (>= {int(np.ceil(dt * w_top / RK4_LIMIT))}), or method="dop853"'
-    if h * w_top > RK4_LIMIT:
-        raise ParameterError("substeps", f"h <= {RK4_LIMIT / w_top:.3g} s", h, detail=remedy)
-    fine = tt[0] + h / 2 * np.arange(2 * sub * (tt.size - 1) + 1)
+    h, fine, remedy = rk4_grid(tt, sub, w_top)
     _, vel, acc = exc._pva(fine)
     rest = chain.g * np.cumsum(mu[::-1])[::-1]  # static joint forces
     phi, dphi, status, step, w = rigid_kernels().rk4(
         p0, v0, acc, vel, h, sub, tt.size, mu, ms, inertia, chain.lengths, chain.g, c, cd,
         rest, w_top, RK4_LIMIT,
     )  # fmt: skip
-    if status:
-        raise ParameterError(
-            "substeps",
-            "enough for the motion's current frequencies" if status == 1 else "a finite run",
-            sub,
-            detail=f"stopped at t={tt[0] + step * h:.6g} s ({w:.4g} rad/s); use {remedy}",
-        )
+    rk4_failed(status, tt, step, h, w, sub, remedy)
     return phi, dphi

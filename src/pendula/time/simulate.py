@@ -18,7 +18,7 @@ Results are time-first: ``angles[k, i]`` is link ``i + 1`` at ``t[k]``.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -37,6 +37,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..model.chain import Chain
 
 __all__ = ["Simulation", "simulate"]
+
+S = TypeVar("S", bound=Simulation)
 
 Array = NDArray[np.float64]
 
@@ -74,6 +76,29 @@ def _memory(nbytes: float, what: str, remedy: str) -> None:
         check_memory(nbytes, what)
     except TooLargeError as exc:
         raise TooLargeError(str(exc).split("; use the")[0] + "; " + remedy) from None
+
+
+def _planar(
+    cls: type[S], chain: Chain, tt: Array, exc: Excitation, phi: Array, dphi: Array,
+    nonlinear: bool, method: str, info: dict[str, Any], **extra: Any,
+) -> S:  # fmt: skip
+    """The planar result ``cls`` (:class:`Simulation` or a subclass with ``extra`` fields)."""
+    x, xd, xdd = exc._pva(tt)
+    return cls(
+        t=tt,
+        angles=phi,
+        angular_velocities=dphi,
+        cart_position=x,
+        cart_velocity=xd,
+        cart_acceleration=xdd,
+        lengths=chain.lengths,
+        point_masses=chain.point_masses,
+        g=chain.g,
+        nonlinear=nonlinear,
+        method=method,
+        info=info,
+        **extra,
+    )
 
 
 def _grid(t: ArrayLike, n: int) -> Array:
@@ -232,18 +257,4 @@ def simulate(
         sub = sub_in or 1
         phi, dphi = rk4(chain, tt, exc, d, p0, v0, sub, top_frequency(chain))
         info["substeps"] = sub
-    x, xd, xdd = exc._pva(tt)
-    return Simulation(
-        t=tt,
-        angles=phi,
-        angular_velocities=dphi,
-        cart_position=x,
-        cart_velocity=xd,
-        cart_acceleration=xdd,
-        lengths=chain.lengths,
-        point_masses=chain.point_masses,
-        g=chain.g,
-        nonlinear=nonlinear,
-        method=method,
-        info=info,
-    )
+    return _planar(Simulation, chain, tt, exc, phi, dphi, nonlinear, method, info)

@@ -21,11 +21,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..core import validate as v
 from ..core.errors import ParameterError
-from ..model.damping import Damping, as_damping
+from ..model.damping import Damping
 from ._integrate import RK4_LIMIT
-from .bodies import RigidBodies, body_constants
+from .bodies import RigidBodies
 from .excitations import Excitation, as_excitation
 from .spherical_result import SphericalSimulation
 
@@ -93,34 +92,23 @@ def simulate_spherical(
     >>> sim.positions.shape, bool(sim.energy_drift() < 1e-7)
     ((51, 3, 3), True)
     """
-    from .simulate import _grid, _initial, _memory, _tolerance
+    from .rigid import dop853, rigid_setup
+    from .simulate import _grid, _initial, _memory
 
     n = chain.n
     tt = _grid(t, 2 * n)
-    b = RigidBodies.from_chain(chain) if bodies is None else bodies
-    if not isinstance(b, RigidBodies) or b.n != n:
-        raise ParameterError("bodies", f"RigidBodies for {n} links", bodies)
-    if method not in ("dop853", "rk4"):
-        raise ParameterError("method", "'dop853' or 'rk4'", method)
-    sub = 1 if substeps is None else v.positive_int("substeps", substeps)
-    rt = _tolerance("rtol", rtol, 1e-13, 0.1)
-    at = _tolerance("atol", atol, 1e-300, 1.0)
+    st = rigid_setup(chain, bodies, damping, method, rtol, atol, substeps)
+    b = st.bodies
     ex, ey = as_excitation(excitation_x), as_excitation(excitation_y)
-    d = as_damping(damping)
-    if d.zeta > 0 or d.alpha or d.beta:
-        raise ParameterError("damping", "joint dampers and drag only for nonlinear runs")
-    c = d.joint_coefficients(n) if d.has_joints else np.zeros(n)
-    cd = d.drag_coefficients(n) if d.has_drag else np.zeros(n)
+    mu, ms, inertia, c, cd = st.mu, st.ms, st.inertia, st.joints, st.drag
     y0 = np.concatenate((_initial("alpha0", alpha0, n), _initial("beta0", beta0, n)))
     v0 = np.concatenate((_initial("dalpha0", dalpha0, n), _initial("dbeta0", dbeta0, n)))
     if np.any(np.abs(np.cos(y0[n:])) < SINGULAR):
         raise ParameterError("beta0", "away from +-pi/2 (the angles' singularity)", beta0)
-    mu, ms, inertia = body_constants(b, chain.point_masses, chain.lengths)
     k = spherical_kernels()
     ell, g = chain.lengths, chain.g
     info: dict[str, Any] = {}
     if method == "dop853":
-        from scipy.integrate import solve_ivp
 
         def f(time: float, y: Array) -> Array:
             tv = np.array([time])
@@ -137,13 +125,11 @@ def simulate_spherical(
                 )
             return out
 
-        sol = solve_ivp(f, (tt[0], tt[-1]), np.concatenate((y0, v0)), method="DOP853",
-                        t_eval=tt, rtol=rt, atol=at)  # fmt: skip
-        if not sol.success:  # pragma: no cover - DOP853 fails only on non-finite states
-            raise ParameterError("t", "a span the integrator can cover", detail=sol.message)
+        sol = dop853(f, tt, np.concatenate((y0, v0)), st.rtol, st.atol)
         ys, vs = sol.y[: 2 * n].T.copy(), sol.y[2 * n :].T.copy()
         info["nfev"] = int(sol.nfev)
     else:
+        sub = st.substeps
         _memory(8.0 * tt.size * (8 * n + 8 + 8 * sub), "simulate_spherical (rk4)", "fewer samples")
         ys, vs = _rk4(tt, ex, ey, mu, ms, inertia, ell, g, c, cd, y0, v0, sub)
         info["substeps"] = sub
@@ -182,15 +168,10 @@ def _rk4(
     v0: Array,
     sub: int,
 ) -> tuple[Array, Array]:
-    from .rigid import top_frequency_rigid
+    from .rigid import rk4_failed, rk4_grid, top_frequency_rigid
 
-    dt = float(tt[1] - tt[0])
-    h = dt / sub
     w_top = top_frequency_rigid(mu, ms, inertia, ell, g)  # the planar model's, both axes
-    remedy = f'more substeps (>= {int(np.ceil(dt * w_top / RK4_LIMIT))}), or method="dop853"'
-    if h * w_top > RK4_LIMIT:
-        raise ParameterError("substeps", f"h <= {RK4_LIMIT / w_top:.3g} s", h, detail=remedy)
-    fine = tt[0] + h / 2 * np.arange(2 * sub * (tt.size - 1) + 1)
+    h, fine, remedy = rk4_grid(tt, sub, w_top)
     _, velx, accx = ex._pva(fine)
     _, vely, accy = ey._pva(fine)
     acc = np.ascontiguousarray(np.stack((accx, accy), axis=1))
@@ -199,12 +180,5 @@ def _rk4(
     ys, vs, status, step, w = spherical_kernels().rk4(
         y0, v0, acc, vel, h, sub, tt.size, mu, ms, inertia, ell, g, c, cd, rest, w_top, RK4_LIMIT
     )
-    if status:
-        what = {1: "enough for the motion's current frequencies", 2: "a finite run"}
-        raise ParameterError(
-            "substeps",
-            what.get(status, "a motion off the angles' singularity (cos b = 0)"),
-            sub,
-            detail=f"stopped at t={tt[0] + step * h:.6g} s ({w:.4g} rad/s); use {remedy}",
-        )
+    rk4_failed(status, tt, step, h, w, sub, remedy)
     return ys, vs
