@@ -21,10 +21,13 @@ from ..core._numba import load_numba
 
 nb = load_numba()
 
-__all__ = ["advance", "flags", "rhs", "rhs_alloc", "rk4", "stage", "step_status"]
+__all__ = [
+    "advance", "buffers", "flags", "rhs", "rhs_alloc", "rk4", "stage", "start", "step_status",
+]  # fmt: skip
 
 # Top-level functions: numba's disk cache fails for jitted closures that call closures.
-# flags, stage, advance and step_status are shared with the rigid-body and spherical kernels.
+# flags, start, buffers, stage, advance and step_status are shared with the rigid-body and
+# spherical kernels.
 
 
 @nb.njit(cache=True)
@@ -38,6 +41,25 @@ def flags(c, cd):
         if cd[i] != 0.0:
             dragged = True
     return damped, dragged
+
+
+@nb.njit(cache=True)
+def start(y0, v0, nout):
+    # the outputs (nout, size) with the initial state in row 0, and the running state
+    y_out = np.zeros((nout, y0.size))
+    v_out = np.zeros((nout, y0.size))
+    y = y0.copy()
+    v = v0.copy()
+    y_out[0] = y
+    v_out[0] = v
+    return y_out, v_out, y, v
+
+
+@nb.njit(cache=True)
+def buffers(m):
+    # the RK4 work arrays k1, k2, k3, k4, yt, vt, v2, v3 of size m
+    return (np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m),
+            np.empty(m), np.empty(m))  # fmt: skip
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
@@ -175,26 +197,14 @@ def rk4(phi0, dphi0, acc, vel, dt, substeps, nout, m, l, g, c, cd, rest, w_rest,
     # by the at-rest one scaled by sqrt(max tension / rest tension) (the string's springs
     # are T_i / l_i), plus the largest spin rate |phi_i'|.
     n = phi0.size
-    phi_out = np.zeros((nout, n))
-    dphi_out = np.zeros((nout, n))
-    y = phi0.copy()
-    v = dphi0.copy()
-    phi_out[0] = y
-    dphi_out[0] = v
+    phi_out, dphi_out, y, v = start(phi0, dphi0, nout)
     T = np.empty(n)
     a = np.zeros(n)
     b = np.empty(n)
     cc = np.zeros(n)
     rt = np.empty(n)
     P = np.empty(n)
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    yt = np.empty(n)
-    vt = np.empty(n)
-    v2 = np.empty(n)
-    v3 = np.empty(n)
+    k1, k2, k3, k4, yt, vt, v2, v3 = buffers(n)
     h = dt
     step = 0
     im = 1.0 / m

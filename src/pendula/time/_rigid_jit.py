@@ -25,7 +25,7 @@ down): ``a_1`` is the cart's acceleration; each ``phi_k''`` and ``a_{k+1}`` in t
 import numpy as np
 
 from ..core._numba import load_numba
-from ._nonlinear_jit import advance, flags, stage, step_status
+from ._nonlinear_jit import advance, buffers, flags, stage, start, step_status
 
 nb = load_numba()
 
@@ -135,23 +135,11 @@ def rk4(
     # the step reached and the frequency estimate (at-rest top frequency scaled by
     # sqrt(max |F_k| / rest_k), plus the largest spin rate).
     n = phi0.size
-    phi_out = np.zeros((nout, n))
-    dphi_out = np.zeros((nout, n))
-    y = phi0.copy()
-    v = dphi0.copy()
-    phi_out[0] = y
-    dphi_out[0] = v
+    phi_out, dphi_out, y, v = start(phi0, dphi0, nout)
     wk = np.empty((n, 5))
     wa = np.empty((n, 5))
     f = np.empty(n)
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
-    yt = np.empty(n)
-    vt = np.empty(n)
-    v2 = np.empty(n)
-    v3 = np.empty(n)
+    k1, k2, k3, k4, yt, vt, v2, v3 = buffers(n)
     h = dt
     step = 0
     for o in range(1, nout):

@@ -25,7 +25,7 @@ evaluation.
 import numpy as np
 
 from ..core._numba import load_numba
-from ._nonlinear_jit import advance, flags, stage, step_status
+from ._nonlinear_jit import advance, buffers, flags, stage, start, step_status
 
 nb = load_numba()
 
@@ -36,6 +36,20 @@ __all__ = ["rhs", "rhs_alloc", "rk4"]
 # wa (n, 9): A (a00 a01 a02 a11 a12 a22), b (for the joint forces);
 # wd (n, 5): omega (joint dampers), drag force (x, y)
 NW = 12
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def _trig(al, be, wk, i):
+    # sin a, cos a, sin b, cos b of link i, kept in wk[i, 8:12] for the later passes
+    sa = np.sin(al[i])
+    ca = np.cos(al[i])
+    sb = np.sin(be[i])
+    cb = np.cos(be[i])
+    wk[i, 8] = sa
+    wk[i, 9] = ca
+    wk[i, 10] = sb
+    wk[i, 11] = cb
+    return sa, ca, sb, cb
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
@@ -70,14 +84,7 @@ def rhs(
     vy = yd
     pre = damped or dragged  # else the sines are taken in the backward pass
     for i in range(n if pre else 0):
-        sa = np.sin(al[i])
-        ca = np.cos(al[i])
-        sb = np.sin(be[i])
-        cb = np.cos(be[i])
-        wk[i, 8] = sa
-        wk[i, 9] = ca
-        wk[i, 10] = sb
-        wk[i, 11] = cb
+        sa, ca, sb, cb = _trig(al, be, wk, i)
         # e' = cb a' t_a + b' t_b
         p = cb * da[i]
         q = db[i]
@@ -113,14 +120,7 @@ def rhs(
             sb = wk[k, 10]
             cb = wk[k, 11]
         else:
-            sa = np.sin(al[k])
-            ca = np.cos(al[k])
-            sb = np.sin(be[k])
-            cb = np.cos(be[k])
-            wk[k, 8] = sa
-            wk[k, 9] = ca
-            wk[k, 10] = sb
-            wk[k, 11] = cb
+            sa, ca, sb, cb = _trig(al, be, wk, k)
         ex, ey, ez = -sa * cb, -sb, -ca * cb
         t0x, t0y, t0z = -ca, 0.0, sa
         t1x, t1y, t1z = sa * sb, -cb, ca * sb
@@ -265,23 +265,11 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
     # y acceleration and velocity at every half step. Statuses as the planar kernels, plus
     # 3: a link reached the angles' singularity (|cos beta| < 1e-6).
     n = y0.size // 2
-    y_out = np.zeros((nout, 2 * n))
-    v_out = np.zeros((nout, 2 * n))
-    y = y0.copy()
-    v = v0.copy()
-    y_out[0] = y
-    v_out[0] = v
+    y_out, v_out, y, v = start(y0, v0, nout)
     f = np.empty(n)
     work = (np.zeros((n, NW)), np.zeros((n, 9)), np.zeros((n, 5)), f)
     par = (mu, ms, inertia, l, g, c, cd)
-    k1 = np.empty(2 * n)
-    k2 = np.empty(2 * n)
-    k3 = np.empty(2 * n)
-    k4 = np.empty(2 * n)
-    yt = np.empty(2 * n)
-    vt = np.empty(2 * n)
-    v2 = np.empty(2 * n)
-    v3 = np.empty(2 * n)
+    k1, k2, k3, k4, yt, vt, v2, v3 = buffers(2 * n)
     h = dt
     step = 0
     for o in range(1, nout):
