@@ -25,6 +25,7 @@ evaluation.
 import numpy as np
 
 from ..core._numba import load_numba
+from ._nonlinear_jit import advance, buffers, flags, stage, start, step_status
 
 nb = load_numba()
 
@@ -35,6 +36,20 @@ __all__ = ["rhs", "rhs_alloc", "rk4"]
 # wa (n, 9): A (a00 a01 a02 a11 a12 a22), b (for the joint forces);
 # wd (n, 5): omega (joint dampers), drag force (x, y)
 NW = 12
+
+
+@nb.njit(cache=True, fastmath=True, error_model="numpy")
+def _trig(al, be, wk, i):
+    # sin a, cos a, sin b, cos b of link i, kept in wk[i, 8:12] for the later passes
+    sa = np.sin(al[i])
+    ca = np.cos(al[i])
+    sb = np.sin(be[i])
+    cb = np.cos(be[i])
+    wk[i, 8] = sa
+    wk[i, 9] = ca
+    wk[i, 10] = sb
+    wk[i, 11] = cb
+    return sa, ca, sb, cb
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
@@ -64,25 +79,12 @@ def rhs(
 ):
     # the joint forces (and the columns 12-20) only when ``forces``
     n = al.size
-    damped = False
-    dragged = False
-    for i in range(n):
-        if c[i] != 0.0:
-            damped = True
-        if cd[i] != 0.0:
-            dragged = True
+    damped, dragged = flags(c, cd)
     vx = xd
     vy = yd
     pre = damped or dragged  # else the sines are taken in the backward pass
     for i in range(n if pre else 0):
-        sa = np.sin(al[i])
-        ca = np.cos(al[i])
-        sb = np.sin(be[i])
-        cb = np.cos(be[i])
-        wk[i, 8] = sa
-        wk[i, 9] = ca
-        wk[i, 10] = sb
-        wk[i, 11] = cb
+        sa, ca, sb, cb = _trig(al, be, wk, i)
         # e' = cb a' t_a + b' t_b
         p = cb * da[i]
         q = db[i]
@@ -118,14 +120,7 @@ def rhs(
             sb = wk[k, 10]
             cb = wk[k, 11]
         else:
-            sa = np.sin(al[k])
-            ca = np.cos(al[k])
-            sb = np.sin(be[k])
-            cb = np.cos(be[k])
-            wk[k, 8] = sa
-            wk[k, 9] = ca
-            wk[k, 10] = sb
-            wk[k, 11] = cb
+            sa, ca, sb, cb = _trig(al, be, wk, k)
         ex, ey, ez = -sa * cb, -sb, -ca * cb
         t0x, t0y, t0z = -ca, 0.0, sa
         t1x, t1y, t1z = sa * sb, -cb, ca * sb
@@ -248,37 +243,9 @@ def rhs_alloc(al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd):
     oa = np.empty(n)
     ob = np.empty(n)
     wk, wa, wd = np.zeros((n, NW)), np.zeros((n, 9)), np.zeros((n, 5))
-    rhs(
-        al,
-        be,
-        da,
-        db,
-        xdd,
-        ydd,
-        xd,
-        yd,
-        mu,
-        ms,
-        inertia,
-        l,
-        g,
-        c,
-        cd,
-        wk,
-        wa,
-        wd,
-        np.empty(n),
-        oa,
-        ob,
-    )
+    rhs(al, be, da, db, xdd, ydd, xd, yd, mu, ms, inertia, l, g, c, cd, wk, wa, wd, np.empty(n), oa,
+        ob)  # fmt: skip
     return oa, ob
-
-
-@nb.njit(cache=True, fastmath=True, error_model="numpy")
-def _stage(y, v, hy, ky, hv, kv, yt, vt, n):
-    for i in range(2 * n):
-        yt[i] = y[i] + hy * ky[i]
-        vt[i] = v[i] + hv * kv[i]
 
 
 @nb.njit(cache=True, fastmath=True, error_model="numpy")
@@ -298,23 +265,11 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
     # y acceleration and velocity at every half step. Statuses as the planar kernels, plus
     # 3: a link reached the angles' singularity (|cos beta| < 1e-6).
     n = y0.size // 2
-    y_out = np.zeros((nout, 2 * n))
-    v_out = np.zeros((nout, 2 * n))
-    y = y0.copy()
-    v = v0.copy()
-    y_out[0] = y
-    v_out[0] = v
+    y_out, v_out, y, v = start(y0, v0, nout)
     f = np.empty(n)
     work = (np.zeros((n, NW)), np.zeros((n, 9)), np.zeros((n, 5)), f)
     par = (mu, ms, inertia, l, g, c, cd)
-    k1 = np.empty(2 * n)
-    k2 = np.empty(2 * n)
-    k3 = np.empty(2 * n)
-    k4 = np.empty(2 * n)
-    yt = np.empty(2 * n)
-    vt = np.empty(2 * n)
-    v2 = np.empty(2 * n)
-    v3 = np.empty(2 * n)
+    k1, k2, k3, k4, yt, vt, v2, v3 = buffers(2 * n)
     h = dt
     step = 0
     for o in range(1, nout):
@@ -322,27 +277,20 @@ def rk4(y0, v0, acc, vel, dt, substeps, nout, mu, ms, inertia, l, g, c, cd, rest
             j = 2 * step
             _stacked(y, v, acc[j], vel[j], par, work, k1, True)
             ratio = 0.0
-            spin = 0.0
             for i in range(n):
                 ratio = max(ratio, f[i] / rest[i])
                 if abs(np.cos(y[n + i])) < 1e-6:
                     return y_out[:o], v_out[:o], 3, step, 0.0
-            for i in range(2 * n):
-                spin = max(spin, abs(v[i]))
-            w = w_rest * np.sqrt(ratio) + spin
-            if not np.isfinite(w):
-                return y_out[:o], v_out[:o], 2, step, w
-            if h * w > limit:
-                return y_out[:o], v_out[:o], 1, step, w
-            _stage(y, v, 0.5 * h, v, 0.5 * h, k1, yt, v2, n)
+            status, w = step_status(h, w_rest, ratio, v, limit)
+            if status:
+                return y_out[:o], v_out[:o], status, step, w
+            stage(y, v, 0.5 * h, v, 0.5 * h, k1, yt, v2)
             _stacked(yt, v2, acc[j + 1], vel[j + 1], par, work, k2, False)
-            _stage(y, v, 0.5 * h, v2, 0.5 * h, k2, yt, v3, n)
+            stage(y, v, 0.5 * h, v2, 0.5 * h, k2, yt, v3)
             _stacked(yt, v3, acc[j + 1], vel[j + 1], par, work, k3, False)
-            _stage(y, v, h, v3, h, k3, yt, vt, n)
+            stage(y, v, h, v3, h, k3, yt, vt)
             _stacked(yt, vt, acc[j + 2], vel[j + 2], par, work, k4, False)
-            for i in range(2 * n):
-                y[i] += h / 6.0 * (v[i] + 2 * v2[i] + 2 * v3[i] + vt[i])
-                v[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i])
+            advance(y, v, h, v2, v3, vt, k1, k2, k3, k4)
             step += 1
         y_out[o] = y
         v_out[o] = v
