@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 from ..core._numba import threads
 from ..core.units import check_memory
 from ..model.damping import Damping
-from .response import Response
+from .response import Response, joint_bands
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..model.chain import Chain
@@ -71,26 +71,8 @@ def rigid_parts_u(chain: Chain, damping: Damping) -> tuple[NDArray[np.float64], 
     fc = a * np.asarray(b, dtype=float)
     fc[0] += -a * e[0] + beta * k[0]
     if damping.has_joints:
-        from scipy.sparse import diags
-
-        ell = chain.lengths
-        T = diags([1.0 / ell, -1.0 / ell[1:]], [0, -1], format="csr")
-        pd, po = damping.phi_damping_tridiagonal(chain)
-        Cp = diags([po, pd, po], [-1, 0, 1], format="csr")
-        CJ = (T.T @ Cp @ T).todia()
-        get = {int(o): d for o, d in zip(CJ.offsets, CJ.data, strict=True)}
-        z = np.zeros(n)
-        cd = cd + get.get(0, z)
-        sub1 = get.get(-1, z)
-        sub2 = get.get(-2, z)
-        cl1 = cl1 + np.concatenate(([0.0], sub1[:-1]))
-        if n > 2:
-            cl2 = cl2 + np.concatenate(([0.0, 0.0], sub2[:-2]))
-        y = np.zeros(n)
-        y[0] = pd[0]
-        if n > 1:
-            y[1] = po[0]
-        fc = fc + np.asarray(T.T @ y) / ell[0]
+        dcd, dcl1, dcl2, dfc = joint_bands(chain, damping)
+        cd, cl1, cl2, fc = cd + dcd, cl1 + dcl1, cl2 + dcl2, fc + dfc
     return kd, kl, md, ml, cd, cl1, cl2, np.asarray(b, dtype=float), c, fk, fc, fm
 
 

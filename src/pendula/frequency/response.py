@@ -19,7 +19,7 @@ from ._string import string_banded, string_tridiagonal
 if TYPE_CHECKING:  # pragma: no cover
     from ..model.chain import Chain
 
-__all__ = ["string_parts", "string_response", "Response"]
+__all__ = ["string_parts", "string_response", "joint_bands", "Response"]
 
 Response = tuple[
     NDArray[np.complex128], NDArray[np.complex128], NDArray[np.complex128], NDArray[np.bool_]
@@ -48,29 +48,38 @@ def string_parts(chain: Chain, damping: Damping) -> tuple[NDArray[np.float64], .
     fc = damping.alpha * m
     fc[0] += b * k[0]
     if damping.has_joints:
-        # C_J = T^T C_phi T, phi = T u: (T u)_i = (u_i - u_{i-1}) / l_i
-        from scipy.sparse import diags
-
-        ell = chain.lengths
-        T = diags([1.0 / ell, -1.0 / ell[1:]], [0, -1], format="csr")
-        pd, po = damping.phi_damping_tridiagonal(chain)
-        Cp = diags([po, pd, po], [-1, 0, 1], format="csr")
-        CJ = (T.T @ Cp @ T).todia()
-        get = {int(o): d for o, d in zip(CJ.offsets, CJ.data, strict=True)}
-        # dia storage: data[k, j] holds A[j - offset, j]
-        z = np.zeros(n)
-        cd = cd + get.get(0, z)
-        sub1 = get.get(-1, z)  # A[j+1, j] at data[j]
-        sub2 = get.get(-2, z)
-        cl1 = cl1 + np.concatenate(([0.0], sub1[:-1]))
-        cl2 = cl2 + np.concatenate(([0.0, 0.0], sub2[:-2])) if n > 2 else cl2
-        # C_J 1 = T^T C_phi e_1 / l_1 (T 1 = e_1 / l_1)
-        y = np.zeros(n)
-        y[0] = pd[0]
-        if n > 1:
-            y[1] = po[0]
-        fc = fc + np.asarray(T.T @ y) / ell[0]
+        dcd, dcl1, dcl2, dfc = joint_bands(chain, damping)
+        cd, cl1, cl2, fc = cd + dcd, cl1 + dcl1, cl2 + dcl2, fc + dfc
     return kd, kl, cd, cl1, cl2, m, c, fk, fc
+
+
+def joint_bands(
+    chain: Chain, damping: Damping
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The joint dampers in the masses' coordinates, ``C_J = T^T C_phi T`` with
+    ``phi = T u``, ``(T u)_i = (u_i - u_{i-1}) / l_i``: its diagonal, first and second
+    sub-diagonals (stored as the banded solvers read them: row ``i`` holds ``A[i, i-1]``,
+    ``A[i, i-2]``) and the cart's forcing ``C_J 1 = T^T C_phi e_1 / l_1``."""
+    from scipy.sparse import diags
+
+    n = chain.n
+    ell = chain.lengths
+    T = diags([1.0 / ell, -1.0 / ell[1:]], [0, -1], format="csr")
+    pd, po = damping.phi_damping_tridiagonal(chain)
+    Cp = diags([po, pd, po], [-1, 0, 1], format="csr")
+    CJ = (T.T @ Cp @ T).todia()
+    get = {int(o): d for o, d in zip(CJ.offsets, CJ.data, strict=True)}
+    # dia storage: data[k, j] holds A[j - offset, j]
+    z = np.zeros(n)
+    sub1 = get.get(-1, z)  # A[j+1, j] at data[j]
+    sub2 = get.get(-2, z)
+    cl1 = np.concatenate(([0.0], sub1[:-1]))
+    cl2 = np.concatenate(([0.0, 0.0], sub2[:-2])) if n > 2 else np.zeros(n)
+    y = np.zeros(n)
+    y[0] = pd[0]
+    if n > 1:
+        y[1] = po[0]
+    return get.get(0, z), cl1, cl2, np.asarray(T.T @ y) / ell[0]
 
 
 def string_response(
