@@ -337,6 +337,21 @@ def test_cli_plot_and_errors(tmp_path, inline_store):
     r = runner.invoke(app, [*args, "--png", str(png)])
     assert r.exit_code == 0, r.output
     assert png.stat().st_size > 0
+    # one dimension: the metric against it (the other reduced), the values as stored
+    import xarray as xr
+
+    line = tmp_path / "line.png"
+    r = runner.invoke(app, [*args[:5], "--var", "gap_upper", "--reduce", "max",
+                            "--png", str(line)])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    ds = xr.open_zarr(inline_store)
+    from pendula.plotting.sweep import plot_sweep
+
+    fig = plot_sweep(ds, "mu", None, "gap_upper", reduce="max")
+    (curve,) = fig.axes[0].lines[:1]
+    expect = ds["gap_upper"].max(dim=[d for d in ds["gap_upper"].dims if d != "mu"])
+    keep = np.isfinite(expect.values)
+    np.testing.assert_array_equal(curve.get_ydata(), expect.values[keep])
     r = runner.invoke(app, [*args[:-1], "gap_width", "--png", str(tmp_path / "x.png")])
     assert r.exit_code == 2 and "--var must be one of" in r.output
     bad = tmp_path / "bad.toml"

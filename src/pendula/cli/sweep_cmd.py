@@ -145,13 +145,22 @@ def run(
         con.print(f"nothing to do: all {res.chunks} chunks of {out} are done")
 
 
-@sweep_app.command(help="Heat map of one metric of a sweep store over two of its dimensions.")
+@sweep_app.command(
+    help="Heat map of one metric of a sweep store over two of its dimensions (or, without "
+    "--y, the metric against one)."
+)
 @handles_errors
 def plot(
     store: Annotated[Path, typer.Argument(help="The sweep's Zarr store.")],
     x: Annotated[str, typer.Option("--x", help="Dimension on the horizontal axis.")],
-    y: Annotated[str, typer.Option("--y", help="Dimension on the vertical axis.")],
     var: Annotated[str, typer.Option("--var", help="The metric to show.")],
+    y: Annotated[
+        str | None,
+        typer.Option(
+            "--y",
+            help="Dimension on the vertical axis (none: the metric against --x).",
+        ),
+    ] = None,
     select: Annotated[
         list[str] | None,
         typer.Option("--sel", help="DIM=VALUE for another dimension (nearest value)."),

@@ -1,4 +1,4 @@
-"""Heat maps of a sweep's metrics over two of its parameters."""
+"""Heat maps of a sweep's metrics over two of its parameters, or curves over one."""
 
 from __future__ import annotations
 
@@ -24,9 +24,10 @@ def _geometric(values: Any) -> bool:
 
 
 def plot_sweep(
-    ds: Any, x: str, y: str, var: str, ax: Any = None, reduce: str = "mean", **sel: float
+    ds: Any, x: str, y: str | None, var: str, ax: Any = None, reduce: str = "mean", **sel: float
 ) -> Any:
-    """Heat map of ``ds[var]`` over the dimensions (or sampled parameters) ``x`` and ``y``.
+    """Heat map of ``ds[var]`` over the dimensions (or sampled parameters) ``x`` and ``y``;
+    with ``y=None``, ``ds[var]`` against ``x`` (infinite and NaN values marked on the axis).
 
     Other dimensions are selected with ``sel`` (``seed=0``, nearest value) or reduced by
     ``reduce`` (over seeds: the mean map, the worst case ...). Sampled sweeps (a ``sample``
@@ -40,7 +41,7 @@ def plot_sweep(
         raise ParameterError("--reduce", f"one of {', '.join(REDUCTIONS)}", reduce)
     names = set(map(str, ds.dims)) | {str(c) for c in ds.coords}
     for opt, name in (("--x", x), ("--y", y)):
-        if name not in names:
+        if name is not None and name not in names:
             raise ParameterError(opt, f"one of {', '.join(sorted(names))}", name)
     if x == y:
         raise ParameterError("--y", "a dimension other than --x", y)
@@ -50,7 +51,7 @@ def plot_sweep(
             raise ParameterError("--sel", f"a dimension of {var} ({', '.join(da.dims)})", k)
         da = da.sel({k: val}, method="nearest")
     sampled = "sample" in da.dims and x not in da.dims
-    keep = {"sample"} if sampled else {x, y}
+    keep = {"sample"} if sampled else {x} | ({y} if y is not None else set())
     rest = [d for d in da.dims if d not in keep]
     if rest:
         da = getattr(da, reduce)(dim=rest, skipna=False)
@@ -62,6 +63,8 @@ def plot_sweep(
     cmap = colormaps["viridis"].with_extremes(bad="0.8")
     values = np.asarray(da.values, dtype=float)
     masked = np.ma.masked_invalid(values)
+    if y is None:
+        return _curve(ds, da, x, var, units, rest, reduce, ax, fig)
     if sampled:
         xs = np.asarray(ds[x].values, dtype=float)
         ys = np.asarray(ds[y].values, dtype=float)
@@ -85,4 +88,40 @@ def plot_sweep(
     if bad:
         title += f"\n{bad} grey: no value (NaN) or infinite"
     ax.set_title(title, fontsize="small")
+    return fig
+
+
+def _curve(
+    ds: Any,
+    da: Any,
+    x: str,
+    var: str,
+    units: str,
+    rest: list[str],
+    reduce: str,
+    ax: Any,
+    fig: Any,
+) -> Any:
+    """``var`` against ``x``: a line over a grid axis, points over samples; the values
+    that are not finite drawn as crosses on the axis."""
+    xs = np.asarray(ds[x].values, dtype=float)
+    vals = np.asarray(da.values, dtype=float)
+    ok = np.isfinite(vals)
+    order = np.argsort(xs)
+    xs, vals, ok = xs[order], vals[order], ok[order]
+    style = "." if "sample" in da.dims else "o-"
+    ax.plot(xs[ok], vals[ok], style, color="C0", ms=4)
+    if np.any(~ok):
+        ax.plot(xs[~ok], np.full(int((~ok).sum()), np.nanmin(vals) if ok.any() else 0.0), "x",
+                color="C3", label="no value (NaN) or infinite")  # fmt: skip
+        ax.legend(fontsize="small")
+    if _geometric(np.unique(xs)):
+        ax.set_xscale("log")
+    ax.set_xlabel(_LABELS.get(x, x))
+    ax.set_ylabel(f"{var} ({units})" if units else var)
+    title = ds.attrs.get("title", "pendula sweep")
+    if rest:
+        title += f"; {reduce} over {', '.join(rest)}"
+    ax.set_title(title, fontsize="small")
+    ax.grid(True, alpha=0.3)
     return fig
