@@ -20,13 +20,14 @@ class _DampingTable(StrictModel):
 
 
 class _RobustTable(StrictModel):
+    # the defaults are Robustness's own: a key left out is dropped (exclude_none)
     mass_tol: float
     length_tol: float
-    percentile: float = 90.0
-    samples: int = 64
-    seed: int = 0
-    distribution: str = "uniform"
-    passes: int = 2
+    percentile: float | None = None
+    samples: int | None = None
+    seed: int | None = None
+    distribution: str | None = None
+    passes: int | None = None
 
 
 class SpecFile(StrictModel):
