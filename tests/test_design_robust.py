@@ -44,8 +44,14 @@ def test_robust_percentile_no_worse_than_the_nominal_design(pair) -> None:  # ty
     assert p_rob <= p_nom + 0.05
     # the optimiser's own numbers agree with the independent analysis on the same samples
     assert robust.percentile_db == pytest.approx(p_rob, abs=0.05)
-    # (a ringing mode: the two grids resolve its peak differently, the finer one higher)
-    assert robust.nominal_percentile_db == pytest.approx(p_nom, abs=1.0)
+    # the nominal design's percentile, as the robust run reports it, is the same quantity on
+    # the same grid and samples as percentile_db of the nominal chain: equal to round-off (the
+    # independent 801-point analysis above resolves a ringing mode's peak differently, so it
+    # is compared only through the robust design's advantage, not to a tolerance)
+    assert robust.nominal_percentile_db == pytest.approx(
+        percentile_db(spec, ROBUST, nominal.chain), rel=1e-12, abs=1e-9
+    )
+    assert p_rob < p_nom
     m, _ = ROBUST.perturb(robust.chain.masses, robust.chain.lengths)
     np.testing.assert_array_equal(m, masses)
     assert percentile_db(spec, ROBUST, robust.chain) == robust.percentile_db

@@ -11,12 +11,16 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from bokeh import plotting as _plotting
 from bokeh.models import ColumnDataSource, DataRange1d, Range1d
 from bokeh.models.annotations import Span
-from bokeh.plotting import figure
 
 from .compute import Views
 from .motion import Animation, Deflection
+
+# figure() takes the plot's properties as keyword arguments, which mypy 1.x cannot see in
+# bokeh's annotations (it reports each as an unexpected argument); typed loosely on purpose.
+figure: Any = _plotting.figure
 
 __all__ = ["Figures", "unit_label"]
 

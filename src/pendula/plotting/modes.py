@@ -28,12 +28,15 @@ def plot_pole_chart(
 
 def plot_modes(modes: Modes, ax: Any = None, unit: str = "Omega", shapes: int = 0) -> Any:
     """Pole chart of ``modes`` and optionally the first ``shapes`` mode shapes."""
-    if shapes and modes.offsets is not None:
-        fig, axs = axes(None, ncols=2, figsize=(9, 4.5)) if ax is None else (ax.figure, [ax, None])
+    shape_ax: Any = None
+    if shapes and modes.offsets is not None and ax is None:
+        fig, axs = axes(None, ncols=2, figsize=(9, 4.5))
         pole_ax, shape_ax = axs[0], axs[1]
+    elif shapes and modes.offsets is not None:
+        # one axes given: the pole chart goes there and the shapes are not drawn
+        fig, pole_ax = ax.figure, ax
     else:
         fig, pole_ax = axes(ax, figsize=(4, 5))
-        shape_ax = None
     scale = {"Omega": modes.omega0, "hz": 2 * np.pi, "rad/s": 1.0}[unit]
     plot_pole_chart(pole_ax, modes.poles, scale, label="poles", color="C0")
     pole_ax.set_ylim(bottom=0.0)
