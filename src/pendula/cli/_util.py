@@ -28,6 +28,7 @@ import numpy as np
 import typer
 
 from ..core.errors import ParameterError, PendulaError
+from ..core.extras import MissingExtraError
 
 __all__ = [
     "fail",
@@ -75,7 +76,7 @@ def handles_errors(func: F) -> F:
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
             return func(*args, **kwargs)
-        except PendulaError as exc:
+        except (PendulaError, MissingExtraError) as exc:
             fail(str(exc))
         except OSError as exc:
             where = " -> ".join(

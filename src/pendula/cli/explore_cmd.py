@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from ..core.errors import ParameterError
+from ..core.extras import require_extra
 from ._util import handles_errors, load
 from .app import command
 
@@ -37,14 +38,8 @@ def explore(
         from ..explore.state import require_point_chain
 
         require_point_chain(chain)
-    try:
-        from ..explore.server import serve
-    except ImportError as exc:  # pragma: no cover - the extra is missing
-        raise ParameterError(
-            "pendula explore",
-            'the explore extra installed (pip install "pendula[explore]")',
-            detail=str(exc),
-        ) from None
+    require_extra("explore", "pendula explore")
+    from ..explore.server import serve
 
     def announce(url: str) -> None:
         print(f"pendula explore: serving {url} (Ctrl-C to stop)", flush=True)

@@ -9,6 +9,7 @@ from collections.abc import Callable
 from typing import Any
 
 from ..core.errors import ParameterError
+from ..core.extras import require_extra
 from ..model.chain import Chain
 
 __all__ = ["free_port", "make_server", "serve", "warm_up"]
@@ -39,6 +40,7 @@ def make_server(
     chain: Chain | None = None, port: int = 0, address: str = "127.0.0.1"
 ) -> tuple[Any, str]:
     """A Bokeh server (not started) showing the explorer at ``/``, and its address."""
+    require_extra("explore", "pendula explore")
     import panel as pn
 
     from .app import Explorer

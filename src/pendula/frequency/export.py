@@ -29,13 +29,10 @@ def to_control(
 
     Needs the optional extra ``pendula[control]``.
     """
-    try:
-        import control
-    except ImportError:  # pragma: no cover - depends on the environment
-        from ..core.errors import PendulaError
+    from ..core.extras import require_extra
 
-        raise PendulaError(
-            "to_control needs python-control: pip install 'pendula[control]'"
-        ) from None
+    require_extra("control", "pendula.to_control")
+    import control
+
     A, B, C, D = state_space(chain, output, mass, damping)
     return control.ss(A, B, C, D, inputs=["xdd"], outputs=[output])

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from ..core.errors import ParameterError
+from ..core.extras import require_extra
 from .metrics import ChainBatch, Metric, MetricContext, evaluate, get_metric
 from .spec import SweepSpec, load_sweep
 from .store import (
@@ -115,6 +116,7 @@ class SweepRun:
 def open_sweep(store: str | Path) -> Any:
     """The store as an ``xarray.Dataset`` (dimensions: the ``[vary]`` axes; variables: the
     metrics, with ``units``); chunks not yet computed are NaN (:func:`sweep_status`)."""
+    require_extra("sweep", "pendula sweep")
     import xarray as xr
 
     p = Path(store)
@@ -127,6 +129,7 @@ def open_sweep(store: str | Path) -> Any:
 
 def sweep_status(store: str | Path) -> dict[str, int]:
     """``{"chunks": total, "done": written}`` of a store."""
+    require_extra("sweep", "pendula sweep")
     import json
 
     p = Path(store)
@@ -235,6 +238,7 @@ def run_sweep(
     >>> [round(float(x), 4) for x in open_sweep(out).gap_upper]   # sqrt(2 / mu)
     [2.8284, 2.0]
     """
+    require_extra("sweep", "pendula sweep")
     t0 = time.perf_counter()
     if not isinstance(spec, SweepSpec):
         spec = load_sweep(spec)
