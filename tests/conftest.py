@@ -2,8 +2,16 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
+
+if "PYTEST_XDIST_WORKER" in os.environ:
+    # Under pytest-xdist each worker is one of the machine's cores: the compiled kernels and
+    # BLAS run on one thread there (the same code paths; two workers of two threads each on
+    # two cores spend their time waiting for each other). Set before numba is imported.
+    for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+        os.environ.setdefault(_var, "1")
 
 import numpy as np
 import pytest

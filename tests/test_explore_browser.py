@@ -38,8 +38,11 @@ ROOT = Path(__file__).resolve().parents[1]
 ARTIFACTS = ROOT / "artifacts"
 SHOTS = ARTIFACTS / "screenshots"
 
+# CI (CI=true, as .ci/run runs) installs Chromium: there a missing browser is a failure,
+# elsewhere these tests are skipped with the reason in pytest's summary.
+_REQUIRED = os.environ.get("CI", "").lower() == "true"
 pytestmark = pytest.mark.skipif(
-    not CHROMIUM.exists(),
+    not CHROMIUM.exists() and not _REQUIRED,
     reason="Debian's Chromium is not installed at /usr/bin/chromium (apt-get install chromium)",
 )
 
