@@ -1,0 +1,35 @@
+"""Shared by the benchmarks: the ``--smoke`` flag and optional baselines.
+
+``--smoke`` runs every code path of a benchmark at tiny sizes (a few seconds, numba's
+compilation included) and prints the same lines; ``tests/test_benchmarks.py`` runs each
+benchmark that way, so none can break unnoticed. Its figures mean nothing: the numbers in
+the README come from full runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+from types import ModuleType
+
+
+def arguments(doc: str | None, parser: argparse.ArgumentParser | None = None) -> argparse.Namespace:
+    """The command line: ``--smoke`` (and whatever ``parser`` already holds)."""
+    ap = parser or argparse.ArgumentParser(
+        description=(doc or "").split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter
+    )
+    ap.add_argument(
+        "--smoke",
+        action="store_true",
+        help="tiny sizes: check that every path runs (seconds; the figures mean nothing)",
+    )
+    return ap.parse_args()
+
+
+def optional(module: str, baseline: str, extra: str = "bench") -> ModuleType | None:
+    """``module`` imported, or None after a one-line note that ``baseline`` is skipped."""
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        print(f"{baseline}: skipped ({module} is not installed; pip install -e '.[{extra}]')")
+        return None
