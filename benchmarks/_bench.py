@@ -33,3 +33,9 @@ def optional(module: str, baseline: str, extra: str = "bench") -> ModuleType | N
     except ImportError:
         print(f"{baseline}: skipped ({module} is not installed; pip install -e '.[{extra}]')")
         return None
+
+
+def label(n: int) -> str:
+    """``n`` as the benchmarks print it: ``1e6`` for a power of ten from 10^4, else digits."""
+    k = len(str(n)) - 1
+    return f"1e{k}" if n >= 10**4 and n == 10**k else str(n)

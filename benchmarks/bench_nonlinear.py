@@ -25,7 +25,7 @@ import numpy as np
 from pendula import Chain, simulate
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _bench import arguments, optional  # noqa: E402
+from _bench import arguments, label, optional  # noqa: E402
 
 REPEAT = 3  # best of three runs, for both sides alike
 
@@ -87,7 +87,7 @@ def main() -> None:
     chain = Chain.uniform(n, mass=0.1, length=1.0 / n, payload=1.0)
     t = per_step_pendula(chain, 1e-6, 10 if args.smoke else 100)
     print(
-        f"n=1e{round(np.log10(n))}: RK4 step {t * 1e3:.2f} ms; right-hand side (a quarter of "
+        f"n={label(n)}: RK4 step {t * 1e3:.2f} ms; right-hand side (a quarter of "
         f"the step) {t / 4 / n * 1e9:.1f} ns per link (target <= 40 ns)"
     )
 

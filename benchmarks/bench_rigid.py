@@ -6,16 +6,21 @@ with joint dampers), per link and count of a Sturm count, and per link of the 10
 modes, for a point-mass chain and the same chain with link mass and bob inertia; the last
 column is the rigid / point-mass ratio (flat in n means O(n) for both).
 
-Run: ``python benchmarks/bench_rigid.py``
+Run: ``python benchmarks/bench_rigid.py [--smoke]``
 """
 
 from __future__ import annotations
 
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 from pendula import Chain, Damping
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _bench import arguments  # noqa: E402
 
 
 def best(fn, repeat: int = 3) -> float:  # type: ignore[no-untyped-def]
@@ -28,10 +33,12 @@ def best(fn, repeat: int = 3) -> float:  # type: ignore[no-untyped-def]
 
 
 def main() -> None:
-    nf = 200
+    smoke = arguments(__doc__).smoke
+    nf = 20 if smoke else 200
+    repeat = 1 if smoke else 3
     header = f"{'n':>7} {'analysis':<22} {'point ns/link':>14} {'rigid ns/link':>14} {'ratio':>6}"
     print(header)
-    for n in (100, 1000, 10_000, 100_000):
+    for n in (100, 1000) if smoke else (100, 1000, 10_000, 100_000):
         pm = Chain.periodic(n, [1.0, 0.25], 0.1, payload=1e3)
         rg = pm.with_(link_masses=0.02, bob_inertias=np.tile([1e-4, 2e-5], n // 2))
         w = np.linspace(0.1, 3.0, nf) * pm.omega0
@@ -51,8 +58,8 @@ def main() -> None:
             "10 lowest modes": (lambda c: c.modes(k=10), 1),
         }
         for name, (fn, per) in cases.items():
-            tp = best(lambda: fn(pm)) / (n * per) * 1e9  # noqa: B023 - used at once
-            tr = best(lambda: fn(rg)) / (n * per) * 1e9  # noqa: B023
+            tp = best(lambda: fn(pm), repeat) / (n * per) * 1e9  # noqa: B023 - used at once
+            tr = best(lambda: fn(rg), repeat) / (n * per) * 1e9  # noqa: B023
             print(f"{n:>7} {name:<22} {tp:>14.2f} {tr:>14.2f} {tr / tp:>6.2f}")
 
 
