@@ -42,7 +42,9 @@ def _run(chain: Chain, dt: float, steps: int) -> float:
 
 def per_step_pendula(chain: Chain, dt: float, steps: int) -> float:
     _run(chain, dt, 1)  # compile (cached on disk afterwards)
-    return max(_run(chain, dt, steps) - _run(chain, dt, 1), 0.0) / (steps - 1)
+    full = _run(chain, dt, steps)
+    net = (full - _run(chain, dt, 1)) / (steps - 1)
+    return net if net > 0 else full / steps  # the overhead's noise swamped the steps
 
 
 def per_step_mujoco(mujoco, chain: Chain, dt: float, steps: int) -> float:  # type: ignore[no-untyped-def]
