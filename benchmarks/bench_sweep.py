@@ -3,9 +3,12 @@ LocalCluster of 1 and 2 workers against the serial loop over Chain objects in th
 and the overhead per task at the default chunk size (Dask and the store against the bare
 computation of the same chunks in one process).
 
-    python benchmarks/bench_sweep.py [--quick]
+    python benchmarks/bench_sweep.py [--quick | --smoke]
 
-Everything runs on one thread per process (numba and BLAS), so rates are per core.
+Everything runs on one thread per process (numba and BLAS), so rates are per core. Needs the
+sweep extra (``pip install -e .[sweep]``: dask, distributed, zarr); without it the benchmark
+is skipped with a note. ``--smoke``: tiny sweeps, chunks of 16 chains and one worker (the
+same paths: compute_chunk, the inline run and run_sweep on a LocalCluster).
 """
 
 from __future__ import annotations
@@ -17,7 +20,9 @@ for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MK
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
+import importlib.util  # noqa: E402
 import shutil  # noqa: E402
+import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -29,6 +34,9 @@ from pendula.sweep import SweepSpec, compute_chunk, run_sweep  # noqa: E402
 from pendula.sweep.metrics import get_metric  # noqa: E402
 from pendula.sweep.run import local_cluster  # noqa: E402
 from pendula.sweep.store import DEFAULT_CHUNK, Blocks, block_shape, create_store  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _bench import arguments  # noqa: E402
 
 BAND = [1.6, 2.4]
 METRICS = ["gap_lower", "gap_upper", "band_level_db", "lowest_mode"]
@@ -79,7 +87,7 @@ def serial_loop_rate(s: SweepSpec, count: int) -> float:
     return len(pts) / (time.perf_counter() - t)
 
 
-def dask_run(s: SweepSpec, workers: int, store: Path) -> tuple[float, float, float]:
+def dask_run(s: SweepSpec, workers: int, store: Path, chunk: int) -> tuple[float, float, float]:
     """On a warm LocalCluster of ``workers`` (its startup excluded, and the creation of the
     empty store too): the wall time of run_sweep, the time the workers spent computing
     (Dask's task stream), best of :data:`REPEAT`; and the startup."""
@@ -94,10 +102,10 @@ def dask_run(s: SweepSpec, workers: int, store: Path) -> tuple[float, float, flo
     wall = busy = np.inf
     for i in range(REPEAT):
         path = store if i == 0 else store.with_suffix(f".{i}.zarr")
-        create_store(path, s, DEFAULT_CHUNK)
+        create_store(path, s, chunk)
         with get_task_stream(client) as ts:
             t = time.perf_counter()
-            run_sweep(s, path, scheduler=client, log=None)
+            run_sweep(s, path, scheduler=client, chunk_size=chunk, log=None)
             w = time.perf_counter() - t
         b = sum(ss["stop"] - ss["start"] for task in ts.data for ss in task["startstops"]
                 if ss["action"] == "compute")  # fmt: skip
@@ -109,13 +117,25 @@ def dask_run(s: SweepSpec, workers: int, store: Path) -> tuple[float, float, flo
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--quick", action="store_true")
-    args = ap.parse_args()
+    global REPEAT
+    ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="smaller sweeps (about a minute)")
+    args = arguments(__doc__, ap)
+    missing = [m for m in ("dask", "distributed", "zarr") if importlib.util.find_spec(m) is None]
+    if missing:
+        print(f"sweep benchmark: skipped ({', '.join(missing)} not installed; "
+              "pip install -e '.[sweep]')")  # fmt: skip
+        return
+    smoke = args.smoke
+    if smoke:
+        REPEAT = 1
+    chunk = 16 if smoke else DEFAULT_CHUNK
     tmp = Path(tempfile.mkdtemp())
     try:
         print("chains per second per core (one thread; building the chains included)")
         sizes = [(40, 512), (1000, 128), (100_000, 4 if args.quick else 8)]
+        if smoke:
+            sizes = [(40, 16), (1000, 8)]
         print(f"{'metric':<22}" + "".join(f"{'n = ' + str(n):>14}" for n, _ in sizes))
         rows = [(m, [m], 0) for m in METRICS[1:]] + [
             ("all four", METRICS, 0),
@@ -133,9 +153,9 @@ def main() -> None:
             print(f"{label:<22}" + "".join(f"{r:>14.4g}" for r in rates))
         print("(gap_lower and gap_upper are computed together: one row)")
 
-        nmu, nrho = (32, 64) if args.quick else (128, 128)
+        nmu, nrho = (8, 8) if smoke else (32, 64) if args.quick else (128, 128)
         s = spec(40, nmu, nrho, METRICS)
-        blocks = Blocks(s.shape, block_shape(s.shape, DEFAULT_CHUNK))
+        blocks = Blocks(s.shape, block_shape(s.shape, chunk))
         metrics = [get_metric(m) for m in METRICS]
         compute_chunk(s, blocks, 0, metrics)
         bare = inline = np.inf
@@ -145,11 +165,12 @@ def main() -> None:
                 compute_chunk(s, blocks, c, metrics)
             bare = min(bare, time.perf_counter() - t)
             t = time.perf_counter()
-            run_sweep(s, tmp / f"inline{i}.zarr", scheduler="inline", log=None)
+            run_sweep(s, tmp / f"inline{i}.zarr", scheduler="inline", chunk_size=chunk, log=None)
             inline = min(inline, time.perf_counter() - t)
-        serial = serial_loop_rate(s, 100 if args.quick else 300)
+        serial = serial_loop_rate(s, 10 if smoke else 100 if args.quick else 300)
+        default = ", the default" if chunk == DEFAULT_CHUNK else ""
         print(f"\nsweep of {s.size} chains (n = 40, all four metrics), {blocks.count} tasks of "
-              f"{DEFAULT_CHUNK} chains (the default chunk size)")  # fmt: skip
+              f"{len(blocks.points(0))} chains (chunk size {chunk}{default})")  # fmt: skip
         print(f"  serial loop over Chain objects: {serial:10.1f} chains/s")
         print(
             f"  bare compute, one process:      {s.size / bare:10.1f} chains/s "
@@ -157,8 +178,8 @@ def main() -> None:
         )
         print(f"  inline run (compute, new store): {s.size / inline:10.1f} chains/s")
         walls = {}
-        for w in (1, 2):
-            wall, busy, startup = dask_run(s, w, tmp / f"dask{w}.zarr")
+        for w in (1,) if smoke else (1, 2):
+            wall, busy, startup = dask_run(s, w, tmp / f"dask{w}.zarr", chunk)
             walls[w] = wall
             print(
                 f"  LocalCluster, {w} worker{'s' if w > 1 else ' '}:        "
@@ -172,10 +193,11 @@ def main() -> None:
         over = walls[1] / bare - 1
         print(f"  1 worker against the bare compute in one process: {over:+.1%} "
               f"({(walls[1] - bare) / blocks.count * 1e3:.2f} ms per task)")  # fmt: skip
-        print(
-            f"  scaling 1 -> 2 workers: {walls[1] / walls[2]:.2f}x "
-            f"(machine: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f})"
-        )
+        if 2 in walls:
+            print(
+                f"  scaling 1 -> 2 workers: {walls[1] / walls[2]:.2f}x "
+                f"(machine: {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f})"
+            )
         root = tmp / "dask1.zarr"
         size = sum(f.stat().st_size for m in METRICS for f in (root / m).iterdir()
                    if not f.name.startswith("."))  # fmt: skip
