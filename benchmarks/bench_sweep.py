@@ -129,7 +129,7 @@ def main() -> None:
     smoke = args.smoke
     if smoke:
         REPEAT = 1
-    chunk = 16 if smoke else DEFAULT_CHUNK
+    task_chunk = 16 if smoke else DEFAULT_CHUNK  # chains per task of the sweeps below
     tmp = Path(tempfile.mkdtemp())
     try:
         print("chains per second per core (one thread; building the chains included)")
@@ -155,7 +155,7 @@ def main() -> None:
 
         nmu, nrho = (8, 8) if smoke else (32, 64) if args.quick else (128, 128)
         s = spec(40, nmu, nrho, METRICS)
-        blocks = Blocks(s.shape, block_shape(s.shape, chunk))
+        blocks = Blocks(s.shape, block_shape(s.shape, task_chunk))
         metrics = [get_metric(m) for m in METRICS]
         compute_chunk(s, blocks, 0, metrics)
         bare = inline = np.inf
@@ -165,12 +165,13 @@ def main() -> None:
                 compute_chunk(s, blocks, c, metrics)
             bare = min(bare, time.perf_counter() - t)
             t = time.perf_counter()
-            run_sweep(s, tmp / f"inline{i}.zarr", scheduler="inline", chunk_size=chunk, log=None)
+            path = tmp / f"inline{i}.zarr"
+            run_sweep(s, path, scheduler="inline", chunk_size=task_chunk, log=None)
             inline = min(inline, time.perf_counter() - t)
         serial = serial_loop_rate(s, 10 if smoke else 100 if args.quick else 300)
-        default = ", the default" if chunk == DEFAULT_CHUNK else ""
+        default = ", the default" if task_chunk == DEFAULT_CHUNK else ""
         print(f"\nsweep of {s.size} chains (n = 40, all four metrics), {blocks.count} tasks of "
-              f"{len(blocks.points(0))} chains (chunk size {chunk}{default})")  # fmt: skip
+              f"{len(blocks.points(0))} chains (chunk size {task_chunk}{default})")  # fmt: skip
         print(f"  serial loop over Chain objects: {serial:10.1f} chains/s")
         print(
             f"  bare compute, one process:      {s.size / bare:10.1f} chains/s "
@@ -179,7 +180,7 @@ def main() -> None:
         print(f"  inline run (compute, new store): {s.size / inline:10.1f} chains/s")
         walls = {}
         for w in (1,) if smoke else (1, 2):
-            wall, busy, startup = dask_run(s, w, tmp / f"dask{w}.zarr", chunk)
+            wall, busy, startup = dask_run(s, w, tmp / f"dask{w}.zarr", task_chunk)
             walls[w] = wall
             print(
                 f"  LocalCluster, {w} worker{'s' if w > 1 else ' '}:        "
