@@ -10,11 +10,14 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import time
 from types import ModuleType
 
 
 def arguments(doc: str | None, parser: argparse.ArgumentParser | None = None) -> argparse.Namespace:
-    """The command line: ``--smoke`` (and whatever ``parser`` already holds)."""
+    """The command line: ``--smoke`` (and whatever ``parser`` already holds); prints the
+    run's date, cores and load first (quote them with the figures)."""
     ap = parser or argparse.ArgumentParser(
         description=(doc or "").split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter
     )
@@ -23,7 +26,12 @@ def arguments(doc: str | None, parser: argparse.ArgumentParser | None = None) ->
         action="store_true",
         help="tiny sizes: check that every path runs (seconds; the figures mean nothing)",
     )
-    return ap.parse_args()
+    args = ap.parse_args()
+    load = " ".join(f"{x:.1f}" for x in os.getloadavg())
+    kind = "smoke run: tiny sizes, the figures mean nothing" if args.smoke else "full run"
+    print(f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {os.cpu_count()} cores, "
+          f"load {load} ({kind})")  # fmt: skip
+    return args
 
 
 def optional(module: str, baseline: str, extra: str = "bench") -> ModuleType | None:
