@@ -11,7 +11,14 @@ import pytest
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
-@pytest.mark.parametrize("script", sorted(p.name for p in EXAMPLES.glob("*.py")))
+# The documentation build (tests/test_docs.py, the gallery) runs every example and checks the
+# files it printed and its figures; running each again here repeated that work (about 80 s of
+# the suite). One runs from the command line as a user would, with an output folder, and any
+# example the gallery skips (a name starting with "_") runs here too.
+COMMAND_LINE = ["three_link_cell.py", *sorted(p.name for p in EXAMPLES.glob("_*.py"))]
+
+
+@pytest.mark.parametrize("script", COMMAND_LINE)
 def test_example_runs(script: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
     proc = subprocess.run(
         [sys.executable, str(EXAMPLES / script), str(tmp_path)],
