@@ -86,22 +86,31 @@ def url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
 
 
 @pytest.fixture(scope="module")
-def page(url: str) -> Iterator[Any]:
+def context(url: str) -> Iterator[Any]:
+    """One browser for the module."""
     from playwright.sync_api import sync_playwright
 
     SHOTS.mkdir(parents=True, exist_ok=True)
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
-        context = browser.new_context(
+        ctx = browser.new_context(
             viewport={"width": 1500, "height": 1150}, accept_downloads=True
         )
-        pg = context.new_page()
-        pg.set_default_timeout(60_000)
-        pg.goto(url)
-        pg.locator(".pe-redraws").wait_for()
-        yield pg
-        context.close()
+        yield ctx
+        ctx.close()
         browser.close()
+
+
+@pytest.fixture
+def page(context: Any, url: str) -> Iterator[Any]:
+    """A new page (a new session of the explorer, in its default state) for each test, so
+    that no test depends on what another did to the page, in any order."""
+    pg = context.new_page()
+    pg.set_default_timeout(60_000)
+    pg.goto(url)
+    pg.locator(".pe-redraws").wait_for()
+    yield pg
+    pg.close()
 
 
 def redraws(page: Any) -> int:
