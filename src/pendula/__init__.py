@@ -131,6 +131,7 @@ _LAZY: dict[str, tuple[str, str | None]] = {
     "load_sweep": ("sweep.spec", "load_sweep"),
     "run_sweep": ("sweep.run", "run_sweep"),
     "open_sweep": ("sweep.run", "open_sweep"),
+    "verify_sweep": ("sweep.run", "verify_sweep"),
     "register_metric": ("sweep.metrics", "register_metric"),
     # motion
     "motion": ("motion", None),

@@ -14,7 +14,7 @@ from ._options import FIGURE_SUFFIXES, check_outputs, out_console
 from ._util import ForceOpt, handles_errors
 from .app import app, unwrap_help
 
-__all__ = ["sweep_app", "run", "plot"]
+__all__ = ["sweep_app", "run", "plot", "verify"]
 
 
 class _RunByDefault(TyperGroup):
@@ -135,6 +135,11 @@ def run(
                         overwrite=overwrite, progress=progress,
                         log=lambda text: con.print(text, markup=False),
                         dashboard=not no_dashboard)  # fmt: skip
+    except ParameterError as exc:
+        if exc.name in ("scheduler", "chunk_size"):  # the options' names, not the API's
+            raise ParameterError(f"--{exc.name.replace('_', '-')}",
+                                 str(exc).split(" must be ", 1)[1]) from None  # fmt: skip
+        raise
     finally:
         if bar is not None:
             bar.stop()
@@ -187,7 +192,41 @@ def plot(
             raise ParameterError("--sel", "DIM=VALUE with a number", item) from None
         if not eq:
             raise ParameterError("--sel", "DIM=VALUE", item)
-    ds = open_sweep(store)
+    from ..sweep.run import verify_sweep
+
+    from ..sweep.store import SweepStoreError
+
+    check = verify_sweep(store)  # a damaged store is refused before anything is drawn
+    if not check.intact:
+        raise SweepStoreError(check.summary())
+    ds = open_sweep(store, verify=False)
     fig = plot_sweep(ds, x, y, var, reduce=reduce, **sel)
     save_figure(fig, png)
-    out_console().print(f"wrote {png}")
+    con = out_console()
+    if check.missing:
+        con.print(f"note: {check.summary()}; those cells are blank", markup=False)
+    con.print(f"wrote {png}")
+
+
+@sweep_app.command(
+    help=unwrap_help(
+        """Check a sweep store on its own, by hashing (nothing is recomputed or written):
+        every logged chunk against the size and checksum in its log line, the metadata
+        and coordinates against the log's header. Prints one line. Exit code 0: intact and
+        complete; 1: intact, chunks still missing (run the sweep again to finish it); 2:
+        damaged (the chunks and cells named; running the sweep again recomputes damaged
+        chunks) or not a sweep store."""
+    )
+)
+@handles_errors
+def verify(store: Annotated[Path, typer.Argument(help="The sweep's Zarr store.")]) -> None:
+    from ..sweep.run import verify_sweep
+
+    check = verify_sweep(store)
+    if not check.intact:
+        from ._util import fail
+
+        fail(check.summary())
+    out_console().print(check.summary(), markup=False)
+    if check.missing:
+        raise typer.Exit(code=1)

@@ -10,19 +10,22 @@ dask.distributed cluster into a Zarr store (:mod:`pendula.sweep.store`) that
 from __future__ import annotations
 
 from .metrics import ChainBatch, Metric, MetricContext, get_metric, metric_names, register_metric
-from .run import SweepRun, compute_chunk, open_sweep, run_sweep, sweep_status
+from .run import SweepRun, compute_chunk, open_sweep, run_sweep, sweep_status, verify_sweep
 from .spec import SweepSpec, SweepSpecError, load_sweep
-from .store import SweepStoreError
+from .store import StoreCheck, StoreInUseError, SweepStoreError
 
 __all__ = [
     "SweepSpec",
     "SweepSpecError",
     "SweepStoreError",
+    "StoreInUseError",
+    "StoreCheck",
     "SweepRun",
     "load_sweep",
     "run_sweep",
     "open_sweep",
     "sweep_status",
+    "verify_sweep",
     "compute_chunk",
     "register_metric",
     "get_metric",

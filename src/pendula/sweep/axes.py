@@ -13,7 +13,32 @@ from numpy.typing import NDArray
 from ..core.errors import ParameterError
 from ..model.chain import MAX_LINKS
 
-__all__ = ["Axis", "SweepSpecError", "parse_axes", "check_values", "number", "VARIABLE"]
+__all__ = [
+    "Axis",
+    "SweepSpecError",
+    "parse_axes",
+    "check_values",
+    "number",
+    "VARIABLE",
+    "axis_sizes",
+    "check_sizes",
+    "check_chunks",
+    "MAX_AXIS",
+    "MAX_CHUNKS",
+]
+
+#: Most values along one axis (its coordinate is one array, in memory and in the store).
+MAX_AXIS = 10**8
+#: Most chunks of one store (files per metric, log lines, tasks).
+MAX_CHUNKS = 10**6
+#: Most chains one sweep may hold (the store's index is int64; the grid is never formed).
+MAX_CHAINS = 10**12
+#: The driver's memory per chunk and metric while the store is created (Dask's graph of
+#: the empty arrays; measured 2.7 kB), rounded up.
+CHUNK_BYTES = 4096
+#: Memory per coordinate value: the value, the sampled unit values, the spec hash's copy
+#: and the coordinate written to the store.
+VALUE_BYTES = 40
 
 #: What each base form lets vary.
 VARIABLE = {
@@ -83,9 +108,120 @@ def _sample_kind(entry: dict[str, Any]) -> str | None:
     return kinds[0] if len(kinds) == 1 else ("both" if kinds else None)
 
 
+def memory_budget() -> int:
+    """Half the memory this machine has available (bytes)."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024 // 2
+    except OSError:
+        pass
+    try:
+        import os
+
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")) // 2
+    except (ValueError, OSError, AttributeError):  # pragma: no cover
+        return 4 * 2**30
+
+
+def _gb(x: float) -> str:
+    return f"{x / 2**30:.3g} GiB"
+
+
+def axis_sizes(vary: dict[str, Any]) -> dict[str, tuple[int, int]]:
+    """``axis -> (values, parameters)`` as the ``[vary]`` table asks, before anything is
+    built (entries of a bad form are left to the parser); the sampled entries are one
+    ``sample`` axis, named by its first entry."""
+    out: dict[str, tuple[int, int]] = {}
+    sample = None
+    for key, e in vary.items():
+        n = None
+        if isinstance(e, list):
+            n = len(e)
+        elif isinstance(e, dict):
+            kind = _sample_kind(e)
+            raw = e.get(kind) if kind in ("sobol", "random") else e.get("num")
+            if isinstance(raw, int) and not isinstance(raw, bool):
+                n = raw
+            if kind in ("sobol", "random"):
+                if n is None:
+                    continue
+                if sample is None:
+                    sample = key
+                    out[key] = (n, 1)
+                else:
+                    m, d = out[sample]
+                    out[sample] = (max(m, n), d + 1)
+                continue
+        if n is not None:
+            out[key] = (n, 0)
+    return out
+
+
+def check_sizes(vary: dict[str, Any], source: str = "") -> None:
+    """Refuse, naming ``vary.<axis>``, a sweep whose axes would not fit: an axis of more
+    than :data:`MAX_AXIS` values, more than :data:`MAX_CHAINS` chains, or coordinates
+    needing more than half the available memory, before any is built."""
+    sizes = axis_sizes(vary)
+    if not sizes:
+        return
+    for key, (n, d) in sizes.items():
+        if n > MAX_AXIS:
+            what = "samples" if d else "values"
+            raise SweepSpecError(f"vary.{key}", f"at most {MAX_AXIS:.0e} {what} (an axis is "
+                                 "one array in memory and in the store)", n, source)  # fmt: skip
+    big = max(sizes, key=lambda k: sizes[k][0])
+    chains = math.prod(n for n, _ in sizes.values())
+    if chains > MAX_CHAINS:
+        raise SweepSpecError(f"vary.{big}", f"fewer values: the axes make {chains:.3g} chains, "
+                             f"at most {MAX_CHAINS:.0e}", sizes[big][0], source)  # fmt: skip
+    need = sum(n * (1 + d) * VALUE_BYTES for n, d in sizes.values())
+    budget = memory_budget()
+    if need > budget:
+        raise SweepSpecError(f"vary.{big}", f"fewer values: the coordinates would need "
+                             f"{_gb(need)}, more than half the memory available "
+                             f"({_gb(budget)})", sizes[big][0], source)  # fmt: skip
+
+
+def check_chunks(vary: dict[str, Any], chunk_size: int, metrics: int, source: str = "",
+                 chains_bytes: int = 0) -> None:  # fmt: skip
+    """Refuse, naming ``vary.<axis>`` (or ``chunk_size``), a sweep of more than
+    :data:`MAX_CHUNKS` chunks of ``chunk_size`` chains, or whose store's task graph (about
+    :data:`CHUNK_BYTES` per chunk and metric) or one task's chains (``chains_bytes`` per
+    chain) would need more than half the available memory."""
+    from .store import Blocks, block_shape
+
+    sizes = axis_sizes(vary)
+    if not sizes:
+        return
+    shape = tuple(n for n, _ in sizes.values())
+    blocks = Blocks(shape, block_shape(shape, chunk_size))
+    count = math.prod(blocks.grid)
+    big = max(sizes, key=lambda k: sizes[k][0])
+    budget = memory_budget()
+    graph = count * metrics * CHUNK_BYTES
+    if count > MAX_CHUNKS or graph > budget:
+        per = math.prod(blocks.block)
+        raise SweepSpecError(
+            f"vary.{big}", f"fewer values, or a larger chunk size: {math.prod(shape):.3g} "
+            f"chains in chunks of {per} make {count:.3g} chunks (at most {MAX_CHUNKS:.0e}; "
+            f"the store's task graph would need {_gb(graph)}, half the memory available is "
+            f"{_gb(budget)})", sizes[big][0], source,
+        )  # fmt: skip
+    task = math.prod(blocks.block) * chains_bytes
+    if task > budget:
+        raise SweepSpecError(
+            "chunk_size", f"fewer chains per task: one task's {math.prod(blocks.block)} "
+            f"chains would need {_gb(task)}, half the memory available is {_gb(budget)}",
+            chunk_size, source,
+        )  # fmt: skip
+
+
 def parse_axes(vary: dict[str, Any], form: str, seed: int, source: str = "") -> tuple[Axis, ...]:
     """The sweep's dimensions from its ``[vary]`` table (see :mod:`pendula.sweep.spec`)."""
     src = source
+    check_sizes(vary, src)
     allowed = (*VARIABLE[form], "seed")
     axes: list[Axis] = []
     sampled: dict[str, dict[str, Any]] = {}
@@ -134,18 +270,19 @@ def _value(key: str, i: int, x: Any, source: str) -> float:
 
 def check_values(key: str, values: NDArray[Any], source: str = "") -> None:
     """Refuse a value out of range for parameter ``key``."""
-    for i, x in enumerate(values.tolist()):
-        bad = ""
-        if key == "n" and not 1 <= x <= MAX_LINKS:
-            bad = f"an integer from 1 to {MAX_LINKS}"
-        elif key == "seed" and x < 0:
-            bad = "an integer >= 0"
-        elif key in _NONNEGATIVE and x < 0:
-            bad = ">= 0"
-        elif key not in (*_NONNEGATIVE, "n", "seed") and x <= 0:
-            bad = "> 0"
-        if bad:
-            raise SweepSpecError(f"vary.{key}[{i}]", bad, x, source)
+    v = np.asarray(values)
+    if key == "n":
+        bad_at, bad = (v < 1) | (v > MAX_LINKS), f"an integer from 1 to {MAX_LINKS}"
+    elif key == "seed":
+        bad_at, bad = v < 0, "an integer >= 0"
+    elif key in _NONNEGATIVE:
+        bad_at, bad = ~(v >= 0), ">= 0"
+    else:
+        bad_at, bad = ~(v > 0), "> 0"
+    where = np.flatnonzero(bad_at)
+    if where.size:
+        i = int(where[0])
+        raise SweepSpecError(f"vary.{key}[{i}]", bad, v[i].item(), source)
 
 
 def _samples(entries: dict[str, dict[str, Any]], seed: int, src: str) -> Axis:

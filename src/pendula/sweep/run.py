@@ -32,13 +32,19 @@ from .spec import SweepSpec, load_sweep
 from .store import (
     DEFAULT_CHUNK,
     Blocks,
+    Lock,
+    StoreCheck,
+    SweepStoreError,
     Writer,
     block_shape,
+    check_not_locked,
+    check_store,
     create_store,
-    done_chunks,
+    foreign_entries,
     is_store,
     open_store,
     remove_store,
+    repair_log,
 )
 
 __all__ = [
@@ -47,6 +53,7 @@ __all__ = [
     "SweepRun",
     "compute_chunk",
     "sweep_status",
+    "verify_sweep",
     "local_cluster",
 ]
 
@@ -113,30 +120,45 @@ class SweepRun:
         return plot_sweep(self.to_xarray(), x, y, var, ax=ax, **sel)
 
 
-def open_sweep(store: str | Path) -> Any:
+def verify_sweep(store: str | Path) -> StoreCheck:
+    """Check a store on its own, by hashing (nothing is recomputed or written): every
+    logged chunk against the size and checksum in its log line, the metadata and
+    coordinates against the log's header. The result's ``intact``, ``complete``,
+    ``damaged`` (chunk -> reason), ``missing`` and ``summary()`` (one line) say what was
+    found; a folder that is not a sweep store raises :class:`SweepStoreError`."""
+    return check_store(store)
+
+
+def open_sweep(store: str | Path, verify: bool = True) -> Any:
     """The store as an ``xarray.Dataset`` (dimensions: the ``[vary]`` axes; variables: the
-    metrics, with ``units``); chunks not yet computed are NaN (:func:`sweep_status`)."""
+    metrics, with ``units``); chunks not yet computed are NaN (:func:`sweep_status`).
+
+    With ``verify`` (the default) the store is checked first (:func:`verify_sweep`, by
+    hashing) and a damaged one is refused with :class:`SweepStoreError` naming the bad
+    chunks and their cells."""
     require_extra("sweep", "pendula sweep")
     import xarray as xr
 
     p = Path(store)
     if not is_store(p):
-        from .store import SweepStoreError
-
         raise SweepStoreError(f"{p} is not a pendula sweep store")
-    return xr.open_zarr(p)
+    if verify:
+        check = check_store(p)
+        if not check.intact:
+            raise SweepStoreError(check.summary())
+    try:
+        return xr.open_zarr(p)
+    except (ValueError, KeyError, OSError, TypeError) as exc:
+        raise SweepStoreError(f"{p} cannot be opened ({' '.join(str(exc).split())[:200]})"
+                              ) from None  # fmt: skip
 
 
 def sweep_status(store: str | Path) -> dict[str, int]:
-    """``{"chunks": total, "done": written}`` of a store."""
+    """``{"chunks": total, "done": verified, "damaged": n, "missing": n}`` of a store."""
     require_extra("sweep", "pendula sweep")
-    import json
-
-    p = Path(store)
-    ds_attrs = json.loads((p / ".zattrs").read_text())
-    spec = SweepSpec.from_dict(json.loads(ds_attrs["pendula_sweep_spec"]))
-    blocks = Blocks(spec.shape, tuple(ds_attrs["pendula_sweep_chunks"]))
-    return {"chunks": blocks.count, "done": len(done_chunks(p) & set(range(blocks.count)))}
+    c = check_store(store)
+    return {"chunks": c.blocks.count, "done": len(c.done) + len(c.unverified),
+            "damaged": len(c.damaged), "missing": len(c.missing)}  # fmt: skip
 
 
 def _dashboard_port() -> str:
@@ -177,7 +199,13 @@ def _client(scheduler: Any, workers: int | None, dashboard: bool) -> tuple[Any, 
         cluster = local_cluster(workers, dashboard)
         return Client(cluster), cluster, True
     if isinstance(scheduler, str):
-        return Client(scheduler), None, True
+        try:
+            return Client(scheduler), None, True
+        except (OSError, ValueError, TypeError) as exc:
+            raise ParameterError(
+                "scheduler", "the address of a running Dask scheduler (tcp://host:8786)",
+                scheduler, detail=" ".join(str(exc).split()),
+            ) from None
     if hasattr(scheduler, "submit") and hasattr(scheduler, "scheduler_info"):
         return scheduler, None, False
     raise ParameterError("scheduler", "None, an address such as tcp://host:8786 or a Client",
@@ -249,18 +277,21 @@ def run_sweep(
         raise ParameterError("chunk_size", "an integer >= 1", chunk_size)
     if workers is not None and (isinstance(workers, bool) or not 1 <= int(workers) <= 4096):
         raise ParameterError("workers", "an integer from 1 to 4096", workers)
+    chunk = chunk_size or DEFAULT_CHUNK
+    check_resources(spec, chunk if chunk_size is not None else None)
     metrics = [get_metric(n) for n in spec.metric_names]
     path = Path(store)
     say = log or (lambda s: None)
-    if path.exists():
+    inline = isinstance(scheduler, str) and scheduler == "inline"
+    # every check before any write: the store (read only), then the scheduler
+    fresh = not path.exists()
+    if not fresh:
         if overwrite:
             if is_store(path):
-                remove_store(path)
-            elif path.is_dir() and not any(path.iterdir()):
-                path.rmdir()
-            else:
+                check_not_locked(path)
+                remove_store_check(path)
+            elif not (path.is_dir() and not any(path.iterdir())):
                 remove_store(path)  # raises: not a sweep store
-            blocks = create_store(path, spec, chunk_size or DEFAULT_CHUNK)
         else:
             blocks = open_store(path, spec)
             if chunk_size is not None and blocks.block != block_shape(spec.shape, chunk_size):
@@ -268,33 +299,65 @@ def run_sweep(
                     "chunk_size", f"that of the store ({int(np.prod(blocks.block))} chains "
                     f"per chunk, blocks {blocks.block}) or overwrite", chunk_size,
                 )  # fmt: skip
-    else:
-        blocks = create_store(path, spec, chunk_size or DEFAULT_CHUNK)
-    done = done_chunks(path)
-    todo = [c for c in range(blocks.count) if c not in done]
-    skipped = blocks.count - len(todo)
-    if skipped:
-        say(f"resuming {path}: {skipped} of {blocks.count} chunks already done")
-    writer = Writer(path, blocks, spec.metric_names)
+            check_not_locked(path)
+            pre = _usable(check_store(path))
+            if not pre.missing and not pre.damaged:
+                if progress is not None:
+                    progress(blocks.count, blocks.count)
+                return SweepRun(path, blocks.count, 0, blocks.count, spec.size,
+                                time.perf_counter() - t0, None, 0)  # fmt: skip
+    client = cluster = None
+    owned = False
+    if not inline:
+        client, cluster, owned = _client(scheduler, workers, dashboard)
     run_id = secrets.token_hex(6)
-    n_done = skipped
-    if progress is not None:
-        progress(n_done, blocks.count)
-    if not todo:
-        return SweepRun(path, blocks.count, 0, skipped, spec.size, time.perf_counter() - t0,
-                        None, 0)  # fmt: skip
-    if isinstance(scheduler, str) and scheduler == "inline":
-        for c in todo:
-            writer.write(c, compute_chunk(spec, blocks, c, metrics), run_id)
-            n_done += 1
-            if progress is not None:
-                progress(n_done, blocks.count)
-        return SweepRun(path, blocks.count, len(todo), skipped, spec.size,
-                        time.perf_counter() - t0, None, 1)  # fmt: skip
-    from distributed import as_completed
-
-    client, cluster, owned = _client(scheduler, workers, dashboard)
+    lock = Lock(run_id)
+    writer: Writer | None = None
     try:
+        if fresh or overwrite:
+            if path.exists():
+                if is_store(path):
+                    lock.acquire(path)  # no other driver from here on
+                    remove_store_check(path)
+                    remove_store(path)
+                else:
+                    path.rmdir()  # the empty folder checked above
+            blocks = create_store(path, spec, chunk, lock)
+            todo = list(range(blocks.count))
+        else:
+            lock.acquire(path)
+            repair_log(path)
+            check = _usable(check_store(path))
+            todo = sorted([*check.missing, *check.damaged])
+            if check.damaged:
+                say(f"recomputing {len(check.damaged)} damaged chunks of {path} (failed "
+                    f"their checksum: {', '.join(map(str, sorted(check.damaged)[:10]))}"
+                    f"{' ...' if len(check.damaged) > 10 else ''})")  # fmt: skip
+        skipped = blocks.count - len(todo)
+        if skipped:
+            say(f"resuming {path}: {skipped} of {blocks.count} chunks already done")
+        writer = Writer(path, blocks, spec.metric_names)
+        n_done = skipped
+        if progress is not None:
+            progress(n_done, blocks.count)
+
+        def wrote(c: int, values: dict[str, Any]) -> None:
+            nonlocal n_done
+            assert writer is not None
+            for _ in writer.write(c, values, run_id):
+                n_done += 1
+                if progress is not None:
+                    progress(n_done, blocks.count)
+
+        if inline or not todo:
+            for c in todo:
+                wrote(c, compute_chunk(spec, blocks, c, metrics))
+            finish(writer, progress, n_done, blocks.count)
+            return SweepRun(path, blocks.count, len(todo), skipped, spec.size,
+                            time.perf_counter() - t0, None, 1 if todo else 0)  # fmt: skip
+        from distributed import as_completed
+
+        assert client is not None
         info = client.scheduler_info(n_workers=-1)
         has = "dashboard" in info.get("services", {})
         link = client.dashboard_link if has and (dashboard or not owned) else None
@@ -313,22 +376,60 @@ def run_sweep(
         ac = as_completed(first, with_results=True)
         for fut, values in ac:
             c = futures.pop(fut.key)
-            writer.write(c, values, run_id)
-            n_done += 1
-            if progress is not None:
-                progress(n_done, blocks.count)
+            wrote(c, values)
             nxt = next(pending, None)
             if nxt is not None:
                 f2 = submit(nxt)
                 futures[f2.key] = nxt
                 ac.add(f2)
+        finish(writer, progress, n_done, blocks.count)
         return SweepRun(path, blocks.count, len(todo), skipped, spec.size,
                         time.perf_counter() - t0, link, nworkers)  # fmt: skip
     finally:
-        if owned:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+        try:
+            if writer is not None:
+                writer.commit()  # the chunks written whole are logged, even on an error
+        finally:
+            lock.release()
+            if owned and client is not None:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+
+
+def finish(writer: Writer, progress: Callable[[int, int], None] | None, n_done: int,
+           total: int) -> None:  # fmt: skip
+    """Commit the last written chunks and report them."""
+    for _ in writer.commit():
+        n_done += 1
+        if progress is not None:
+            progress(n_done, total)
+
+
+def _usable(check: StoreCheck) -> StoreCheck:
+    """The check of a store to add to: damaged metadata or log lines cannot be repaired."""
+    if check.files:
+        raise SweepStoreError(check.summary())
+    return check
+
+
+def remove_store_check(path: Path) -> None:
+    """Refuse (before anything is removed) a store holding files that are not its own."""
+    foreign = foreign_entries(path)
+    if foreign:
+        remove_store(path)  # raises, naming them
+
+
+def check_resources(spec: SweepSpec, chunk_size: int | None) -> None:
+    """Refuse a sweep whose chunk count or driver memory would not fit (before anything
+    is built or written); see :func:`pendula.sweep.axes.check_budget`."""
+    from .axes import check_chunks
+
+    links = max(int(np.max(a.values)) for a in spec.axes if a.name == "n") if "n" in spec.dims \
+        else spec.nominal.n  # fmt: skip
+    # a chain object and the metrics' work arrays: about 1.5 kB and 200 bytes per link
+    check_chunks(spec.vary, chunk_size or DEFAULT_CHUNK, len(spec.metric_names), spec.source,
+                 chains_bytes=1536 + 200 * links)  # fmt: skip
 
 
 def _threads(client: Any) -> int:

@@ -59,14 +59,12 @@ from ..core.units import check_unit
 from ..model.chain import Chain
 from ..model.io import StrictModel, chain_from_dict, read_table
 from ..model.rigid import RIGID_FIELDS
-from .axes import VARIABLE, Axis, SweepSpecError, parse_axes
+from .axes import MAX_CHAINS, VARIABLE, Axis, SweepSpecError, parse_axes
 
 __all__ = ["SweepSpec", "SweepSpecError", "Axis", "load_sweep", "VARIABLE", "FORMAT"]
 
 #: Version of the store layout and of the meaning of a spec (part of the spec hash).
 FORMAT = "pendula-sweep-1"
-#: Most chains one sweep may hold (the store's index is int64; the grid is never formed).
-MAX_CHAINS = 10**12
 
 
 class _Disorder(StrictModel):
@@ -169,6 +167,8 @@ class SweepSpec:
             )  # fmt: skip
         except ValidationError as exc:
             raise _schema_error(exc, src) from None
+        if f.seed < 0:
+            raise SweepSpecError("seed", "an integer >= 0", f.seed, src)
         try:
             nominal = chain_from_dict(f.base, source=f"{src or 'sweep'} [base]")
         except PendulaError as exc:
