@@ -187,7 +187,11 @@ def test_user_metric_and_other_units(tmp_path):
         assert float(ds.lowest_mode[i]) == pytest.approx(c.modes(k=1).hz[0], rel=1e-12)
 
 
-def test_resume_computes_only_the_missing_chunks_and_equals_one_run(tmp_path, inline_store):
+def test_resume_computes_only_the_missing_chunks_and_equals_one_run(tmp_path, inline_store,
+                                                                    monkeypatch):  # fmt: skip
+    import pendula.sweep.store as store_mod
+
+    monkeypatch.setattr(store_mod, "COMMIT_EVERY", 0.0)  # log each chunk as it is written
     spec = grid_spec()
     out = tmp_path / "r.zarr"
 

@@ -99,7 +99,7 @@ def run(
 ) -> None:
     import time
 
-    from ..sweep.run import run_sweep
+    from ..sweep.run import check_resources, run_sweep
     from ..sweep.spec import load_sweep
 
     if workers is not None and not 1 <= workers <= 4096:
@@ -109,6 +109,12 @@ def run(
     if out.resolve() == sweep_file.resolve():
         raise ParameterError("--out", "not the sweep file itself", str(out))
     spec = load_sweep(sweep_file)
+    try:
+        check_resources(spec, chunk_size)  # a sweep that would not fit: before any output
+    except ParameterError as exc:
+        if exc.name == "chunk_size":
+            raise ParameterError("--chunk-size", str(exc).split(" must be ", 1)[1]) from None
+        raise
     con = out_console()
     con.print(f"{spec.name or sweep_file.name}: {spec.size} chains over "
               f"{' x '.join(f'{d} ({k})' for d, k in zip(spec.dims, spec.shape, strict=True))}"
@@ -193,7 +199,6 @@ def plot(
         if not eq:
             raise ParameterError("--sel", "DIM=VALUE", item)
     from ..sweep.run import verify_sweep
-
     from ..sweep.store import SweepStoreError
 
     check = verify_sweep(store)  # a damaged store is refused before anything is drawn

@@ -195,12 +195,14 @@ def _client(scheduler: Any, workers: int | None, dashboard: bool) -> tuple[Any, 
     ``scheduler`` is None, else a client of the given address (or the given Client)."""
     from distributed import Client
 
+    # not made the default client: one that fails to connect would stay the default
+    # and every later dask computation in this process would be sent to it
     if scheduler is None:
         cluster = local_cluster(workers, dashboard)
-        return Client(cluster), cluster, True
+        return Client(cluster, set_as_default=False), cluster, True
     if isinstance(scheduler, str):
         try:
-            return Client(scheduler), None, True
+            return Client(scheduler, set_as_default=False), None, True
         except (OSError, ValueError, TypeError) as exc:
             raise ParameterError(
                 "scheduler", "the address of a running Dask scheduler (tcp://host:8786)",

@@ -334,8 +334,10 @@ def append_log(path: str | Path, lines: list[dict[str, Any]]) -> None:
 
 def repair_log(path: str | Path) -> None:
     """Cut a torn last line (a driver killed while appending) so that the next line starts
-    on its own; called by the driver holding the lock."""
-    p = Path(path) / LOG_NAME
+    on its own, and drop garbled lines (the chunks they recorded are then computed again);
+    called by the driver holding the lock. A rewritten log replaces the old one whole."""
+    root = Path(path)
+    p = root / LOG_NAME
     data = p.read_bytes()
     if data and not data.endswith(b"\n"):
         keep = data.rfind(b"\n") + 1
@@ -343,6 +345,20 @@ def repair_log(path: str | Path) -> None:
             f.truncate(keep)
             f.flush()
             os.fsync(f.fileno())
+        data = data[:keep]
+    log = parse_log(root)
+    if not log.bad:
+        return
+    lines = data.split(b"\n")[:-1]
+    bad = set(log.bad)
+    keep_lines = [ln for no, ln in enumerate(lines, start=1) if no not in bad]
+    tmp = root / f".{LOG_NAME}.{os.getpid()}.{secrets.token_hex(4)}"
+    with open(tmp, "wb") as f:
+        f.write(b"".join(ln + b"\n" for ln in keep_lines))
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, p)
+    _fsync(root)
 
 
 # ---------------------------------------------------------------------- checking a store
@@ -362,10 +378,11 @@ class StoreCheck:
     unverified: list[int]
     files: dict[str, str]
     legacy: bool
+    bad_lines: list[int]
 
     @property
     def intact(self) -> bool:
-        return not self.damaged and not self.files
+        return not self.damaged and not self.files and not self.bad_lines
 
     @property
     def complete(self) -> bool:
@@ -396,11 +413,20 @@ class StoreCheck:
             extra = f"; {len(self.damaged)} chunks damaged too" if self.damaged else ""
             return (f"{self.path} is damaged: {bad}{more}{extra}; the store cannot be "
                     "repaired, run the sweep again with --overwrite")  # fmt: skip
-        if self.damaged:
+        if self.damaged or self.bad_lines:
             chunks = sorted(self.damaged)
-            return (f"{self.path} is damaged: {len(chunks)} of {n} chunks fail their "
-                    f"checksum: chunk {self._chunks(chunks, self.damaged)}; run the same "
-                    "sweep command again to recompute them")  # fmt: skip
+            text = ""
+            if chunks:
+                text = (f"{len(chunks)} of {n} chunks fail their checksum: chunk "
+                        f"{self._chunks(chunks, self.damaged)}")  # fmt: skip
+            if self.bad_lines:
+                lines = ", ".join(map(str, self.bad_lines[:5]))
+                text += "; " if text else ""
+                text += (f"{LOG_NAME} line {lines} torn or garbled (what it recorded counts "
+                         f"as missing: {len(self.missing)} of {n} chunks not logged, chunk "
+                         f"{self._chunks(self.missing)})")  # fmt: skip
+            return (f"{self.path} is damaged: {text}; run the same sweep command again to "
+                    "recompute them")  # fmt: skip
         note = (f" ({len(self.unverified)} chunks of an older pendula, without checksums:"
                 " decodable, not verified)") if self.unverified else ""  # fmt: skip
         if self.missing:
@@ -484,8 +510,8 @@ def check_store(path: str | Path) -> StoreCheck:
             elif got != want:
                 files[rel] = (f"{got[0]} bytes, not {want[0]}" if got[0] != want[0]
                               else "checksum differs")  # fmt: skip
-    for no in log.bad:
-        files[f"{LOG_NAME} line {no}"] = "not a chunk record (torn or garbled)"
+    if 1 in log.bad:
+        files[f"{LOG_NAME} line 1 (its header)"] = "torn or garbled"
     damaged: dict[int, str] = {}
     done: list[int] = []
     unverified: list[int] = []
@@ -528,7 +554,7 @@ def check_store(path: str | Path) -> StoreCheck:
             done.append(c)
     missing = [c for c in range(blocks.count) if c not in log.entries]
     return StoreCheck(p, tuple(info["dims"]), blocks, done, damaged, missing, unverified,
-                      files, log.header is None)  # fmt: skip
+                      files, log.header is None, [n for n in log.bad if n != 1])  # fmt: skip
 
 
 # ---------------------------------------------------------------------- the lock
@@ -711,7 +737,7 @@ def foreign_entries(path: str | Path) -> list[str]:
         q = p / entry
         if entry in own_top and q.is_file() and not q.is_symlink():
             continue
-        if entry.startswith(f".{LOCK_NAME}."):  # a lock being written or a stale one
+        if entry.startswith((f".{LOCK_NAME}.", f".{LOG_NAME}.")):  # being written
             continue
         if entry in arrays and q.is_dir() and not q.is_symlink():
             for dirpath, dirs, names in os.walk(q):
