@@ -197,6 +197,17 @@ def test_a_resume_recomputes_damaged_chunks_bit_identical(cli, tmp_path, store, 
     assert not (store / LOCK_NAME).exists()
 
 
+def test_a_damaged_partial_chunk_is_recomputed(tmp_path):
+    ref, out = tmp_path / "ref.zarr", tmp_path / "s.zarr"
+    for target in (ref, out):  # blocks of 1 x 3: the second column holds one rho of three
+        run_sweep(spec(), target, scheduler="inline", chunk_size=3, log=None)
+    (out / "lowest_mode" / "4.1").write_bytes(b"garbage")
+    assert set(verify_sweep(out).damaged) == {9}
+    r = run_sweep(spec(), out, scheduler="inline", log=None)
+    assert (r.computed, r.skipped) == (1, 13)
+    assert data_files(out) == data_files(ref)
+
+
 def test_a_torn_last_line_is_an_unlogged_chunk(cli, tmp_path, store, reference):
     f = store / LOG_NAME
     f.write_bytes(f.read_bytes()[:-40])  # a driver killed while appending the last line

@@ -326,11 +326,13 @@ def run_sweep(
                     path.rmdir()  # the empty folder checked above
             blocks = create_store(path, spec, chunk, lock)
             todo = list(range(blocks.count))
+            damaged = []
         else:
             lock.acquire(path)
             repair_log(path)
             check = _usable(check_store(path))
             todo = sorted([*check.missing, *check.damaged])
+            damaged = sorted(check.damaged)
             if check.damaged:
                 say(f"recomputing {len(check.damaged)} damaged chunks of {path} (failed "
                     f"their checksum: {', '.join(map(str, sorted(check.damaged)[:10]))}"
@@ -339,6 +341,7 @@ def run_sweep(
         if skipped:
             say(f"resuming {path}: {skipped} of {blocks.count} chunks already done")
         writer = Writer(path, blocks, spec.metric_names)
+        writer.discard(damaged)
         n_done = skipped
         if progress is not None:
             progress(n_done, blocks.count)

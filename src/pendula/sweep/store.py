@@ -239,10 +239,11 @@ def create_store(path: str | Path, spec: SweepSpec, chunk_size: int,
             "separator": _separator(tmp, spec.metric_names[0]),
             "files": {rel: _file_sum(tmp / rel) for rel in _store_files(tmp)},
         }
+        written = [*_store_files(tmp), LOG_NAME]
         (tmp / LOG_NAME).write_text(json.dumps(header, sort_keys=True) + "\n")
         if lock is not None:
             lock.write_into(tmp)
-        _sync_tree(tmp, [tmp / rel for rel in (*header["files"], LOG_NAME)])
+        _sync_tree(tmp, [tmp / rel for rel in written])
         try:
             os.rename(tmp, target)
         except OSError:
@@ -793,6 +794,14 @@ class Writer:
 
     def key(self, chunk: int) -> str:
         return self.sep.join(str(int(i)) for i in np.unravel_index(chunk, self.blocks.grid))
+
+    def discard(self, chunks: list[int]) -> None:
+        """Remove these chunks' files (damaged ones, before they are computed again: a
+        partial chunk is never merged with what a damaged file holds)."""
+        for c in chunks:
+            for name in self.arrays:
+                with contextlib.suppress(FileNotFoundError):
+                    (self.path / name / self.key(c)).unlink()
 
     def write(self, chunk: int, values: dict[str, Any], run: str) -> list[int]:
         """Write the chunk's data; returns the chunks committed now (may be none)."""
