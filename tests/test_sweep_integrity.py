@@ -125,6 +125,11 @@ def garble_metadata(s: Path) -> None:
     f.write_text(data[: len(data) // 2] + "#garbled#" + data[len(data) // 2 + 9 :])
 
 
+def pickle_codec(s: Path) -> None:
+    for f in (s / "gap_upper" / ".zarray", s / ".zmetadata"):
+        f.write_text(f.read_text().replace('"blosc"', '"pickle"'))
+
+
 def tear_log_line(s: Path) -> None:
     f = s / LOG_NAME
     lines = f.read_text().split("\n")
@@ -135,17 +140,19 @@ def tear_log_line(s: Path) -> None:
 DAMAGE = [
     # name, damage, the message's text, a rerun repairs it (else refuses)
     ("truncated chunk", truncate,
-     "1 of 7 chunks fail their checksum: chunk 0 (mu[0], rho[0:4]: gap_upper/0.0 has 24 "
+     "1 of 7 chunks fail verification: chunk 0 (mu[0], rho[0:4]: gap_upper/0.0 has 24 "
      "bytes, not 48)", True),
     ("deleted chunk", delete, "chunk 1 (mu[1], rho[0:4]: gap_upper/1.0 deleted)", True),
     ("swapped chunks", swap,
-     "2 of 7 chunks fail their checksum: chunk 0 (mu[0], rho[0:4]: lowest_mode/0.0 checksum "
+     "2 of 7 chunks fail verification: chunk 0 (mu[0], rho[0:4]: lowest_mode/0.0 checksum "
      "differs); 2 (mu[2], rho[0:4]: lowest_mode/2.0 checksum differs)", True),
     ("garbled chunk", garble, "chunk 3 (mu[3], rho[0:4]: lowest_mode/3.0 checksum differs)",
      True),
     ("garbled .zmetadata", garble_metadata,
      ".zmetadata: checksum differs; the store cannot be repaired, run the sweep again with "
      "--overwrite", False),
+    ("pickle codec", pickle_codec, ".zmetadata: 1996 bytes, not 1992; gap_upper/.zarray: 308 "
+     "bytes, not 307; the store cannot be repaired", False),
     ("torn log line", tear_log_line,
      f"{LOG_NAME} line 4 torn or garbled (what it recorded counts as missing: 1 of 7 chunks "
      "not logged, chunk 2 (mu[2], rho[0:4]))", True),
@@ -245,6 +252,25 @@ def test_an_older_store_without_checksums_still_opens(cli, store):
     truncate(store)  # what can be checked without checksums still is
     r = cli("sweep", "verify", store)
     assert r.exit_code == 2 and "gap_upper/0.0 truncated or garbled (24 bytes)" in r.output
+    pickle_codec(store)  # zarr would refuse it with a traceback
+    before = snapshot(store)
+    r = cli("sweep", "plot", store, "--x", "mu", "--var", "gap_upper", "--png",
+            store.parent / "p.png")  # fmt: skip
+    assert r.exit_code == 2
+    assert "gap_upper/.zarray: codec 'pickle' is not one a sweep store is made with" in one_line(
+        r.output)  # fmt: skip
+    assert snapshot(store) == before
+
+
+def test_verify_of_what_is_not_a_store(cli, tmp_path):
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / "thesis.tex").write_text("keep")
+    for target in (folder, tmp_path / "absent.zarr"):
+        r = cli("sweep", "verify", target)
+        assert r.exit_code == 2
+        assert f"{target} is not a pendula sweep store" in one_line(r.output)
+    assert (folder / "thesis.tex").read_text() == "keep"
 
 
 # ---------------------------------------------------------------------- one driver

@@ -418,7 +418,7 @@ class StoreCheck:
             chunks = sorted(self.damaged)
             text = ""
             if chunks:
-                text = (f"{len(chunks)} of {n} chunks fail their checksum: chunk "
+                text = (f"{len(chunks)} of {n} chunks fail verification: chunk "
                         f"{self._chunks(chunks, self.damaged)}")  # fmt: skip
             if self.bad_lines:
                 lines = ", ".join(map(str, self.bad_lines[:5]))
@@ -431,7 +431,8 @@ class StoreCheck:
         note = (f" ({len(self.unverified)} chunks of an older pendula, without checksums:"
                 " decodable, not verified)") if self.unverified else ""  # fmt: skip
         if self.missing:
-            return (f"{self.path} is intact but incomplete: {len(self.done)} of {n} chunks "
+            return (f"{self.path} is intact but incomplete: "
+                    f"{len(self.done) + len(self.unverified)} of {n} chunks "
                     f"done, {len(self.missing)} missing: chunk "
                     f"{self._chunks(self.missing)}; run the sweep command again to "
                     f"compute them{note}")  # fmt: skip
@@ -513,6 +514,16 @@ def check_store(path: str | Path) -> StoreCheck:
                               else "checksum differs")  # fmt: skip
     if 1 in log.bad:
         files[f"{LOG_NAME} line 1 (its header)"] = "torn or garbled"
+    if log.header is None:  # an older store: its metadata can only be read, not verified
+        for a in info["arrays"]:
+            try:
+                comp = json.loads((p / a / ".zarray").read_text()).get("compressor")
+            except (OSError, ValueError, AttributeError):
+                files[f"{a}/.zarray"] = "unreadable"
+                continue
+            cid = comp.get("id") if isinstance(comp, dict) else comp
+            if cid not in _CODECS:
+                files[f"{a}/.zarray"] = f"codec {cid!r} is not one a sweep store is made with"
     damaged: dict[int, str] = {}
     done: list[int] = []
     unverified: list[int] = []
@@ -715,6 +726,9 @@ def is_store(path: str | Path) -> bool:
         return False
     return parse_log(p).header is not None or _attrs(p) is not None
 
+
+#: The compressors an older store's arrays may name (Zarr's and numcodecs' usual ones).
+_CODECS = (None, "blosc", "zstd", "lz4", "zlib", "gzip", "bz2", "lzma")
 
 _CHUNK_KEY = re.compile(r"^[0-9]+([./][0-9]+)*$")
 
