@@ -179,3 +179,39 @@ def test_a_driver_killed_with_sigkill_resumes_to_the_same_store(tmp_path):
 
     run_sweep(load_sweep(sweep_file), ref, scheduler="inline", chunk_size=4, log=None)
     same_store(out, ref)
+
+
+def test_a_second_driver_on_one_store_is_refused(tmp_path):
+    """Two drivers started on one store (the issue's 431 log lines for 240 chunks): the
+    second is refused in one line while the first holds the lock; each chunk logged once."""
+    from pendula.sweep.store import LOCK_NAME
+
+    sweep_file = tmp_path / "s.toml"
+    sweep_file.write_text(
+        "[base]\nratios = { n = 80, mu = 0.25, rho = 1000.0 }\n"
+        "[vary]\nmu = { start = 0.05, stop = 1.0, num = 60 }\n"
+        "rho = { start = 1.0, stop = 1e4, num = 10, log = true }\n"
+        '[metrics]\nnames = ["gap_lower", "gap_upper", "lowest_mode"]\nunit = "Omega"\n'
+    )
+    out = tmp_path / "s.zarr"
+    first = _cli(sweep_file, out, "--scheduler", "inline")
+    try:
+        deadline = time.monotonic() + 120
+        while not (out / LOCK_NAME).exists() and first.poll() is None:
+            assert time.monotonic() < deadline
+            time.sleep(0.01)
+        assert first.poll() is None, "the first driver ended before the second started"
+        second = _cli(sweep_file, out, "--scheduler", "inline")
+        _, err = second.communicate(timeout=120)
+        assert first.poll() is None, "the first driver ended before the second was refused"
+        assert second.returncode == 2
+        (line,) = err.decode().strip().splitlines()
+        assert "is in use by another driver" in line and str(out / LOCK_NAME) in line
+        _, err1 = first.communicate(timeout=300)
+        assert first.returncode == 0, err1.decode()
+    finally:
+        if first.poll() is None:
+            os.killpg(first.pid, signal.SIGKILL)
+            first.communicate()
+    chunks_once(out, 180)  # 60 x 10 chains in blocks of 1 x 4: 60 x 3 chunks
+    assert not (out / LOCK_NAME).exists()

@@ -378,7 +378,7 @@ def run_sweep(
 
         first = [submit(c) for _, c in zip(range(window), pending, strict=False)]
         futures = {f.key: c for f, c in zip(first, todo, strict=False)}
-        ac = as_completed(first, with_results=True)
+        ac = as_completed(first, with_results=True, loop=client.loop)
         for fut, values in ac:
             c = futures.pop(fut.key)
             wrote(c, values)
