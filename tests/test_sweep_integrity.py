@@ -412,3 +412,19 @@ def test_a_negative_seed_is_refused_in_one_line(cli, tmp_path):
     assert r.exit_code == 2
     assert "seed must be an integer >= 0 (got -1)" in one_line(r.output)
     assert not (tmp_path / "x.zarr").exists()
+
+
+def test_a_store_that_would_not_fit_on_its_disk_is_refused(cli, tmp_path, monkeypatch):
+    import collections
+
+    import pendula.sweep.run as run_mod
+
+    usage = collections.namedtuple("usage", "total used free")
+    monkeypatch.setattr(run_mod.shutil, "disk_usage", lambda p: usage(10**6, 10**6 - 100, 100))
+    toml = tmp_path / "s.toml"
+    toml.write_text(SWEEP_TOML)
+    out = tmp_path / "d.zarr"
+    r = cli("sweep", toml, "--out", out, "--scheduler", "inline")
+    assert r.exit_code == 2
+    assert "vary.mu must be fewer values: the store would take about" in one_line(r.output)
+    assert not out.exists()

@@ -110,7 +110,7 @@ def run(
         raise ParameterError("--out", "not the sweep file itself", str(out))
     spec = load_sweep(sweep_file)
     try:
-        check_resources(spec, chunk_size)  # a sweep that would not fit: before any output
+        check_resources(spec, chunk_size, out)  # a sweep that would not fit: before any output
     except ParameterError as exc:
         if exc.name == "chunk_size":
             raise ParameterError("--chunk-size", str(exc).split(" must be ", 1)[1]) from None

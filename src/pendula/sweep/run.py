@@ -16,6 +16,7 @@ from __future__ import annotations
 import logging
 import os
 import secrets
+import shutil
 import socket
 import time
 from collections.abc import Callable
@@ -28,7 +29,7 @@ import numpy as np
 from ..core.errors import ParameterError
 from ..core.extras import require_extra
 from .metrics import ChainBatch, Metric, MetricContext, evaluate, get_metric
-from .spec import SweepSpec, load_sweep
+from .spec import SweepSpec, SweepSpecError, load_sweep
 from .store import (
     DEFAULT_CHUNK,
     Blocks,
@@ -280,7 +281,7 @@ def run_sweep(
     if workers is not None and (isinstance(workers, bool) or not 1 <= int(workers) <= 4096):
         raise ParameterError("workers", "an integer from 1 to 4096", workers)
     chunk = chunk_size or DEFAULT_CHUNK
-    check_resources(spec, chunk if chunk_size is not None else None)
+    check_resources(spec, chunk if chunk_size is not None else None, store)
     metrics = [get_metric(n) for n in spec.metric_names]
     path = Path(store)
     say = log or (lambda s: None)
@@ -425,16 +426,38 @@ def remove_store_check(path: Path) -> None:
         remove_store(path)  # raises, naming them
 
 
-def check_resources(spec: SweepSpec, chunk_size: int | None) -> None:
-    """Refuse a sweep whose chunk count or driver memory would not fit (before anything
-    is built or written); see :func:`pendula.sweep.axes.check_budget`."""
-    from .axes import check_chunks
+#: The store's size on disk per raw byte of metric values (measured: 10.5 of 32 bytes).
+COMPRESSED = 1 / 3
+
+
+def check_resources(spec: SweepSpec, chunk_size: int | None,
+                    store: str | Path | None = None) -> None:  # fmt: skip
+    """Refuse a sweep whose chunk count, driver or task memory would not fit (before
+    anything is built or written; :func:`pendula.sweep.axes.check_chunks`), or whose new
+    ``store`` would not fit on its disk (about a third of 8 bytes per chain and metric)."""
+    from .axes import _gb, axis_sizes, check_chunks
 
     links = max(int(np.max(a.values)) for a in spec.axes if a.name == "n") if "n" in spec.dims \
         else spec.nominal.n  # fmt: skip
     # a chain object and the metrics' work arrays: about 1.5 kB and 200 bytes per link
     check_chunks(spec.vary, chunk_size or DEFAULT_CHUNK, len(spec.metric_names), spec.source,
                  chains_bytes=1536 + 200 * links)  # fmt: skip
+    if store is None or Path(store).exists():
+        return
+    parent = Path(store).absolute().parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    try:
+        free = shutil.disk_usage(parent).free
+    except OSError:
+        return
+    need = spec.size * len(spec.metric_names) * 8 * COMPRESSED
+    if need > free:
+        sizes = axis_sizes(spec.vary)
+        big = max(sizes, key=lambda k: sizes[k][0])
+        raise SweepSpecError(f"vary.{big}", f"fewer values: the store would take about "
+                             f"{_gb(need)} on disk, {parent} has {_gb(free)} free",
+                             sizes[big][0], spec.source)  # fmt: skip
 
 
 def _threads(client: Any) -> int:
