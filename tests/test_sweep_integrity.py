@@ -229,6 +229,15 @@ def test_a_torn_last_line_is_an_unlogged_chunk(cli, tmp_path, store, reference):
     assert f.read_bytes().endswith(b"\n") and verify_sweep(store).complete
 
 
+def test_a_garbled_line_beside_a_whole_log_is_dropped(tmp_path, store, reference):
+    f = store / LOG_NAME
+    f.write_text(f.read_text() + "#garbage\n")
+    assert verify_sweep(store).bad_lines == [9] and not verify_sweep(store).missing
+    r = run_sweep(spec(), store, scheduler="inline", log=None)
+    assert r.computed == 0 and verify_sweep(store).complete
+    assert data_files(store) == data_files(reference) and not (store / LOCK_NAME).exists()
+
+
 def test_plot_of_an_incomplete_store_says_which_cells_are_missing(cli, tmp_path, store):
     f = store / LOG_NAME
     lines = f.read_text().splitlines(keepends=True)

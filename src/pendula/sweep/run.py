@@ -305,6 +305,13 @@ def run_sweep(
             check_not_locked(path)
             pre = _usable(check_store(path))
             if not pre.missing and not pre.damaged:
+                if pre.bad_lines:  # garbled lines beside a whole log: dropped, nothing to do
+                    fix = Lock(secrets.token_hex(6))
+                    fix.acquire(path)
+                    try:
+                        repair_log(path)
+                    finally:
+                        fix.release()
                 if progress is not None:
                     progress(blocks.count, blocks.count)
                 return SweepRun(path, blocks.count, 0, blocks.count, spec.size,
@@ -335,8 +342,8 @@ def run_sweep(
             todo = sorted([*check.missing, *check.damaged])
             damaged = sorted(check.damaged)
             if check.damaged:
-                say(f"recomputing {len(check.damaged)} damaged chunks of {path} (failed "
-                    f"their checksum: {', '.join(map(str, sorted(check.damaged)[:10]))}"
+                say(f"recomputing {len(check.damaged)} damaged chunks of {path} (they "
+                    f"failed verification: {', '.join(map(str, sorted(check.damaged)[:10]))}"
                     f"{' ...' if len(check.damaged) > 10 else ''})")  # fmt: skip
         skipped = blocks.count - len(todo)
         if skipped:
