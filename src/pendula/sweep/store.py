@@ -446,17 +446,20 @@ def _header_or_attrs(p: Path, log: Log) -> dict[str, Any]:
         return {"dims": tuple(h["dims"]), "shape": tuple(h["shape"]),
                 "block": tuple(h["block"]), "arrays": tuple(h["arrays"]),
                 "separator": h.get("separator", ".")}  # fmt: skip
-    from .spec import SweepSpec
-
     attrs = _attrs(p)
-    if attrs is None:
-        raise SweepStoreError(f"{p} is damaged: neither its log's header nor its .zattrs "
-                              "can be read; run the sweep again with --overwrite")  # fmt: skip
-    spec = SweepSpec.from_dict(json.loads(attrs["pendula_sweep_spec"]))
-    return {"dims": spec.dims, "shape": spec.shape,
-            "block": tuple(int(b) for b in attrs["pendula_sweep_chunks"]),
-            "arrays": spec.metric_names,
-            "separator": _separator(p, spec.metric_names[0])}  # fmt: skip
+    try:
+        if attrs is None:
+            raise KeyError(".zattrs")
+        # from the files, not the spec: a spec of a metric not registered here still reads
+        names = tuple(json.loads(attrs["pendula_sweep_spec"])["metrics"]["names"])
+        meta = json.loads((p / names[0] / ".zarray").read_text())
+        dims = json.loads((p / names[0] / ".zattrs").read_text())["_ARRAY_DIMENSIONS"]
+        return {"dims": tuple(dims), "shape": tuple(int(k) for k in meta["shape"]),
+                "block": tuple(int(b) for b in attrs["pendula_sweep_chunks"]),
+                "arrays": names, "separator": _separator(p, names[0])}  # fmt: skip
+    except (OSError, ValueError, KeyError, TypeError, IndexError):
+        raise SweepStoreError(f"{p} is damaged: neither its log's header nor its metadata "
+                              "can be read; run the sweep again with --overwrite") from None
 
 
 def _legacy_ok(p: Path, array: str, key: str, items: int) -> str:
