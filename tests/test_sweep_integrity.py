@@ -356,9 +356,10 @@ def test_overwrite_refuses_a_store_with_foreign_files(cli, tmp_path, store):
     line = one_line(r.output)
     assert "holds files that are not the sweep store's own (gap_upper/mine.csv, notes.txt)" in line
     assert snapshot(store) == before
-    # without them it is replaced, whole
+    # without them it is replaced, whole (with what a killed write of Zarr leaves)
     (store / "notes.txt").unlink()
     (store / "gap_upper" / "mine.csv").unlink()
+    (store / "gap_upper" / f"3.{'ab' * 16}.partial").write_bytes(b"half")
     r = cli("sweep", other, "--out", store, "--overwrite", "--scheduler", "inline")
     assert r.exit_code == 0, r.output
     assert open_sweep(store).sizes == {"mu": 3, "rho": 4}

@@ -734,6 +734,8 @@ def is_store(path: str | Path) -> bool:
 _CODECS = (None, "blosc", "zstd", "lz4", "zlib", "gzip", "bz2", "lzma")
 
 _CHUNK_KEY = re.compile(r"^[0-9]+([./][0-9]+)*$")
+#: What Zarr leaves of a chunk being written when its writer is killed (the store's own).
+_PARTIAL = re.compile(r"^[0-9]+([./][0-9]+)*\.[0-9a-f]{32}\.partial$")
 
 
 def foreign_entries(path: str | Path) -> list[str]:
@@ -764,7 +766,7 @@ def foreign_entries(path: str | Path) -> list[str]:
                     full = Path(dirpath) / n
                     if full.is_symlink() or not (
                         (n in (".zarray", ".zattrs") and dirpath == str(q))
-                        or _CHUNK_KEY.match(rel)
+                        or _CHUNK_KEY.match(rel) or _PARTIAL.match(rel)
                     ):  # fmt: skip
                         out.append(f"{entry}/{rel}")
             continue
