@@ -438,3 +438,13 @@ def test_a_store_that_would_not_fit_on_its_disk_is_refused(cli, tmp_path, monkey
     assert r.exit_code == 2
     assert "vary.mu must be fewer values: the store would take about" in one_line(r.output)
     assert not out.exists()
+
+
+def test_an_empty_folder_as_out_takes_the_store(cli, tmp_path, reference):
+    out = tmp_path / "empty"
+    out.mkdir()
+    toml = tmp_path / "s.toml"
+    toml.write_text(SWEEP_TOML)
+    r = cli("sweep", toml, "--out", out, "--scheduler", "inline", "--chunk-size", "5")
+    assert r.exit_code == 0, r.output
+    assert data_files(out) == data_files(reference)

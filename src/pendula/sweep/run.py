@@ -287,7 +287,8 @@ def run_sweep(
     say = log or (lambda s: None)
     inline = isinstance(scheduler, str) and scheduler == "inline"
     # every check before any write: the store (read only), then the scheduler
-    fresh = not path.exists()
+    empty = path.is_dir() and not path.is_symlink() and not any(path.iterdir())
+    fresh = not path.exists() or empty  # an empty folder is taken as the store's place
     if not fresh:
         if overwrite:
             if is_store(path):
@@ -331,7 +332,7 @@ def run_sweep(
                     remove_store_check(path)
                     remove_store(path)
                 else:
-                    path.rmdir()  # the empty folder checked above
+                    path.rmdir()  # the empty folder checked above (fails if no longer so)
             blocks = create_store(path, spec, chunk, lock)
             todo = list(range(blocks.count))
             damaged = []

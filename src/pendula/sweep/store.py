@@ -252,6 +252,11 @@ def create_store(path: str | Path, spec: SweepSpec, chunk_size: int,
                     f"{target} was created by another driver meanwhile; run again to use it"
                 ) from None
             raise
+    except OSError as exc:  # named by the user's path, not the temporary one
+        shutil.rmtree(tmp, ignore_errors=True)
+        if exc.filename is not None and str(tmp) in os.fsdecode(exc.filename):
+            raise OSError(exc.errno, exc.strerror, str(target)) from None
+        raise
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
