@@ -448,3 +448,30 @@ def test_an_empty_folder_as_out_takes_the_store(cli, tmp_path, reference):
     r = cli("sweep", toml, "--out", out, "--scheduler", "inline", "--chunk-size", "5")
     assert r.exit_code == 0, r.output
     assert data_files(out) == data_files(reference)
+
+
+def test_a_chunk_is_logged_only_after_its_files_are_synced(tmp_path, monkeypatch):
+    import pendula.sweep.store as store_mod
+
+    events: list[tuple[str, object]] = []
+    sync, append = store_mod._sync_tree, store_mod.append_log
+
+    def synced(root, files):
+        events.append(("sync", {str(Path(f).relative_to(root)) for f in files}))
+        sync(root, files)
+
+    def appended(path, lines):
+        events.append(("log", [e["chunk"] for e in lines]))
+        append(path, lines)
+
+    monkeypatch.setattr(store_mod, "_sync_tree", synced)
+    monkeypatch.setattr(store_mod, "append_log", appended)
+    run_sweep(spec(), tmp_path / "f.zarr", scheduler="inline", chunk_size=5, log=None)
+    logged = [c for kind, x in events if kind == "log" for c in x]  # type: ignore[union-attr]
+    assert sorted(logged) == list(range(7))
+    for i, (kind, chunks) in enumerate(events):
+        if kind == "log":  # the sync just before covers every file of these chunks
+            prev_kind, files = events[i - 1]
+            assert prev_kind == "sync"
+            for c in chunks:  # type: ignore[union-attr]
+                assert {f"gap_upper/{c}.0", f"lowest_mode/{c}.0"} <= files  # type: ignore[operator]
