@@ -281,6 +281,9 @@ BAD = [
     ({"base": {"ratios": {"n": 0}}}, "base"),
     ({"base": {"ratios": {"n": 10}, "pattern": {"n": 4}}}, "base"),
     ({"seed": 1.5}, "seed"),
+    ({"seed": -1}, "seed"),
+    ({"seed": float("nan")}, "seed"),
+    ({"seed": "x"}, "seed"),
     # rigid-body links would be swept as their point-mass twin: refused
     ({"base": {"ratios": {"n": 10, "rho": 1e3}, "link_masses": 0.1}}, "link_masses"),
     ({"base": {"pattern": {"n": 4, "bob_inertias": [1e-4, 0.0]}}}, "bob_inertias"),
