@@ -96,7 +96,11 @@ def slow_top_tension(chain, ctx):
     return float(chain.tensions[0])
 
 
-def test_a_worker_killed_mid_task_is_recovered(client, tmp_path):
+def test_a_worker_killed_mid_task_is_recovered(client, tmp_path, monkeypatch):
+    import pendula.sweep.store as store_mod
+
+    # each chunk logged (and reported) as it is written: the kill lands while tasks run
+    monkeypatch.setattr(store_mod, "COMMIT_EVERY", 0.0)
     s = spec(
         metrics={"names": ["slow_top_tension", "lowest_mode"], "unit": "Omega"},
         vary={"mu": [0.2, 0.4, 0.6, 0.8], "rho": [10.0, 100.0, 1e3], "seed": [0, 1]},
