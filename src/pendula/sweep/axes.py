@@ -33,9 +33,9 @@ MAX_AXIS = 10**8
 MAX_CHUNKS = 10**6
 #: Most chains one sweep may hold (the store's index is int64; the grid is never formed).
 MAX_CHAINS = 10**12
-#: The driver's memory per chunk and metric while the store is created (Dask's graph of
-#: the empty arrays; measured 2.7 kB), rounded up.
-CHUNK_BYTES = 4096
+#: The driver's memory per chunk and metric: the chunk log's lines, parsed while a resume
+#: verifies them (measured 650 bytes with four metrics), rounded up.
+CHUNK_BYTES = 1024
 #: Memory per coordinate value: the value, the sampled unit values, the spec hash's copy
 #: and the coordinate written to the store.
 VALUE_BYTES = 40
@@ -187,7 +187,7 @@ def check_sizes(vary: dict[str, Any], source: str = "") -> None:
 def check_chunks(vary: dict[str, Any], chunk_size: int, metrics: int, source: str = "",
                  chains_bytes: int = 0) -> None:  # fmt: skip
     """Refuse, naming ``vary.<axis>`` (or ``chunk_size``), a sweep of more than
-    :data:`MAX_CHUNKS` chunks of ``chunk_size`` chains, or whose store's task graph (about
+    :data:`MAX_CHUNKS` chunks of ``chunk_size`` chains, or whose chunk bookkeeping (about
     :data:`CHUNK_BYTES` per chunk and metric) or one task's chains (``chains_bytes`` per
     chain) would need more than half the available memory."""
     from .store import Blocks, block_shape
@@ -206,7 +206,7 @@ def check_chunks(vary: dict[str, Any], chunk_size: int, metrics: int, source: st
         raise SweepSpecError(
             f"vary.{big}", f"fewer values, or a larger chunk size: {math.prod(shape):.3g} "
             f"chains in chunks of {per} make {count:.3g} chunks (at most {MAX_CHUNKS:.0e}; "
-            f"the store's task graph would need {_gb(graph)}, half the memory available is "
+            f"their bookkeeping would need {_gb(graph)}, half the memory available is "
             f"{_gb(budget)})", sizes[big][0], source,
         )  # fmt: skip
     task = math.prod(blocks.block) * chains_bytes

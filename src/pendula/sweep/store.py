@@ -148,7 +148,9 @@ def _dataset(spec: SweepSpec, block: tuple[int, ...]) -> Any:
     for name in spec.metric_names:
         m = get_metric(name)
         var_attrs = {"units": m.unit_in(unit), "long_name": m.description or name}
-        arr = da.full(spec.shape, np.nan, chunks=block, dtype=float)
+        # one lazy Dask chunk (never computed), the Zarr chunks from the encoding: the
+        # store's creation costs no task per chunk
+        arr = da.full(spec.shape, np.nan, chunks=spec.shape, dtype=float)
         data[name] = (spec.dims, arr, var_attrs)
     attrs: dict[str, Any] = {
         "pendula_sweep_hash": spec.hash,
@@ -228,7 +230,9 @@ def create_store(path: str | Path, spec: SweepSpec, chunk_size: int,
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = target.parent / f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}.part"
     try:
-        _dataset(spec, block).to_zarr(tmp, compute=False, consolidated=True, zarr_format=2)
+        ds = _dataset(spec, block)
+        encoding = {name: {"chunks": block} for name in spec.metric_names}
+        ds.to_zarr(tmp, compute=False, consolidated=True, zarr_format=2, encoding=encoding)
         header = {
             "pendula_store": STORE_FORMAT,
             "hash": spec.hash,
