@@ -34,7 +34,8 @@ sweep_app = typer.Typer(
 
         `pendula sweep SWEEP.toml --out STORE.zarr` (or `sweep run`) runs or resumes a
         sweep; `pendula sweep plot STORE.zarr --x mu --y rho --var gap_upper` draws a heat
-        map."""
+        map; `pendula sweep verify STORE.zarr` checks a store's chunks against their
+        checksums."""
     ),
 )
 app.add_typer(sweep_app, name="sweep")
