@@ -187,7 +187,11 @@ def test_user_metric_and_other_units(tmp_path):
         assert float(ds.lowest_mode[i]) == pytest.approx(c.modes(k=1).hz[0], rel=1e-12)
 
 
-def test_resume_computes_only_the_missing_chunks_and_equals_one_run(tmp_path, inline_store):
+def test_resume_computes_only_the_missing_chunks_and_equals_one_run(tmp_path, inline_store,
+                                                                    monkeypatch):  # fmt: skip
+    import pendula.sweep.store as store_mod
+
+    monkeypatch.setattr(store_mod, "COMMIT_EVERY", 0.0)  # log each chunk as it is written
     spec = grid_spec()
     out = tmp_path / "r.zarr"
 
@@ -277,6 +281,9 @@ BAD = [
     ({"base": {"ratios": {"n": 0}}}, "base"),
     ({"base": {"ratios": {"n": 10}, "pattern": {"n": 4}}}, "base"),
     ({"seed": 1.5}, "seed"),
+    ({"seed": -1}, "seed"),
+    ({"seed": float("nan")}, "seed"),
+    ({"seed": "x"}, "seed"),
     # rigid-body links would be swept as their point-mass twin: refused
     ({"base": {"ratios": {"n": 10, "rho": 1e3}, "link_masses": 0.1}}, "link_masses"),
     ({"base": {"pattern": {"n": 4, "bob_inertias": [1e-4, 0.0]}}}, "bob_inertias"),
