@@ -18,6 +18,18 @@ import pytest
 
 from pendula import Chain
 
+if os.environ.get("PENDULA_TOLERANCE_AUDIT"):
+    # Opt-in: record how close every numeric comparison comes to its tolerance (see
+    # tests/_tolerance_audit.py). Without the variable nothing is imported or wrapped.
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import _tolerance_audit
+
+    _tolerance_audit.install()
+
+    def pytest_configure(config: pytest.Config) -> None:
+        if not config.pluginmanager.is_registered(_tolerance_audit):
+            config.pluginmanager.register(_tolerance_audit, "pendula-tolerance-audit")
+
 
 @pytest.fixture(autouse=True)
 def _close_figures():  # type: ignore[no-untyped-def]
