@@ -45,7 +45,7 @@ from typing import Any
 
 TESTS = Path(__file__).resolve().parent
 ROOT = TESTS.parent
-_SKIP = ("/numpy/", "/_pytest/", "/pluggy/", __file__)
+_SKIP = ("/numpy/", "/_pytest/", "/pluggy/", "_tolerance_audit.py")
 
 _records: dict[tuple[str, str, str], dict[str, Any]] = {}
 _state = threading.local()
@@ -221,9 +221,9 @@ def pytest_assertion_pass(item: Any, lineno: int, orig: str, expl: str) -> None:
             a, b = b, a
         if a < 0 or b < 0:
             return
-        path = Path(str(item.path)).resolve()
-        where = f"{path.relative_to(ROOT)}:{lineno}" if ROOT in path.parents else f"?:{lineno}"
-        _record("assert " + op, where, a, b)
+        where = _location()  # the frame of the assertion (a test file, not a plugin's)
+        if where is not None:
+            _record("assert " + op, where, a, b)
     except Exception:
         pass
 

@@ -194,7 +194,10 @@ def test_finite_gaps_large_chain_path_agrees(monkeypatch) -> None:  # type: igno
 
 def test_experiment_gap_from_poles(experiment: Chain) -> None:
     fg = finite_gaps(experiment)
-    np.testing.assert_allclose(np.array(fg.edges[0]) / fg.omega0, [1.795, 2.785], atol=6e-4)
+    # The published edges are rounded to 3 decimals: round the computed ones the same way
+    # (like with like; a tolerance would have to span the rounding, 5e-4). Computed 1.795367,
+    # 2.785278: 1.3e-4 from a rounding boundary, ~1e10 times the solver's rounding error.
+    assert [round(float(x) / fg.omega0, 3) for x in fg.edges[0]] == [1.795, 2.785]
 
 
 def test_gap_maps_and_pole_evolution() -> None:

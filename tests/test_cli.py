@@ -46,7 +46,9 @@ def test_modes_json() -> None:
     assert r.exit_code == 0
     data = json.loads(r.stdout)
     om = [m["Omega"] for m in data["modes"]]
-    assert om[7] == pytest.approx(1.409, abs=6e-4) and om[8] == pytest.approx(2.838, abs=6e-4)
+    # the published 3-decimal values, against the computed ones rounded the same way
+    # (1.408913, 2.838082: 4e-4 from a rounding boundary; the JSON keeps full precision)
+    assert [round(om[7], 3), round(om[8], 3)] == [1.409, 2.838]
 
 
 def test_frf_writes_files(tmp_path) -> None:  # type: ignore[no-untyped-def]

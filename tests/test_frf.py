@@ -96,7 +96,10 @@ def test_actual_tends_to_closed_form_like_one_over_rho(
         actual = chain.frequency_response(Om, unit="Omega", output="angle").response[:, 0]
         paper = closed_form(case, n, 1j * Om, chain)
         errors.append(np.max(np.abs(actual / paper - 1)))
-    assert errors[-1] < 1e-2
+    # The gap to the closed form is ~C/rho, C <= 1.3e3 at 0.02 from a pole (measured
+    # errors[-1] <= 1.25e-3 over CASES): 2e-2 is a 16x margin. The rate is the ratio check,
+    # measured 10.0-10.8 per decade against the (5, 20) bounds.
+    assert errors[-1] < 2e-2
     ratios = np.array(errors[:-1]) / np.array(errors[1:])
     assert np.all((ratios > 5) & (ratios < 20)), errors
 
@@ -188,10 +191,12 @@ def test_zeros_of_absolute_motion_are_the_subchain_below(make_random_chain) -> N
 def test_steady_state_in_gap_and_pass_band(case2: Chain) -> None:
     gap = steady_state(case2, 2.2, unit="Omega")
     assert gap.payload_ratio < 0.01
-    assert abs(gap.angles[-1] / gap.angles[0]) < 1e-3  # the wave dies along the chain
+    assert abs(gap.angles[-1] / gap.angles[0]) < 1e-3  # the wave dies (measured 6.2e-5)
     for Om in (0.6, 1.25, 3.05):  # the paper's pass-band points: a wave reaches the payload
         passband = steady_state(case2, Om, unit="Omega")
-        assert abs(passband.angles[-1] / passband.angles[0]) > 0.1
+        # measured 1.45, 1.38, 0.60 (the gap's ratio above: 6.2e-5): 0.05 is 12x below the
+        # smallest and 800x above the gap's
+        assert abs(passband.angles[-1] / passband.angles[0]) > 0.05
     # the field equals the frequency response of every mass
     r = case2.frequency_response([2.2], unit="Omega", output="position", masses="all")
     np.testing.assert_allclose(gap.positions, r.response[0], rtol=1e-12)
@@ -231,7 +236,14 @@ def test_isolation_bands_of_the_crane_and_case3(case3: Chain) -> None:
     r = c.frequency_response(np.linspace(0.5, 3.6, 4000), unit="Omega", output="acceleration")
     bands = r.isolation_bands(-40.0)
     assert [b.kind for b in bands] == ["truncation-split"] * 2
-    assert bands[0].high == pytest.approx(np.sqrt(1 + 1 / 0.2), rel=1e-3)
+    # The bands meet at the chain's own truncation mode (like with like: exact, up to the
+    # eigensolver's rounding) ...
+    split = c.modes().Omega[7]
+    assert bands[0].high == pytest.approx(split, rel=1e-12)
+    assert bands[1].low == pytest.approx(split, rel=1e-12)
+    # ... which is the lattice's sqrt(1 + 1/kappa) only as rho -> oo: 0.958/rho relative
+    # (measured at rho = 1e3, 1e4, 1e5), so 1e-2 is a 10x margin at rho = 1e3.
+    assert split == pytest.approx(np.sqrt(1 + 1 / 0.2), rel=1e-2)
     assert bands[0].to_dict()["kind"] == "truncation-split"
     with pytest.raises(ParameterError, match="^kind"):
         r.isolation_bands(kind="some")

@@ -168,7 +168,9 @@ def test_two_links_payload_1e15() -> None:
     r = c.frequency_response([w], output="angle", input="acceleration")
     ref = reference(c, w, dps=80)["angle"]["acceleration"][-1]
     np.testing.assert_allclose(r.response[0, 0], ref, rtol=1e-13)
-    assert abs(abs(ref) - 0.135916) < 1e-6  # the value the issue quotes (rad s^2/m)
+    # the value the issue quotes (rad s^2/m), to its 6 decimals (ref: 80 digits, 2.3e-7 from
+    # a rounding boundary)
+    assert round(float(abs(ref)), 6) == 0.135916
     assert worst_error(c, w, dps=80) < 1e-13
 
 
@@ -192,7 +194,10 @@ def test_damped_against_reference(damping: Damping, Om: float) -> None:
     """Case II, n = 41: in the pass band and deep in the gap (about -300 dB with local
     damping)."""
     c = Chain.from_ratios(41, mu=0.25, rho=1e3)
-    tol = 1e-9 if damping.zeta else 1e-11  # modal: the modal sum cancels in the gap
+    # modal: the modal sum cancels in the gap and above the top band (pendula.frequency.frf
+    # documents 4e-10 here; measured 2.8e-10 at Om = 3.5, 6.9e-11 at 2.0): 3e-9 is a 10.7x
+    # margin. Local damping: measured <= 2.6e-13 (DAMPINGS[:-1], every Om) against 1e-11.
+    tol = 3e-9 if damping.zeta else 1e-11
     assert worst_error(c, Om * c.omega0, damping, dps=80) < tol
 
 
@@ -273,6 +278,9 @@ def test_drag_keeps_the_gap_modal_fills_it(case2: Chain) -> None:
     def level(d: Damping | None) -> float:
         return float(case2.frequency_response([w], output="acceleration", damping=d).db[0, 0])
 
+    # Classification thresholds on exact levels, not tolerances: the levels agree with an
+    # 80-digit reference to ~1e-10 relative (test_damped_against_reference), ~1e-9 dB, and
+    # measured drag -0.14, joint +13.7, modal +73.7, alpha +97.8 dB lie >= 6 dB from 20 dB.
     base = level(None)
     assert abs(level(Damping.air_drag(2 * zeta * case2.point_masses * w)) - base) < 20
     assert (
