@@ -20,15 +20,23 @@ REFERENCE = [
 
 @pytest.mark.parametrize(("params", "first", "expected", "gap"), REFERENCE)
 def test_reference_poles(params: dict, first: int, expected: list, gap) -> None:  # type: ignore[no-untyped-def]
+    params = dict(params)  # the table is shared by every run
     n = params.pop("n")
     chain = Chain.from_ratios(n, **params)
     Om = chain.modes().Omega
+    # The reference numbers are printed to 3 decimals: the computed ones rounded the same way
+    # (like with like; every one lies >= 1e-4 from a rounding boundary, 1e10 times the
+    # eigenvalues' rounding error).
     if gap is None:  # case I: first poles 0.010, 0.314, 0.620 and the top 1.981
-        np.testing.assert_allclose(Om[[0, 1, 2, -1]], [0.010, 0.314, 0.620, 1.981], atol=6e-4)
-        theta = np.arange(n) * np.pi / n
-        np.testing.assert_allclose(Om, 2 * np.sin(theta / 2), atol=0.02)
+        assert [round(float(x), 3) for x in Om[[0, 1, 2, -1]]] == [0.010, 0.314, 0.620, 1.981]
+        # rho -> oo limits, each reached like 1/rho: the payload's slow swing 1/sqrt(n rho)
+        # (measured 8.2e-4 relative at rho = 1e3) and the fixed-end lattice 2 sin(i pi / 2n)
+        # (3.7e-3): 1e-2 and 4e-2 are >= 10x margins.
+        np.testing.assert_allclose(Om[0], 1 / np.sqrt(n * params["rho"]), rtol=1e-2)
+        theta = np.arange(1, n) * np.pi / n
+        np.testing.assert_allclose(Om[1:], 2 * np.sin(theta / 2), rtol=4e-2)
     else:
-        np.testing.assert_allclose(Om[first : first + 2], expected, atol=6e-4)
+        assert [round(float(x), 3) for x in Om[first : first + 2]] == expected
         lo, hi = gap
         assert Om[first] < hi and Om[first + 1] > lo
         assert not np.any((Om > Om[first] + 1e-9) & (Om < Om[first + 1] - 1e-9))
@@ -39,7 +47,14 @@ def test_hanging_chain_bessel_limit() -> None:
     chain = Chain.uniform(n, mass=1.0 / n, length=L / n)
     w = chain.modes(k=3).omega
     expected = jn_zeros(0, 3) / 2 * np.sqrt(chain.g / L)
-    np.testing.assert_allclose(w, expected, rtol=5e-3)
+    # The beads' discretisation error is first order, -0.25 / n relative (measured -6.24e-4,
+    # -3.12e-4, -1.56e-4 at n = 400, 800, 1600): 7e-3 is an 11x margin; halving the links
+    # halves it (ratio measured within 4.3e-3 of 2, checked to 5e-2), and one Richardson step
+    # leaves O(1/n^2), measured <= 2.7e-6 relative (checked to 3e-5).
+    np.testing.assert_allclose(w, expected, rtol=7e-3)
+    fine = Chain.uniform(2 * n, mass=0.5 / n, length=L / (2 * n)).modes(k=3).omega
+    np.testing.assert_allclose((w - expected) / (fine - expected), 2.0, rtol=5e-2)
+    np.testing.assert_allclose(2 * fine - w, expected, rtol=3e-5)
 
 
 def test_against_dense_generalized_eigenproblem(make_random_chain) -> None:  # type: ignore[no-untyped-def]
@@ -129,7 +144,10 @@ def test_long_chain_shapes_orthonormal_and_solve_the_string(chain: Chain) -> Non
     md = chain.modes(shapes=True)
     np.testing.assert_array_equal(md.omega, chain.modes().omega)
     y = md.offsets * np.sqrt(chain.point_masses)
-    assert np.max(np.abs(y @ y.T - np.eye(chain.n))) < 1e-12
+    # orthogonality of shapes computed one by one is O(n eps) (as for LAPACK's MRRR): measured
+    # <= 0.91 n eps over these chains (2.0e-13 on "random"), so 10 n eps is an 11x margin
+    eps = np.finfo(float).eps
+    assert np.max(np.abs(y @ y.T - np.eye(chain.n))) < 10 * chain.n * eps
     # normwise residual of the scaled string, m^-1/2 K_u m^-1/2 y = omega^2 y
     d, e = chain.linear().symmetric_tridiagonal
     Ty = d * y
@@ -137,7 +155,7 @@ def test_long_chain_shapes_orthonormal_and_solve_the_string(chain: Chain) -> Non
     Ty[:, 1:] += e * y[:, :-1]
     norm = np.abs(d).max() + 2 * np.abs(e).max()
     res = np.linalg.norm(Ty - md.omega[:, None] ** 2 * y, axis=1)
-    assert np.max(res) < 1e-13 * norm
+    assert np.max(res) < 1e-13 * norm  # measured <= 12 eps ||T|| (case2): 37x
     # a subset: the same vectors as in the full set
     part = chain.modes(k=10, shapes=True)
     np.testing.assert_allclose(part.offsets, md.offsets[:10], rtol=0, atol=1e-9)
