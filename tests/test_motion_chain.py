@@ -85,8 +85,10 @@ def test_example_rigging_moves(rigging: Chain) -> None:
     assert np.all(res.percent()[1:] < 1.0)
     assert np.all(res.percent("linear")[1:] < 1.0)
     assert np.all(res.percent("nonlinear")[1:] < 5.0)
-    # the modal sum and the simulation agree on the unshaped move
-    assert res.residual_simulated[0] == pytest.approx(res.payload_residual[0], rel=2e-3)
+    # the modal sum and the simulation agree on the unshaped move: plan_moves simulates at
+    # simulate's default phase_error 1e-3 (about 0.1 % of the response, no cancellation
+    # here); measured 4.8e-4, so 1e-2 is 10x the documented and 21x the measured error
+    assert res.residual_simulated[0] == pytest.approx(res.payload_residual[0], rel=1e-2)
     # the optimal move is faster than the shaped ones, slower than the unshaped
     assert res.durations[0] < res.durations[3] < res.durations[1] < res.durations[2]
     ds = res.to_xarray()
@@ -146,8 +148,11 @@ def test_payload_sensitivity(rigging: Chain) -> None:
     c = rigging.with_(payload=200.0)
     mv = s.apply(BASE)
     t = np.linspace(0, mv.duration + 8, 4001)
-    u = c.simulate(t, mv, phase_error=1e-5).offsets[:, -1]
-    assert np.abs(u[t >= mv.duration]).max() == pytest.approx(sens.shaped[-1], rel=0.02)
+    # ZVD leaves ~1e-5 m of a 2 m move: Newmark's error on the move shows magnified in it
+    # (measured +0.71, -2.2, +0.53 % at phase_error 1e-5, 1e-6, 1e-7; rel=0.02 held by luck).
+    # DOP853 at rtol 1e-10: measured 1.3e-6 (3.6e-6 at rtol 1e-12), so 5e-5 is a 14x margin.
+    u = c.simulate(t, mv, method="dop853", rtol=1e-10, atol=1e-14).offsets[:, -1]
+    assert np.abs(u[t >= mv.duration]).max() == pytest.approx(sens.shaped[-1], rel=5e-5)
     assert sens.ratio.max() < 0.05  # ZVD stays below 5 % over 50..200 kg
     import matplotlib.pyplot as plt
 
@@ -165,6 +170,7 @@ def test_joystick_record_from_csv(rigging: Chain, tmp_path: Path) -> None:
     rec = Sampled.from_csv(path)
     s = Shaper.for_chain(rigging, "zvd", excitation=rec)
     res = compare_moves(rigging, {"record": rec, "shaped": s.apply(rec)})
+    # a requirement (< 1 %), not a tolerance: measured 0.156 % (modal sum and simulation)
     assert res.percent()[1] < 1.0
     assert res.percent("linear")[1] < 1.0
     assert res.position[1, -1] == pytest.approx(pos[-1], abs=1e-9)

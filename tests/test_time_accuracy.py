@@ -126,15 +126,23 @@ def test_newmark_phase_error_single_pendulum_closed_form() -> None:
     old = chain.simulate(t, phi0=0.01, substeps=1)
     lag = w * t[-1] * 0.3**2 / 12
     assert lag == pytest.approx(0.975, rel=1e-2)
-    assert _err(old.angles[:, 0], ref) > 0.8  # the old default
-    assert old.info["phase_error"] == pytest.approx(lag, rel=2e-2)
+    # Newmark (trapezoidal) keeps this undamped pendulum's amplitude and lags its phase by
+    # delta(t), growing to info["phase_error"] at the end, so the error is at most
+    # 0.01 * 2 sin(delta / 2) <= 0.01 * delta: a theorem, not a tolerance (measured 0.98 of
+    # it, the samples missing the worst phase, on every run below).
+    assert _err(old.angles[:, 0], ref) > 0.8  # the old default: 2 sin(0.961 / 2) = 0.925
+    # the reported lag is the exact one, sum of w h - 2 arctan(w h / 2) (`lag` above is its
+    # cubic approximation, 1.3 % larger here)
+    h = 0.3 / w
+    exact_lag = (t.size - 1) * (w * h - 2 * np.arctan(w * h / 2))
+    assert old.info["phase_error"] == pytest.approx(exact_lag, rel=1e-12)
     new = chain.simulate(t, phi0=0.01)
     assert new.info["substeps"] > 20
-    assert new.info["phase_error"] <= 1e-3
-    assert _err(new.angles[:, 0], ref) < 1.2e-3
+    assert new.info["phase_error"] <= 1e-3  # the substeps are chosen for it
+    assert _err(new.angles[:, 0], ref) <= new.info["phase_error"]
     for bound in (1e-5, 1e-7):  # second order down to round-off (acceleration form)
         tight = chain.simulate(t, phi0=0.01, phase_error=bound)
-        assert _err(tight.angles[:, 0], ref) < 1.2 * bound
+        assert _err(tight.angles[:, 0], ref) <= tight.info["phase_error"] <= bound
 
 
 @pytest.mark.parametrize("damped", [False, True])
@@ -149,8 +157,11 @@ def test_newmark_against_exact_modal_solution(damped: bool) -> None:
     old = _err(chain.simulate(t, exc, damping=d, substeps=1).angles, ref)
     sim = chain.simulate(t, exc, damping=d)
     new = _err(sim.angles, ref)
-    assert old > 0.04
-    assert new < sim.info["phase_error"] <= 1e-3
+    assert old > 0.04  # one step per output: measured 0.30 undamped, 0.041 damped
+    # The predicted phase error bounds each mode's lag, not the sum of several modes' errors
+    # (no theorem here, unlike the single pendulum): measured 0.73 (undamped) and 0.10
+    # (damped) of it, so 10x the prediction; the prediction itself is <= 1e-3 by construction.
+    assert new < 10 * sim.info["phase_error"] and sim.info["phase_error"] <= 1e-3
     assert (
         _err(chain.simulate(t, exc, damping=d, method="dop853", rtol=1e-11, atol=1e-15).angles, ref)
         < 1e-8
@@ -260,8 +271,10 @@ def test_nonlinear_drag_small_amplitude_is_linear() -> None:
 @pytest.mark.parametrize("method", ["dop853", "rk4"])
 def test_energy_decays_monotonically_with_drag(method: str) -> None:
     chain = Chain([1.0, 0.5, 0.8], [0.5, 0.4, 0.3])
-    t = np.linspace(0, 10, 1001)
-    kw = {"rtol": 1e-11, "atol": 1e-13} if method == "dop853" else {"substeps": 20}
+    # 4001 outputs (RK4's step unchanged): the trapezoid rule below errs by O(dt^2), measured
+    # 1.48e-4 of the excess at 1001 outputs (0.74 of the bound), 9.1e-6 at 4001 (22x margin)
+    t = np.linspace(0, 10, 4001)
+    kw = {"rtol": 1e-11, "atol": 1e-13} if method == "dop853" else {"substeps": 5}
     sim = chain.simulate(
         t, nonlinear=True, phi0=[1.0, -0.5, 0.8], method=method, damping=Damping.air_drag(0.2), **kw
     )
