@@ -74,7 +74,12 @@ def parse(text: str) -> Parsed:
     return p
 
 
-def close(cell: str, value: float, rel: float = 6e-6) -> bool:
+def close(cell: str, value: float, rel: float | None = None) -> bool:
+    """The cell shows ``value``: by default to the 6 significant digits the tables print
+    (like with like: the value rounded the same way, not a tolerance spanning the rounding);
+    with ``rel``, a value the test recomputes its own way."""
+    if rel is None:
+        return cell == f"{float(value):.6g}"
     return bool(np.isclose(float(cell), value, rtol=rel, atol=0.0))
 
 
@@ -169,8 +174,8 @@ def test_frequency_response(masses: str) -> None:
     # the gap (held in rad/s) shown in the response's unit, and shaded on the curve
     gap_rows = p.table_with("gap from (Omega)")[1:]
     want = [(lo / chain.omega0, hi / chain.omega0) for lo, hi in chain.band_gaps()]
-    got = [float(c) for r in gap_rows for c in r]
-    assert got == pytest.approx([x for g in want for x in g], rel=6e-6)
+    got = [c for r in gap_rows for c in r]
+    assert got == [f"{x:.6g}" for g in want for x in g]
     shaded = [a for tag, a in p.svg if tag == "rect" and a.get("fill") == "#ddd"]
     assert len(shaded) == len(want)
     (line,) = [a for tag, a in p.svg if tag == "polyline"]
