@@ -136,7 +136,10 @@ def test_excitations_are_consistent(exc) -> None:  # type: ignore[no-untyped-def
     t = np.linspace(0, 4, 40001)
     x, xd, xdd = exc.position(t), exc.velocity(t), exc.acceleration(t)
     dt = t[1] - t[0]
-    np.testing.assert_allclose(np.gradient(x, dt), xd, atol=2e-3 * max(np.abs(xd).max(), 1e-9))
+    # second-order differences at the ends too: the default first-order ones err by
+    # dt / 2 |x''| there (6.7e-5 for Harmonic, 0.2 of the bound, the largest error measured)
+    xd_num = np.gradient(x, dt, edge_order=2)
+    np.testing.assert_allclose(xd_num, xd, atol=2e-3 * max(np.abs(xd).max(), 1e-9))
     err = np.abs(np.gradient(xd, dt) - xdd)
     jumps = np.abs(np.diff(xdd, prepend=xdd[0])) > 1e-3 * np.abs(xdd).max() * 50
     jumps = np.convolve(jumps, np.ones(5), mode="same") > 0  # piecewise-constant profiles
@@ -161,6 +164,9 @@ def test_sampled_excitation(tmp_path) -> None:  # type: ignore[no-untyped-def]
     p = tmp_path / "cart.csv"
     np.savetxt(p, np.c_[t, ref.acceleration(t)], delimiter=",", header="t,a", comments="")
     sa = Sampled.from_csv(p, kind="acceleration")
+    # Velocity by the trapezoid rule on the samples, then linear interpolation: errors at most
+    # dt^2 / 12 * 2 max|a'| + dt^2 / 8 * max|a'| = 1.8e-4 (dt = 5e-3, max|a'| = 0.1 (2 pi)^3;
+    # measured 1.68e-4): 5e-4 holds by that derivation (2.8x over the worst case).
     np.testing.assert_allclose(sa.velocity(tt), ref.velocity(tt) - ref.velocity(0.0), atol=5e-4)
     with pytest.raises(ParameterError, match="^t"):
         Sampled([0, 1, 1, 2], [0, 0, 0, 0])
@@ -171,8 +177,19 @@ def test_crane_move_payload_sway(make_random_chain) -> None:  # type: ignore[no-
     move = PointToPoint(distance=3.0, v_max=1.0, a_max=0.5)
     t = np.linspace(0, move.duration + 5, 3001)
     sim = chain.simulate(t, move, nonlinear=True)
-    assert sim.positions[-1, -1] == pytest.approx(3.0, abs=0.2)  # the payload arrived
-    assert np.abs(sim.angles).max() < 0.2
+    # The payload arrived: the cart stops at 3 m and the payload swings about it (+-0.108 m,
+    # which abs=0.2 on the last sample spanned at 0.46): the centre of its swing after the
+    # move is the target, measured 1.6e-5 m off (60x below 1e-3).
+    assert sim.cart_position[-1] == pytest.approx(3.0, abs=1e-12)
+    x = sim.positions[t >= move.duration, -1]
+    assert (x.max() + x.min()) / 2 == pytest.approx(3.0, abs=1e-3)
+    # A step a in acceleration tilts a pendulum to at most 2 a / g = 0.102 rad; this chain's
+    # links reach 0.1048 (measured): the bound says "of the order of the step response".
+    assert np.abs(sim.angles).max() < 4 * move.a_max / chain.g
+    # ... and at that amplitude the motion is linear: the linear model's largest angle
+    # differs by 8.5e-4 relative (measured; 1e-2 is a 12x margin)
+    lin = chain.simulate(t, move, method="dop853", rtol=1e-10, atol=1e-13)
+    assert np.abs(sim.angles).max() == pytest.approx(np.abs(lin.angles).max(), rel=1e-2)
 
 
 def test_rk4_step_too_large_is_refused() -> None:
