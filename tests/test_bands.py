@@ -207,11 +207,18 @@ def test_gap_maps_and_pole_evolution() -> None:
     gr = gap_map("rho", [10.0, 1e3, 1e6], n=20, mu=0.25)
     width = (gr.upper[:, 0] - gr.lower[:, 0]) / gr.omega0
     assert width[0] < 0.9 * width[-1]  # a light payload narrows the gap
+    # The heavy end of the map is that chain's own gap (like with like, exact) ...
+    heavy = finite_gaps(Chain.from_ratios(20, mu=0.25, rho=1e6))
     np.testing.assert_allclose(
         [gr.lower[-1, 0] / gr.omega0, gr.upper[-1, 0] / gr.omega0],
-        [np.sqrt(2), 2 * np.sqrt(2)],
-        rtol=2e-2,
+        np.array(heavy.edges[0]) / heavy.omega0,
+        rtol=1e-12,
     )
+    # ... near the lattice's sqrt(2), 2 sqrt(2) up to the finite chain: measured 3.2e-6 (the
+    # payload, ~n / rho) and 4.0e-3 (20 links; 1.0e-3, 2.7e-4 at 40, 80: O(1/n^2)) relative,
+    # so 5e-5 and 5e-2 are >= 12x margins
+    assert gr.lower[-1, 0] / gr.omega0 == pytest.approx(np.sqrt(2), rel=5e-5)
+    assert gr.upper[-1, 0] / gr.omega0 == pytest.approx(2 * np.sqrt(2), rel=5e-2)
     gc = gap_map("cells", [5, 20, 80], mu=0.25, rho=1e8)
     assert np.all(np.diff(gc.lower[:, 0]) > 0)  # edges approach sqrt(2) from below
     assert gc.lower[-1, 0] / gc.omega0 == pytest.approx(np.sqrt(2), rel=1e-3)
