@@ -111,7 +111,9 @@ def test_spherical_mass_matrix_and_forward_dynamics(rng, n: int) -> None:
         rates[0::2], rates[1::2] = da, db
         v = jac @ rates
         qdd_c, m_pin = pc.constrained_accelerations(cmodel, cdata, q, v, acc, vel, G)
-        assert _rel(jac.T @ m_pin @ jac, spherical_mass_matrix(b, m, ell, al, be)) < 1e-10
+        # rounding of the 2n x 2n product J^T M J: measured 1.38e-11 at 50 links (the largest;
+        # 0.138 of the old 1e-10), so 2e-10 is a 14x margin
+        assert _rel(jac.T @ m_pin @ jac, spherical_mass_matrix(b, m, ell, al, be)) < 2e-10
         aba = pc.gravity_aba(model, data, q, v, acc, G)
         # the dense solve of the constrained form loses cond(M) eps (ABA does not)
         assert _rel(qdd_c, aba) < 1e-14 * np.linalg.cond(m_pin)
@@ -169,8 +171,10 @@ def test_linearised_frequencies(rng, n: int) -> None:
     assert _rel(ours3, _pin_frequencies(model3, np.kron(d, np.eye(2)))) < 1e-10
     assert _rel(ours3, _pin_frequencies(model3)) < 1e-9
     assert _rel(ours3, np.repeat(ours, 2)) < 1e-12  # every planar mode twice (x and y)
-    # the O(n) kernels linearise to -M^-1 K (odd in the angles: the error is O(eps^2))
-    eps, x = 1e-6, rng.uniform(-1, 1, n)
+    # the O(n) kernels linearise to -M^-1 K (odd in the angles: the error is O(eps^2), measured
+    # 4.3e-10 at eps = 1e-6 for 50 links, 0.43 of the bound; at 1e-8, 4.3e-14 plus rounding,
+    # <= 5e-14 in all: a 2e4 margin)
+    eps, x = 1e-8, rng.uniform(-1, 1, n)
     lin = -np.linalg.solve(planar_mass_matrix(b, m, ell, z), kd * x)
     acc = _rigid_jit.rhs_alloc(eps * x, z, 0.0, 0.0, mu, ms, inertia, ell, G, z, z) / eps
     assert _rel(acc, lin) < 1e-9
