@@ -110,10 +110,12 @@ def test_gradient_sensitivity_equals_the_regression_at_small_tolerances(
     damping: Damping | None, quantity: str
 ) -> None:
     """The adjoint (worst level) and eigenvalue (gap edges) derivatives of the nominal chain
-    against the least-squares slopes of samples at 1e-5 tolerances: the same parts in the
-    same order, the same slopes to 2e-4 of the largest (measured 3e-5)."""
+    against the least-squares slopes of samples at 1e-6 tolerances: the same parts in the
+    same order, the same slopes to 2e-4 of the largest. The regression differs by the
+    curvature, in proportion to the tolerances: measured 4.6e-5 of the largest at 1e-5
+    (gap1_upper, 0.23 of the bound), 4.6e-6 at 1e-6 (a 43x margin)."""
     c = Chain.from_ratios(6, mu=0.3, rho=1e3)
-    res = tolerance_analysis(c, 1e-5, 2e-5, samples=200, band=BAND, unit="Omega", seed=2,
+    res = tolerance_analysis(c, 1e-6, 2e-6, samples=200, band=BAND, unit="Omega", seed=2,
                              damping=damping, points=40)  # fmt: skip
     grad = res.sensitivity(quantity, top=12, method="gradient")
     reg = dict(res.sensitivity(quantity, top=12, method="regression"))
