@@ -33,8 +33,10 @@ def test_readme_tour_runs(tmp_path) -> None:  # type: ignore[no-untyped-def]
         "\nassert chain.sturm_count(2.0, unit='Omega') == 8"
         "\nb = frf.isolation_bands(threshold_db=-40)"
         "\nassert [x.kind for x in b] == ['bragg'], b"
-        "\nassert abs(b[0].low - 1.409) < 1e-3 and abs(b[0].high - 2.838) < 1e-3, b"
-        "\nassert abs(burst.f0 - 34.7) < 0.05, burst.f0"
+        # the README's numbers are rounded (3 decimals, 1): the computed ones rounded the same
+        # way (1.408913, 2.838082, 34.6799: >= 4e-4, 0.03 from a rounding boundary)
+        "\nassert [round(b[0].low, 3), round(b[0].high, 3)] == [1.409, 2.838], b"
+        "\nassert round(burst.f0, 1) == 34.7, burst.f0"
         "\nimport pathlib; assert pathlib.Path('swing.gif').stat().st_size > 0"
     )
     script = "import matplotlib\nmatplotlib.use('Agg')\n" + tour + checks
