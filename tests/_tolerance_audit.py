@@ -13,8 +13,9 @@ file:line of the call, the observed error and allowed tolerance at the worst ele
 ratio (observed / allowed; 0 when equal, inf when the bound is 0 and the values differ).
 
 With ``-o enable_assertion_pass_hook=true`` it also records plain ``assert a < b`` comparisons
-(``<``, ``<=``, ``>``, ``>=`` between two floats, from pytest's explanation of the passing
-assertion): ratio ``a / b`` for ``<``, ``b / a`` for ``>`` (1 at the edge of the bound). That
+(``<``, ``<=``, ``>``, ``>=`` between two floats or arithmetic of floats such as
+``1e-13 * norm``, from pytest's explanation of the passing assertion; not chained or ``and``
+comparisons): ratio ``a / b`` for ``<``, ``b / a`` for ``>`` (1 at the edge of the bound). That
 flag changes how pytest rewrites test modules, so run it with a fresh ``PYTHONPYCACHEPREFIX``.
 
 Records are merged per (node id, location, kind), keeping the call count and the worst ratio,
@@ -206,17 +207,45 @@ def install() -> None:
 # ------------------------------------------------------------------------------- pytest hooks
 _NUM = r"(?:np\.float\d+\()?([-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?|inf|nan)\)?"
 _COMPARE = re.compile(rf"^{_NUM} (<=|<|>=|>) {_NUM}$")
+_SIDE = r"([-+*/() .\deEinfa]+?|np\.float\d+\([^()]*\))"
+_EXPR_COMPARE = re.compile(rf"^{_SIDE} (<=|<|>=|>) {_SIDE}$")
+
+
+def _arith(text: str) -> float:
+    """The value of an arithmetic expression of numbers (``(0.05 * 2.2e-16) * 3.0``)."""
+    import ast
+
+    text = re.sub(r"np\.float\d+\(([^()]*)\)", r"\1", text)
+    node = ast.parse(text.strip(), mode="eval").body
+
+    def ev(n: ast.AST) -> float:
+        if isinstance(n, ast.Constant) and isinstance(n.value, int | float):
+            return float(n.value)
+        if isinstance(n, ast.UnaryOp) and isinstance(n.op, ast.USub | ast.UAdd):
+            v = ev(n.operand)
+            return -v if isinstance(n.op, ast.USub) else v
+        if isinstance(n, ast.BinOp):
+            a, b = ev(n.left), ev(n.right)
+            ops = {ast.Add: a + b, ast.Sub: a - b, ast.Mult: a * b}
+            if type(n.op) in ops:
+                return ops[type(n.op)]
+            if isinstance(n.op, ast.Div):
+                return a / b
+        raise ValueError(text)
+
+    return ev(node)
 
 
 def pytest_assertion_pass(item: Any, lineno: int, orig: str, expl: str) -> None:
     try:
-        m = _COMPARE.match(expl.splitlines()[0].strip())
+        line = expl.splitlines()[0].strip()
+        m = _COMPARE.match(line) or _EXPR_COMPARE.match(line)
         if m is None:
             return
         left, op, right = m.group(1), m.group(2), m.group(3)
         if not any(c in s for s in (left, right) for c in ".eEn"):  # two integers: a count
             return
-        a, b = float(left), float(right)
+        a, b = _arith(left), _arith(right)
         if op.startswith(">"):
             a, b = b, a
         if a < 0 or b < 0:
