@@ -44,8 +44,10 @@ def test_band_edge_against_fft(exc: Any, t_end: float, dt: float, level: float) 
     if truth > 0.4 / dt:  # beyond what the sampling resolves: only an upper check
         assert edge > 0.4 / dt
         return
+    # Bounds on a prediction, not tolerances on an error (measured over CASES): edge / truth
+    # 0.999-1.79, and the spectrum above the edge at most 1.04 x level (ToneBurst, 20 cycles;
+    # the envelopes are bounds only up to that), so 2.5 x level is a 2.4x margin in level.
     assert 0.85 * truth <= edge <= 2.0 * truth
-    # beyond the edge the spectrum is at most a little above the level (envelope slack)
     assert measured_edge(exc, 2.5 * level, t_end, dt) <= edge
 
 
