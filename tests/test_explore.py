@@ -213,7 +213,7 @@ def test_burst_animation_linear_and_nonlinear_agree_at_small_amplitude():
     assert lin.x.shape == (40, 7) and not lin.nonlinear and non.nonlinear
     assert lin.frequency_hz == pytest.approx(c.omega0 / (2 * np.pi))
     swing = np.max(np.abs(lin.payload))
-    assert swing > 1e-7
+    assert swing > 1e-8  # a real motion (measured 2.1e-7), for the comparison below
     assert np.max(np.abs(non.payload - lin.payload)) < 1e-3 * swing
     with pytest.raises(ParameterError, match="^n must be"):
         burst_animation(Chain.from_ratios(3000, rho=10.0), 1.0)

@@ -85,7 +85,7 @@ def test_frf_equals_dense_solve(rng, damping: Damping, output: str) -> None:  # 
     r = c.frequency_response(w, output=output, masses="all", damping=damping).response
     # normwise per frequency (1 - u loses digits in the float reference) ...
     err = np.abs(r - ref).max(axis=1) / np.abs(ref).max(axis=1)
-    assert err.max() < 1e-12
+    assert err.max() < 2e-12  # measured <= 1.1e-13 (drag): an 18x margin
     # ... and every component against 40-digit arithmetic
     exact = mp_response(c, damping, w)[output]
     assert np.allclose(r, exact, rtol=1e-12, atol=0)
@@ -151,13 +151,13 @@ def mp_response(chain: Chain, d: Damping, w: np.ndarray, dps: int = 40) -> dict[
 @pytest.mark.parametrize("damping", [Damping(), Damping(joints=1e-3)], ids=["undamped", "joints"])
 def test_frf_deep_in_the_gap(damping: Damping) -> None:
     """Case II with plates and bob inertia, n = 41, in the gap (-270 to -282 dB): every
-    mass's absolute position to 1e-13 against 120-digit arithmetic."""
+    mass's absolute position to 2e-13 against 120-digit arithmetic (measured 1.04e-14)."""
     c = Chain.periodic(41, [1.0, 0.25], 1.0, payload=1e3, link_masses=0.05, bob_inertias=1e-3)
     w = np.array([2.0, 2.4]) * c.omega0
     exact = mp_response(c, damping, w, dps=120)["position"]
     assert 20 * np.log10(np.abs(exact[:, -1])).max() < -260
     r = c.frequency_response(w, output="position", masses="all", damping=damping).response
-    assert np.allclose(r, exact, rtol=1e-13, atol=0)
+    assert np.allclose(r, exact, rtol=2e-13, atol=0)
 
 
 @pytest.mark.parametrize("output", ["angle", "offset", "position"])

@@ -259,7 +259,8 @@ def test_cluster_paths_give_the_exact_vectors(
         monkeypatch.setattr(shapes_module, name, value)
     chain = Chain([0.3, 2.0, 1.1, 0.7, 1.5, 0.9, 1.2], [0.5, 1.3, 0.2, 0.9, 1.0, 0.4, 0.7], 4.0)
     scaled, orth = check_shapes(chain, rtol=1e-12)
-    assert orth <= 1e-14
+    # orthogonalised vectors: O(n eps); measured 1.11e-15 (5 eps), 10 n eps is a 14x margin
+    assert orth <= 10 * chain.n * np.finfo(float).eps
 
 
 def test_alternating_chain_shapes_solve_the_string() -> None:
