@@ -3,9 +3,11 @@ exact transforms of the cart motions."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
-from scipy.integrate import quad, solve_ivp
+from scipy.integrate import IntegrationWarning, quad, solve_ivp
 
 from pendula.core.errors import ParameterError
 from pendula.motion import PiecewiseAcceleration, Shaper, acceleration_transform
@@ -177,9 +179,16 @@ def _quad_transform(exc, p: complex, t_end: float) -> complex:  # type: ignore[n
         val = exc.acceleration(np.array([t]))[0] * np.exp(-p * t)
         return float(val.real if part == 0 else val.imag)
 
+    # quad's default 1.5e-8 per panel made the reference the larger error (7.9e-8 on the
+    # shaped move's 12 acceleration steps); at these tolerances it warns of round-off where a
+    # step falls inside a panel, and the comparison below measures what it reaches
     brk = np.linspace(0, t_end, 400)
-    re = sum(quad(f, a, b, args=(0,), limit=200)[0] for a, b in zip(brk[:-1], brk[1:], strict=True))
-    im = sum(quad(f, a, b, args=(1,), limit=200)[0] for a, b in zip(brk[:-1], brk[1:], strict=True))
+    kw = {"limit": 200, "epsabs": 1e-14, "epsrel": 1e-13}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IntegrationWarning)
+        pairs = list(zip(brk[:-1], brk[1:], strict=True))
+        re = sum(quad(f, a, b, args=(0,), **kw)[0] for a, b in pairs)
+        im = sum(quad(f, a, b, args=(1,), **kw)[0] for a, b in pairs)
     return complex(re, im)
 
 
@@ -206,7 +215,9 @@ def test_acceleration_transform_against_quadrature(name: str) -> None:
     for p in (1.3j, 0.1 + 2.0j, -0.05 + 0.7j):
         expected = _quad_transform(exc, p, end + 0.5)
         got = complex(acceleration_transform(exc, p))  # type: ignore[arg-type]
-        assert abs(got - expected) < 1e-7 * max(1.0, abs(expected)), (p, got, expected)
+        # measured <= 8.2e-10 (triangular: the quadrature's own error, the closed form agrees
+        # with 40 digits to 1e-16), 8.2e-13 for the others: 1e-8 is a 12x margin
+        assert abs(got - expected) < 1e-8 * max(1.0, abs(expected)), (p, got, expected)
 
 
 def test_shaped_move_kinematics() -> None:
