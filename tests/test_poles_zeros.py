@@ -115,7 +115,10 @@ def test_experiment_chain_zero_counts_and_theorems(experiment: Chain) -> None:
             rel = _offset_mp(experiment, float(w.real), i) / _offset_mp(
                 experiment, float(w.real) * (1 + h), i
             )
-            assert h * rel < 1e-10  # |u(w)| / |u(w (1 + h))| ~ |dw / w| / h
+            # |u(w)| / |u(w (1 + h))| ~ |dw / w| / h, so h * rel is the zero's relative
+            # error: measured 4.55e-11 (mass 19), 0.455 of the bound. Not loosened: the offset
+            # zeros' accuracy (2e5 eps) is reported as an open question (issue 20 audit).
+            assert h * rel < 1e-10
     assert n == 19
 
 
