@@ -312,4 +312,5 @@ def test_frequencies_to_full_relative_accuracy(trial: int) -> None:
             Ku[i, i + 1] = Ku[i + 1, i] = -k[i + 1]
     Li = mp.inverse(mp.cholesky(Mu))
     ref = np.sqrt(np.array(sorted(float(x) for x in mp.eigsy(Li * Ku * Li.T, eigvals_only=True))))
+    # the claim itself, a few ulps (the reference is exact, then rounded): measured 1 ulp
     assert np.allclose(c.modes().omega, ref, rtol=8 * np.finfo(float).eps, atol=0)
