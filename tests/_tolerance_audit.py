@@ -144,18 +144,21 @@ def _wrap_close(module: Any, name: str, kind: str) -> None:
                     )
             except Exception:
                 measured = None
-            result = original(*args, **kwargs)  # raises what it raises
-            if measured is not None:
-                try:
-                    res = None
-                    if kind == "np.allclose":
-                        res = bool(result)
-                    elif kind == "np.isclose":
-                        res = bool(__import__("numpy").all(result))
-                    _record(kind, measured[0], *measured[1], result=res)
-                except Exception:
-                    pass
-            return result
+            result: Any = None
+            try:
+                result = original(*args, **kwargs)  # raises what it raises
+                return result
+            finally:  # recorded also when assert_allclose fails
+                if measured is not None:
+                    try:
+                        res = None
+                        if result is not None and kind == "np.allclose":
+                            res = bool(result)
+                        elif result is not None and kind == "np.isclose":
+                            res = bool(__import__("numpy").all(result))
+                        _record(kind, measured[0], *measured[1], result=res)
+                    except Exception:
+                        pass
         finally:
             _state.busy = False
 
