@@ -210,8 +210,7 @@ def install() -> None:
 # ------------------------------------------------------------------------------- pytest hooks
 _NUM = r"(?:np\.float\d+\()?([-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?|inf|nan)\)?"
 _COMPARE = re.compile(rf"^{_NUM} (<=|<|>=|>) {_NUM}$")
-_SIDE = r"([-+*/() .\deEinfa]+?|np\.float\d+\([^()]*\))"
-_EXPR_COMPARE = re.compile(rf"^{_SIDE} (<=|<|>=|>) {_SIDE}$")
+_EXPR_COMPARE = re.compile(r"^([^<>=]+?) (<=|<|>=|>) ([^<>=]+)$")  # sides: see _arith
 
 
 def _arith(text: str) -> float:
@@ -239,6 +238,28 @@ def _arith(text: str) -> float:
     return ev(node)
 
 
+def _offset_form(left: str, op: str, right: str) -> tuple[float, float] | None:
+    """(|x - y| on the wrong side, tol) for ``x <= (y + tol)`` or ``x >= (y - tol)``."""
+    import ast
+
+    text = re.sub(r"np\.float\d+\(([^()]*)\)", r"\1", right).strip()
+    try:
+        node = ast.parse(text, mode="eval").body
+    except SyntaxError:
+        return None
+    want = ast.Add if op.startswith("<") else ast.Sub
+    if not (isinstance(node, ast.BinOp) and isinstance(node.op, want)):
+        return None
+    try:
+        x, y, tol = _arith(left), _arith(ast.unparse(node.left)), _arith(ast.unparse(node.right))
+    except Exception:
+        return None
+    if not tol > 0:
+        return None
+    err = x - y if op.startswith("<") else y - x  # positive: towards the bound
+    return max(err, 0.0), tol
+
+
 def pytest_assertion_pass(item: Any, lineno: int, orig: str, expl: str) -> None:
     try:
         line = expl.splitlines()[0].strip()
@@ -247,6 +268,12 @@ def pytest_assertion_pass(item: Any, lineno: int, orig: str, expl: str) -> None:
             return
         left, op, right = m.group(1), m.group(2), m.group(3)
         if not any(c in s for s in (left, right) for c in ".eEn"):  # two integers: a count
+            return
+        offset = _offset_form(left, op, right)
+        if offset is not None:  # x <= y + tol, x >= y - tol: the error x - y against tol
+            where = _location()
+            if where is not None:
+                _record("assert " + op + " offset", where, *offset)
             return
         a, b = _arith(left), _arith(right)
         if op.startswith(">"):
