@@ -145,7 +145,9 @@ def test_isolation_band_is_mode_free_and_inside_the_gap(case2):
     assert len(v.isolation) == 1
     b = v.isolation[0]
     assert b.kind == "bragg" and b.worst_db <= -60
-    assert np.sqrt(2) - 0.02 < b.low < b.high < np.sqrt(8) + 0.02
+    # inside this finite chain's own gap (its dense poles 7 and 8), not the lattice's sqrt(2),
+    # sqrt(8) (the upper edge lies 8.6e-3 beyond sqrt(8), which +-0.02 spanned at 0.43)
+    assert w[7] < b.low < b.high < w[8]
     assert not np.any((w > b.low) & (w < b.high))
 
 
