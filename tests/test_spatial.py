@@ -237,4 +237,7 @@ def test_rk4_top_frequency_estimate(rng, uniform: bool) -> None:
     k, m0 = gravity_stiffness(b, m, ell, G), planar_mass_matrix(b, m, ell, np.zeros(n))
     top = float(np.sqrt(eigh(np.diag(k), m0, eigvals_only=True)[-1]))
     est = top_frequency_rigid(*body_constants(b, m, ell), ell, G)
-    assert top * 1.04 < est < top * 1.06
+    # the estimate is 1.05 x a power iteration: compare the iteration with the top frequency
+    # (measured 2.5e-5 below it uniform, 6.3e-4 random; 1e-2 is a 16x margin, and 1.05
+    # covers it). The old bracket 1.04 < est / top < 1.06 said the same less directly.
+    assert est / 1.05 == pytest.approx(top, rel=1e-2)
