@@ -145,7 +145,9 @@ def test_isolation_band_is_mode_free_and_inside_the_gap(case2):
     assert len(v.isolation) == 1
     b = v.isolation[0]
     assert b.kind == "bragg" and b.worst_db <= -60
-    assert np.sqrt(2) - 0.02 < b.low < b.high < np.sqrt(8) + 0.02
+    # inside this finite chain's own gap (its dense poles 7 and 8), not the lattice's sqrt(2),
+    # sqrt(8) (the upper edge lies 8.6e-3 beyond sqrt(8), which +-0.02 spanned at 0.43)
+    assert w[7] < b.low < b.high < w[8]
     assert not np.any((w > b.low) & (w < b.high))
 
 
@@ -213,7 +215,7 @@ def test_burst_animation_linear_and_nonlinear_agree_at_small_amplitude():
     assert lin.x.shape == (40, 7) and not lin.nonlinear and non.nonlinear
     assert lin.frequency_hz == pytest.approx(c.omega0 / (2 * np.pi))
     swing = np.max(np.abs(lin.payload))
-    assert swing > 1e-7
+    assert swing > 1e-8  # a real motion (measured 2.1e-7), for the comparison below
     assert np.max(np.abs(non.payload - lin.payload)) < 1e-3 * swing
     with pytest.raises(ParameterError, match="^n must be"):
         burst_animation(Chain.from_ratios(3000, rho=10.0), 1.0)

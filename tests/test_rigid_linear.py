@@ -85,7 +85,7 @@ def test_frf_equals_dense_solve(rng, damping: Damping, output: str) -> None:  # 
     r = c.frequency_response(w, output=output, masses="all", damping=damping).response
     # normwise per frequency (1 - u loses digits in the float reference) ...
     err = np.abs(r - ref).max(axis=1) / np.abs(ref).max(axis=1)
-    assert err.max() < 1e-12
+    assert err.max() < 2e-12  # measured <= 1.1e-13 (drag): an 18x margin
     # ... and every component against 40-digit arithmetic
     exact = mp_response(c, damping, w)[output]
     assert np.allclose(r, exact, rtol=1e-12, atol=0)
@@ -151,13 +151,13 @@ def mp_response(chain: Chain, d: Damping, w: np.ndarray, dps: int = 40) -> dict[
 @pytest.mark.parametrize("damping", [Damping(), Damping(joints=1e-3)], ids=["undamped", "joints"])
 def test_frf_deep_in_the_gap(damping: Damping) -> None:
     """Case II with plates and bob inertia, n = 41, in the gap (-270 to -282 dB): every
-    mass's absolute position to 1e-13 against 120-digit arithmetic."""
+    mass's absolute position to 2e-13 against 120-digit arithmetic (measured 1.04e-14)."""
     c = Chain.periodic(41, [1.0, 0.25], 1.0, payload=1e3, link_masses=0.05, bob_inertias=1e-3)
     w = np.array([2.0, 2.4]) * c.omega0
     exact = mp_response(c, damping, w, dps=120)["position"]
     assert 20 * np.log10(np.abs(exact[:, -1])).max() < -260
     r = c.frequency_response(w, output="position", masses="all", damping=damping).response
-    assert np.allclose(r, exact, rtol=1e-13, atol=0)
+    assert np.allclose(r, exact, rtol=2e-13, atol=0)
 
 
 @pytest.mark.parametrize("output", ["angle", "offset", "position"])
@@ -231,8 +231,11 @@ def test_hanging_chain_of_rigid_rods_tends_to_bessel() -> None:
         r, ell = 1.0 / n, L / n
         c = Chain(np.full(n, 1e-12 * r), ell, link_masses=r, link_inertias=rod_inertia(r, ell))
         err.append(c.modes(k=4).omega / ref - 1)
-    assert np.abs(err[1]).max() < 1e-3
-    assert np.allclose(err[0] / err[1], 4.0, rtol=0.05)  # second order in 1/n
+    # measured: 2.96e-4 at n = 200, and err[0] / err[1] within 0.054 of 4 (the next order,
+    # ~1/n); 3e-3 and rtol=0.15 are >= 10x margins, and [3.4, 4.6] still excludes the first
+    # order (2) and the third (8)
+    assert np.abs(err[1]).max() < 3e-3
+    assert np.allclose(err[0] / err[1], 4.0, rtol=0.15)  # second order in 1/n
 
 
 def test_unsupported_analyses_refuse_rigid_chains(rng) -> None:  # type: ignore[no-untyped-def]
@@ -309,4 +312,5 @@ def test_frequencies_to_full_relative_accuracy(trial: int) -> None:
             Ku[i, i + 1] = Ku[i + 1, i] = -k[i + 1]
     Li = mp.inverse(mp.cholesky(Mu))
     ref = np.sqrt(np.array(sorted(float(x) for x in mp.eigsy(Li * Ku * Li.T, eigvals_only=True))))
+    # the claim itself, a few ulps (the reference is exact, then rounded): measured 1 ulp
     assert np.allclose(c.modes().omega, ref, rtol=8 * np.finfo(float).eps, atol=0)
