@@ -1,39 +1,41 @@
 """``design(spec)``: the chain that minimises the worst response over a band, under the
-spec's constraints.
+spec's constraints, as a pipeline of named stages (:mod:`pendula.design.stages`):
 
-1. A coarse grid of periodic chains (two-valued cells: one mass and length, then another,
-   repeated) at several numbers of links, each scaled into the bounds, evaluated at once
-   (batched O(n) solves) on the optimiser's grid, and its modes checked: the chains with
-   no mode in the band ("a gap over the band") rank first, by their worst level.
-2. From the best of them, SLSQP in log-parameters on the epigraph form (minimise ``t``,
-   ``t >= L(w_f)`` on the grid), with the exact adjoint gradients
-   (:mod:`pendula.design.gradients`), the total length and mass, and the gap edges (the
-   highest mode below the band and the lowest above stay outside it, widened by the spec's
-   ``margin``).
-3. Every candidate (the optimised chains and the seeds) is re-evaluated by the exact FRF of
-   :mod:`pendula.frequency` on a fine grid with the maximum refined, and checked against
-   every constraint; the best is the design. A graded design is therefore never worse than
-   the best periodic chain of the grid.
+1. **screen** -- a coarse grid of two-valued periodic chains at a few numbers of links
+   (the comparison "best periodic chain", and the nearest achievable band if nothing
+   isolates);
+2. **global search** (default) -- per number of links, adaptive differential evolution
+   over every chain within the bounds and totals, scored in batches by compiled O(n)
+   kernels with the exact undamped worst level at the band's edges
+   (:mod:`pendula.design.search`); ``search="local"`` starts from the grid's best instead;
+3. **polish** -- SLSQP from the best distinct candidates, in log-parameters on the
+   epigraph form with the exact adjoint gradients and the spec's damping
+   (:mod:`pendula.design.polish`);
+4. **verify** -- every candidate (polished or not) by the exact FRF of
+   :mod:`pendula.frequency` on a fine grid with the maximum refined, and every
+   constraint; the best is the design;
+5. **compare** -- the single pendulum, the uniform chain and the best periodic chain of
+   the same length and mass. A design that does not beat the single pendulum says so
+   (:attr:`Design.beats_single`, the first line of its summary).
 
-If no chain of the grid or of the optimisation has a mode-free interval over the band,
-:class:`DesignInfeasible` says so with the nearest achievable band.
+If no chain searched has a mode-free interval over the band, :class:`DesignInfeasible`
+says so with the nearest achievable band.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize
 
+from ..core import validate as v
 from ..core.errors import ParameterError, PendulaError
 from ..model.chain import Chain
-from .problem import Problem
-from .result import Comparison, Design
+from .result import Design, SearchEffort
 from .robust import Robustness, robust_phase
-from .seeds import coverage, free_interval, n_values, periodic_grid, project, snap
 from .spec import DesignSpec
 from .verify import constraint_report, frequency_margin, verify_worst
 
@@ -41,6 +43,8 @@ __all__ = ["design", "DesignInfeasible", "verify_worst", "constraint_report"]
 
 Arr = NDArray[Any]
 ProgressFn = Callable[[int, int], None]
+#: The search methods of :func:`design`.
+SEARCHES = ("global", "local")
 
 
 class DesignInfeasible(PendulaError):
@@ -55,76 +59,12 @@ class DesignInfeasible(PendulaError):
         self.chain = chain
 
 
-# ---------------------------------------------------------------------- one start
-def _run(
-    prob: Problem, z0: Arr, history: list[tuple[int, int, float, float]], start: int,
-    analytic: bool = True, maxiter: int = 150, fixed_masses: bool = False,
-    first: dict[str, Any] | None = None,
-) -> Arr:  # fmt: skip
-    k_below = prob.gap_index(z0)
-    cons = prob.constraints(k_below, analytic=analytic)
-    if first is not None:  # the robust design's levels over the tail of the samples
-        cons[0] = first
-        lev0 = np.atleast_1d(-first["fun"](np.append(z0, 0.0)))
-    else:
-        lev0, _ = prob.levels(z0, gradient=False)
-    x0 = np.append(z0, lev0.max() + 0.1)
-    # the epigraph's own constraint (t >= levels) holds at every iterate: not a violation
-    return _slsqp(prob, x0, prob.bounds(), cons, cons[1:], history, start, 1.0,
-                  analytic, maxiter, 1e-7, fixed_masses)  # fmt: skip
-
-
-def _run_margin(
-    prob: Problem, z0: Arr, history: list[tuple[int, int, float, float]], start: int,
-    k_below: int, maxiter: int, fixed_masses: bool,
-) -> Arr:  # fmt: skip
-    """Maximise ``u = log(1 + m)`` with the levels at most ``required_db``."""
-    spec = prob.spec
-    assert spec.required_db is not None
-    cons = prob.margin_constraints(k_below, spec.required_db)
-    m, ell = prob.unpack(z0)
-    m0 = frequency_margin(spec, Chain(m, ell, payload=spec.payload, g=spec.g))
-    u_lo, u_hi = np.log1p(spec.margin), np.log(2.0)
-    x0 = np.append(z0, np.clip(np.log1p(max(m0, 0.0)), u_lo, u_hi))
-    bounds = prob.bounds()[:-1] + [(u_lo, u_hi)]
-    return _slsqp(prob, x0, bounds, cons, cons, history, start, -1.0, True, maxiter, 1e-9,
-                  fixed_masses)  # fmt: skip
-
-
-def _slsqp(
-    prob: Problem, x0: Arr, bounds: list[tuple[float, float]], cons: list[dict[str, Any]],
-    watched: list[dict[str, Any]], history: list[tuple[int, int, float, float]], start: int,
-    sign: float, analytic: bool, maxiter: int, ftol: float, fixed_masses: bool,
-) -> Arr:  # fmt: skip
-    """SLSQP on ``sign * x[-1]`` (the epigraph level or the negated margin), recording the
-    level on the grid and the worst violation of the ``watched`` constraints per
-    iteration; the masses held at ``x0`` with ``fixed_masses``. Returns ``z``."""
-    if fixed_masses:
-        p = prob.nfree
-        bounds = [(x0[i], x0[i]) for i in range(p)] + bounds[p:]
-    it = [0]
-
-    def callback(x: Arr) -> None:
-        it[0] += 1
-        lev, _ = prob.levels(x[:-1], gradient=False)
-        viol = max(0.0, -min(float(np.min(np.atleast_1d(c["fun"](x)))) for c in watched))
-        history.append((start, it[0], float(lev.max()), viol))
-
-    unit = np.zeros(x0.size)
-    unit[-1] = sign
-    res = minimize(
-        lambda x: sign * x[-1], x0, jac=(lambda x: unit) if analytic else None,
-        method="SLSQP", bounds=bounds, constraints=cons, callback=callback,
-        options={"maxiter": maxiter, "ftol": ftol},
-    )  # fmt: skip
-    return np.asarray(res.x[:-1])
-
-
 # ---------------------------------------------------------------------- design
 def design(
     spec: DesignSpec, seed: int = 0, progress: ProgressFn | None = None,
     starts: int = 4, analytic: bool = True, robust: Robustness | None = None,
-    initial: Sequence[Chain] = (),
+    initial: Sequence[Chain] = (), search: str = "global", budget: float | None = None,
+    evaluations: int | None = None,
 ) -> Design:  # fmt: skip
     """The chain that minimises the worst-case level of ``spec``'s output over its band.
 
@@ -132,22 +72,34 @@ def design(
     ----------
     spec : DesignSpec
     seed : int
-        Seeds the small random perturbations of the extra starts (reproducible).
+        Seeds the global search (and the perturbed starts of the local one): the same seed
+        gives the same design, unless ``budget`` (wall time) stops the search.
     progress : callable(done, total), optional
+        Called after each stage step (a number of links searched, a start polished).
     starts : int
-        Optimisation starts (from the best chains of the coarse periodic grid).
+        SLSQP starts: the best distinct candidates of the global search (at most two per
+        number of links), or of the coarse periodic grid with ``search="local"``.
     analytic : bool
-        Exact adjoint gradients (default); ``False`` lets SLSQP difference the constraints
-        (the baseline of ``benchmarks/bench_design.py``).
-    initial : sequence of Chain, optional
-        Chains of the spec's form to start from as well (each is also a candidate, so the
-        design is never worse than one that meets the spec; e.g. the design at a smaller
-        budget). Those outside the spec's bounds are ignored.
+        Exact adjoint gradients (default); ``False`` lets SLSQP difference the constraints.
     robust : Robustness, optional
         Default: the spec's ``robust``. Minimise the ``robust.percentile`` of the worst
         level over a fixed set of perturbed chains (:mod:`pendula.design.robust`) instead
         of the nominal worst level; the nominal design is one of the candidates, so the
         result's percentile is never worse than the nominal design's on the same samples.
+    initial : sequence of Chain, optional
+        Chains of the spec's form to start from as well (each is also a candidate, so the
+        design is never worse than one that meets the spec; e.g. the design at a smaller
+        budget). Those outside the spec's bounds are ignored.
+    search : {"global", "local"}
+        ``"global"`` (default): a population search per number of links
+        (:func:`pendula.design.stages.global_search`) before the polish; ``"local"``: SLSQP
+        from the best chains of the coarse grid only (fast, and often a poor local optimum).
+    budget : float, optional
+        Seconds for the global search (shared among the numbers of links): a longer search
+        than the default, which is bounded by ``evaluations``.
+    evaluations : int, optional
+        Chains scored by the global search in all (default 1500 per free parameter per
+        number of links).
 
     Raises
     ------
@@ -160,19 +112,31 @@ def design(
     >>> s = DesignSpec(band=(3, 8), payload=20, links=(3, 3), mass_bounds=(0.5, 8),
     ...                length_bounds=(0.1, 1.0), total_length=1.5, total_mass=40)
     >>> d = design(s)
-    >>> bool(d.worst_db < d.single.worst_db)
-    True
+    >>> bool(d.worst_db < d.single.worst_db), d.beats_single
+    (True, True)
     """
+    from . import stages
+    from .search import feasible_counts
+    from .seeds import n_values
+
+    t_start = time.perf_counter()
     if not isinstance(spec, DesignSpec):
         raise PendulaError("design() needs a DesignSpec")
+    if search not in SEARCHES:
+        raise ParameterError("search", "'global' or 'local'", search)
+    starts = v.positive_int("starts", starts)
+    if budget is not None:
+        budget = v.positive_scalar("budget", budget)
+    if evaluations is not None:
+        evaluations = v.positive_int("evaluations", evaluations)
     if robust is None:
         robust = spec.robust
     elif spec.objective == "margin":
         raise ParameterError("objective", "'worst' for a robust design", spec.objective)
     rng = np.random.default_rng(seed)
-    cell = spec.cell if spec.form == "periodic" else 2
     nvals = n_values(spec)
-    total = len(nvals) + starts + 2
+    counts = feasible_counts(spec) if search == "global" else nvals
+    total = len(nvals) + starts + 2 + (len(counts) if search == "global" else 0)
     done = 0
 
     def tick() -> None:
@@ -181,100 +145,43 @@ def design(
         if progress:
             progress(min(done, total), total)
 
-    seeds: list[tuple[float, int, Arr, Arr]] = []
-    nearest: tuple[float, float, float, Arr, Arr] | None = None
-    for n in nvals:
-        M, L = periodic_grid(spec, n, min(cell, n))
-        if M.shape[0]:
-            prob = Problem(spec, n, None)
-            worst = np.max(prob.batch_levels(M, L), axis=1)
-            for i in np.argsort(worst)[:40]:
-                a, b = free_interval(spec, M[i], L[i])
-                cov = coverage(spec, a, b)
-                gap_ok = cov >= 1.0 - 1e-12
-                seeds.append((float(worst[i]) if gap_ok else np.inf, n, M[i], L[i]))
-                score = cov + 1e-3 * np.log(min(b, 1e300) / max(a, 1e-300))
-                if nearest is None or score > nearest[0]:
-                    nearest = (score, a, b, M[i], L[i])
-        tick()
-    seeds.sort(key=lambda s: s[0])
-    feasible_seeds = [s for s in seeds if np.isfinite(s[0])]
-    # ---- starts: the best seeds, at most two per number of links
-    chosen: list[tuple[float, int, Arr, Arr]] = []
-    per_n: dict[int, int] = {}
-    cap = max(2, -(-starts // len(nvals)))
-    pool = feasible_seeds or seeds[: starts * 3]
-    for s_ in pool:
-        if per_n.get(s_[1], 0) < cap and len(chosen) < starts:
-            chosen.append(s_)
-            per_n[s_[1]] = per_n.get(s_[1], 0) + 1
+    grid = stages.screen(spec, tick)
     history: list[tuple[int, int, float, float]] = []
-    candidates: list[tuple[Chain, str]] = [
-        (Chain(s_[2], s_[3], payload=spec.payload, g=spec.g), "grid") for s_ in chosen
-    ]
-    runs = [(n, m0, l0, j >= 2) for j, (_, n, m0, l0) in enumerate(chosen)]
+    candidates: list[tuple[Chain, str]] = []
+    runs: list[tuple[int, Arr, Arr]] = []
+    screened = 0
+    if search == "global":
+        pops = stages.global_search(spec, rng, evaluations, budget, tick)
+        screened = sum(p.evaluations for p in pops)
+        for _, n, m0, l0 in stages.polish_starts(pops, starts):
+            candidates.append((Chain(m0, l0, payload=spec.payload, g=spec.g), "global"))
+            runs.append((n, m0, l0))
+    else:
+        chosen: list[tuple[float, int, Arr, Arr]] = []
+        per_n: dict[int, int] = {}
+        cap = max(2, -(-starts // len(nvals)))
+        pool = grid.feasible or grid.seeds[: starts * 3]
+        for s_ in pool:
+            if per_n.get(s_[1], 0) < cap and len(chosen) < starts:
+                chosen.append(s_)
+                per_n[s_[1]] = per_n.get(s_[1], 0) + 1
+        for j, (_, n, m0, l0) in enumerate(chosen):
+            if j >= 2:  # a perturbed start for diversity (reproducible by seed)
+                m0, l0 = _perturbed(spec, n, m0, l0, rng)
+            runs.append((n, m0, l0))
+    # the grid's best periodic chains are candidates too: never worse than the grid
+    for _, n, m0, l0 in grid.feasible[:2]:
+        candidates.append((Chain(m0, l0, payload=spec.payload, g=spec.g), "grid"))
     for ch in initial:
         if spec.links[0] <= ch.n <= spec.links[1] and ch.payload == spec.payload:
             candidates.append((ch, "given"))
-            runs.append((ch.n, ch.masses, ch.lengths, False))
-    evaluations = 0
-    for j, (n, m0, l0, perturb) in enumerate(runs):
-        prob = Problem(spec, n, spec.cell if spec.form == "periodic" else None)
-        z0 = prob.pack(m0, l0)
-        if perturb:  # a perturbed start for diversity (reproducible by seed)
-            z0 = z0 + rng.normal(0.0, 0.05, z0.size)
-            lo_b = np.array([b[0] for b in prob.bounds()[:-1]])
-            hi_b = np.array([b[1] for b in prob.bounds()[:-1]])
-            z0 = np.clip(z0, lo_b, hi_b)
-        z = _run(prob, z0, history, j, analytic=analytic)
-        m, ell = project(spec, *prob.unpack(z))
-        if spec.catalogue is not None:
-            m = snap(spec, m)
-            zf = prob.pack(m, ell)
-            z = _run(prob, zf, history, j, analytic=analytic, fixed_masses=True)
-            m2, ell = project(spec, *prob.unpack(z))
-            m = snap(spec, m2)
-        candidates.append((Chain(m, ell, payload=spec.payload, g=spec.g), "optimised"))
-        if spec.objective == "margin":  # from the level-optimal chain, widen the margin
-            zm = prob.pack(m, ell)
-            zm = _run_margin(prob, zm, history, 50 + j, prob.gap_index(zm), 150,
-                             spec.catalogue is not None)  # fmt: skip
-            m, ell = project(spec, *prob.unpack(zm))
-            if spec.catalogue is not None:
-                m = snap(spec, m)
-            candidates.append((Chain(m, ell, payload=spec.payload, g=spec.g), "optimised"))
-        evaluations += prob.evaluations
-        tick()
-    # ---- verification: exact FRF on a fine grid, every constraint, no mode in the band
-    scored: list[tuple[float, float, Chain, str]] = []
-    for ch, kind in candidates:
-        cons = constraint_report(spec, ch)
-        if not all(c.holds for c in cons):
-            continue
-        worst, wf = verify_worst(spec, ch)
-        scored.append((worst, wf, ch, kind))
+            runs.append((ch.n, ch.masses, ch.lengths))
+    polished, evaluations_slsqp = stages.polish(spec, runs, history, analytic, tick)
+    candidates += polished
+    scored = stages.verify(spec, candidates)
     tick()
     if not scored:
-        assert nearest is not None
-        _, a, b, m, ell = nearest
-        ch = Chain(m, ell, payload=spec.payload, g=spec.g)
-        lo_u = float(spec.to_unit(a)) if a > 0 else 0.0
-        hi_u = float(spec.to_unit(b)) if np.isfinite(b) else np.inf
-        where = (
-            f"{lo_u:.4g}-{hi_u:.4g} {spec.unit}" if np.isfinite(hi_u)
-            else f"above {lo_u:.4g} {spec.unit} (above every mode)"
-        )  # fmt: skip
-        glo, ghi = spec.guard_band
-        over = f"{glo:.4g}-{ghi:.4g} {spec.unit} (the band widened by {100 * spec.margin:g} %)"
-        if not spec.margin:
-            over = f"{spec.band[0]:g}-{spec.band[1]:g} {spec.unit}"
-        raise DesignInfeasible(
-            f"no chain within the bounds has a gap over {over}: the nearest achievable "
-            f"band is {where} "
-            f"({ch.n} links, masses {np.round(m, 3).tolist()} kg)",
-            (lo_u, hi_u), ch,
-        )  # fmt: skip
-    scored.sort(key=lambda t: t[0])
+        _raise_infeasible(spec, grid)
     if spec.objective == "margin":
         req = spec.required_db
         assert req is not None
@@ -294,7 +201,7 @@ def design(
     pct_nominal: float | None = None
     if robust is not None:
         pct, pct_nominal, best, kind, evals = robust_phase(spec, robust, scored, history)
-        evaluations += evals
+        evaluations_slsqp += evals
         worst, wf = verify_worst(spec, best)
     best = best.with_(name=spec.name or "design")
     if worst >= 0.0:
@@ -307,21 +214,13 @@ def design(
             "chain",
             (w1, float("inf")), best,
         )  # fmt: skip
-    # ---- comparisons
-    per = [s_ for s_ in feasible_seeds]
-    periodic = None
-    if per:
-        pw = [(verify_worst(spec, Chain(s_[2], s_[3], payload=spec.payload, g=spec.g))[0], s_)
-              for s_ in per[:3]]  # fmt: skip
-        pw.sort(key=lambda t: t[0])
-        s_ = pw[0][1]
-        pc = Chain(s_[2], s_[3], payload=spec.payload, g=spec.g, name="best periodic (grid)")
-        periodic = _compare(spec, pc, "best periodic chain of the grid")
-    uni = Chain.uniform(best.n, mass=float(best.masses.mean()), length=float(best.lengths.mean()),
-                        payload=spec.payload, g=spec.g).with_(name="uniform")  # fmt: skip
-    single = Chain([float(best.masses.sum())], [best.total_length], payload=spec.payload,
-                   g=spec.g, name="single pendulum")  # fmt: skip
+    periodic, uniform, single = stages.compare(spec, best, grid)
     tick()
+    effort = SearchEffort(
+        method=search, link_counts=tuple(counts), evaluations=screened,
+        polished=len(runs), best=stages.distinct_best(scored),
+        seconds=time.perf_counter() - t_start,
+    )  # fmt: skip
     return Design(
         spec=spec,
         chain=best,
@@ -332,16 +231,49 @@ def design(
         margin=frequency_margin(spec, best),
         origin=kind,
         periodic=periodic,
-        uniform=_compare(spec, uni, "uniform chain of the same length and mass"),
-        single=_compare(spec, single, "single pendulum of the same length and mass"),
-        evaluations=evaluations,
+        uniform=uniform,
+        single=single,
+        evaluations=evaluations_slsqp,
         starts=len(runs),
         robust=robust,
         percentile_db=pct,
         nominal_percentile_db=pct_nominal,
+        search=effort,
     )
 
 
-def _compare(spec: DesignSpec, chain: Chain, label: str) -> Comparison:
-    w, wf = verify_worst(spec, chain, points=801)
-    return Comparison(label=label, chain=chain, worst_db=w, worst_frequency=float(spec.to_unit(wf)))
+def _perturbed(
+    spec: DesignSpec, n: int, m0: Arr, l0: Arr, rng: np.random.Generator
+) -> tuple[Arr, Arr]:
+    """A start near ``(m0, l0)``: log-parameters moved by 5 % (sigma), within the bounds."""
+    from .problem import Problem
+
+    prob = Problem(spec, n, spec.cell if spec.form == "periodic" else None)
+    z0 = prob.pack(m0, l0)
+    z0 = z0 + rng.normal(0.0, 0.05, z0.size)
+    lo_b = np.array([b[0] for b in prob.bounds()[:-1]])
+    hi_b = np.array([b[1] for b in prob.bounds()[:-1]])
+    return prob.unpack(np.clip(z0, lo_b, hi_b))
+
+
+def _raise_infeasible(spec: DesignSpec, grid: Any) -> None:
+    nearest = grid.nearest
+    assert nearest is not None
+    _, a, b, m, ell = nearest
+    ch = Chain(m, ell, payload=spec.payload, g=spec.g)
+    lo_u = float(spec.to_unit(a)) if a > 0 else 0.0
+    hi_u = float(spec.to_unit(b)) if np.isfinite(b) else np.inf
+    where = (
+        f"{lo_u:.4g}-{hi_u:.4g} {spec.unit}" if np.isfinite(hi_u)
+        else f"above {lo_u:.4g} {spec.unit} (above every mode)"
+    )  # fmt: skip
+    glo, ghi = spec.guard_band
+    over = f"{glo:.4g}-{ghi:.4g} {spec.unit} (the band widened by {100 * spec.margin:g} %)"
+    if not spec.margin:
+        over = f"{spec.band[0]:g}-{spec.band[1]:g} {spec.unit}"
+    raise DesignInfeasible(
+        f"no chain within the bounds has a gap over {over}: the nearest achievable "
+        f"band is {where} "
+        f"({ch.n} links, masses {np.round(m, 3).tolist()} kg)",
+        (lo_u, hi_u), ch,
+    )  # fmt: skip

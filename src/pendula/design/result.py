@@ -17,7 +17,7 @@ from ..model.chain import Chain
 if TYPE_CHECKING:  # pragma: no cover
     from .spec import DesignSpec
 
-__all__ = ["Design", "Constraint", "Comparison"]
+__all__ = ["Design", "Constraint", "Comparison", "SearchEffort"]
 
 
 @dataclass(frozen=True)
@@ -41,6 +41,53 @@ class Comparison:
     chain: Chain
     worst_db: float
     worst_frequency: float
+
+
+@dataclass(frozen=True)
+class SearchEffort:
+    """What the search behind a design did.
+
+    Attributes
+    ----------
+    method : str
+        ``"global"`` (a population search per number of links, then SLSQP) or ``"local"``
+        (SLSQP from the best chains of a coarse periodic grid).
+    link_counts : tuple of int
+        The numbers of links searched.
+    evaluations : int
+        Chains scored by the global stage's kernels (0 for ``"local"``).
+    polished : int
+        Local optima polished by SLSQP.
+    best : tuple of (links, worst dB)
+        The best few distinct verified candidates (exact FRF, fine grid), best first.
+    seconds : float
+        Wall time of the whole design.
+    """
+
+    method: str
+    link_counts: tuple[int, ...]
+    evaluations: int
+    polished: int
+    best: tuple[tuple[int, float], ...]
+    seconds: float
+
+    @property
+    def spread_db(self) -> float:
+        """Worst minus best level of :attr:`best` (0 with one candidate)."""
+        return float(self.best[-1][1] - self.best[0][1]) if self.best else 0.0
+
+    def line(self) -> str:
+        """One line for a report."""
+        counts = self.link_counts
+        span = (f"{counts[0]}-{counts[-1]}" if len(counts) > 1 and
+                tuple(range(counts[0], counts[-1] + 1)) == counts
+                else ", ".join(str(n) for n in counts))  # fmt: skip
+        few = ", ".join(f"{db:.2f} dB ({n} links)" for n, db in self.best)
+        return (
+            f"search ({self.method}): links {span}, {self.evaluations} chains screened, "
+            f"{self.polished} local optima polished, {self.seconds:.1f} s; the best "
+            f"{len(self.best)} distinct: {few} (spread {self.spread_db:.2f} dB)"
+        )
 
 
 @dataclass(frozen=True, repr=False)
@@ -73,6 +120,8 @@ class Design(Result):
         ``low / (1 + margin) .. high * (1 + margin)`` (what ``objective="margin"``
         maximises).
     starts : int
+    search : SearchEffort or None
+        What the search did (link counts, evaluations, local optima, the best few).
     robust : Robustness or None
         The robust objective, if the design minimised it; then ``percentile_db`` is the
         design's percentile of the worst level over the perturbed chains and
@@ -95,6 +144,14 @@ class Design(Result):
     robust: Any = None
     percentile_db: float | None = None
     nominal_percentile_db: float | None = None
+    search: SearchEffort | None = None
+
+    @property
+    def beats_single(self) -> bool:
+        """Whether the design's worst level is below that of the single pendulum of the same
+        hook height and hanging mass (the trivial answer). When it is not, the chain is no
+        design: :meth:`summary` says so in its first line."""
+        return bool(self.worst_db < self.single.worst_db)
 
     # ------------------------------------------------------------------ numbers
     @property
@@ -125,6 +182,7 @@ class Design(Result):
 
     def __repr__(self) -> str:
         return (
+            ("" if self.beats_single else "NOT BETTER THAN A SINGLE PENDULUM: ") +
             f"Design({self.chain.n} links, worst {self.worst_db:.2f} dB at "
             f"{self.worst_frequency:.4g} {self.spec.unit}, {self.over_single_db:+.1f} dB "
             "over the single pendulum)"
@@ -134,7 +192,12 @@ class Design(Result):
         """The report's lines: the design and what it adds over the trivial answers."""
         s = self.spec
         c = self.chain
-        lines = [
+        lines = [] if self.beats_single else [
+            f"NO BETTER THAN A SINGLE PENDULUM: the best chain found ({c.n} links, "
+            f"{self.worst_db:.2f} dB) does not beat one pendulum of the same length and mass "
+            f"({self.single.worst_db:.2f} dB); build the single pendulum"
+        ]
+        lines += [
             f"band {s.band[0]:g}-{s.band[1]:g} {s.unit}, payload {s.payload:g} kg, "
             f"{s.form} chain of {s.links[0]}-{s.links[1]} links"
             + (
@@ -176,6 +239,8 @@ class Design(Result):
                 f"tolerances: {self.percentile_db:.2f} dB (the nominally best chain: "
                 f"{self.nominal_percentile_db:.2f} dB)"
             )
+        if self.search is not None:
+            lines.append(self.search.line())
         bind = self.binding
         lines.append(
             "binding constraints: " + (", ".join(b.name for b in bind) if bind else "none")

@@ -92,7 +92,7 @@ def robust_phase(
     """The robust phase: from the best nominal candidates, passes over the samples' tail;
     every verified candidate ranked by the percentile. Returns (percentile of the chosen,
     percentile of the nominal design, chain, origin, evaluations)."""
-    from .optimize import _run
+    from .polish import _run
     from .seeds import project as _project
     from .seeds import snap as _snap
     from .verify import constraint_report
