@@ -170,7 +170,7 @@ def design(
                 m0, l0 = _perturbed(spec, n, m0, l0, rng)
             runs.append((n, m0, l0))
     # the grid's best periodic chains are candidates too: never worse than the grid
-    for _, n, m0, l0 in grid.feasible[:2]:
+    for _, _n, m0, l0 in grid.feasible[:2]:
         candidates.append((Chain(m0, l0, payload=spec.payload, g=spec.g), "grid"))
     for ch in initial:
         if spec.links[0] <= ch.n <= spec.links[1] and ch.payload == spec.payload:
