@@ -1,0 +1,183 @@
+"""The global design search: its kernels against the exact FRF and Sturm counts of
+:class:`pendula.Chain`, its stages one by one, its level on two specs of issue 21 against
+the single pendulum and a chain found by an outside search (scipy's differential
+evolution, ``benchmarks/bench_design.py``), and the honest first line when no chain beats
+the single pendulum."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pendula import Chain, DesignSpec
+from pendula.core.errors import ParameterError
+from pendula.design import stages
+from pendula.design.optimize import design
+from pendula.design.search import INFEASIBLE, evolve, feasible_counts, genotype
+
+#: Issue 21's crane: 3-8 Hz, 100 kg load, at most 60 kg of chain, 0.5-15 kg, 5-60 cm, 2 m.
+CRANE = DesignSpec(
+    band=(3.0, 8.0), payload=100.0, links=(1, 20), mass_bounds=(0.5, 15.0),
+    length_bounds=(0.05, 0.6), total_length=2.0, total_mass=160.0,
+)  # fmt: skip
+#: A light tether: a 5 kg parcel on at most 3 kg of chain, a band of 3:1.
+TETHER = DesignSpec(
+    band=(3.0, 9.0), payload=5.0, links=(1, 20), mass_bounds=(0.05, 2.5),
+    length_bounds=(0.05, 1.0), total_length=1.5, total_mass=8.0,
+)  # fmt: skip
+#: The crane's chain found by scipy's differential_evolution per number of links and an
+#: SLSQP polish (benchmarks/bench_design.py, about two minutes), values rounded.
+DE_CRANE = Chain(
+    [0.5, 0.5, 0.5, 3.3354, 15.0, 15.0, 0.5, 0.5, 0.5],
+    [0.05, 0.6, 0.2335, 0.05, 0.05, 0.05, 0.05, 0.6, 0.3165], payload=100.0,
+)  # fmt: skip
+
+
+def _fine_worst(spec: DesignSpec, chain: Chain, points: int = 8001) -> float:
+    """The worst level on a fine linear grid (not the optimiser's log grid), exact FRF."""
+    f = np.linspace(*spec.band, points)
+    r = chain.frequency_response(
+        f, unit=spec.unit, output="acceleration", masses="payload",
+        damping=spec.damping_for(chain.n),
+    )  # fmt: skip
+    return float(np.max(r.db[:, 0]))
+
+
+def _single(spec: DesignSpec) -> float:
+    """The single pendulum of the hook height (its level does not depend on its mass)."""
+    return _fine_worst(spec, Chain([1.0], [spec.total_length], payload=spec.payload))
+
+
+def _holds(spec: DesignSpec, chain: Chain) -> None:
+    tol = 1e-9
+    assert spec.links[0] <= chain.n <= spec.links[1]
+    assert np.all(chain.masses >= spec.mass_bounds[0] * (1 - tol))
+    assert np.all(chain.masses <= spec.mass_bounds[1] * (1 + tol))
+    assert np.all(chain.lengths >= spec.length_bounds[0] * (1 - tol))
+    assert np.all(chain.lengths <= spec.length_bounds[1] * (1 + tol))
+    assert chain.total_length <= spec.total_length * (1 + tol)
+    if spec.total_mass is not None:
+        assert chain.total_mass <= spec.total_mass * (1 + tol)
+    lo, hi = spec.guard_band
+    assert chain.sturm_count(hi, unit="hz") == chain.sturm_count(lo, unit="hz")
+
+
+@pytest.mark.parametrize("form", ["graded", "periodic"])
+@pytest.mark.parametrize("catalogue", [None, (0.5, 1.0, 2.0, 4.0)])
+def test_kernel_scores_are_the_exact_undamped_worst_level(form: str, catalogue) -> None:  # type: ignore[no-untyped-def]
+    """Random genotypes decode into chains within every bound and total, and each score is
+    the worst undamped level of the exact FRF on a fine grid that includes the band's
+    edges (mode-free: the maximum is at an edge, PHYSICS.md), or infeasible exactly when
+    Sturm counts of the Chain put a mode inside the band widened by the margin."""
+    spec = DesignSpec(
+        band=(3.0, 8.0), payload=20.0, links=(5, 5), mass_bounds=(0.3, 6.0),
+        length_bounds=(0.05, 0.8), total_length=2.0, total_mass=32.0, margin=0.05,
+        form=form, cell=2, catalogue=catalogue,
+    )  # fmt: skip
+    g = genotype(spec, 5)
+    U = np.random.default_rng(3).random((4000, g.dim))
+    scores = g.score(U)
+    M, L = g.chains(U)
+    rows = list(range(60)) + list(np.flatnonzero(scores < INFEASIBLE)[:8])
+    feasible = 0
+    for i in rows:
+        ch = Chain(M[i], L[i], payload=spec.payload)
+        lo, hi = spec.guard_band
+        inside = ch.sturm_count(hi, unit="hz") - ch.sturm_count(lo, unit="hz")
+        if form == "periodic":
+            assert np.array_equal(M[i][2:], M[i][:-2]) and np.array_equal(L[i][2:], L[i][:-2])
+        if catalogue is not None:
+            assert set(M[i].tolist()) <= set(catalogue)
+        assert np.all(M[i] >= 0.3 - 1e-12) and np.all(M[i] <= 6.0 + 1e-12)
+        assert np.all(L[i] >= 0.05 - 1e-12) and np.all(L[i] <= 0.8 + 1e-12)
+        assert M[i].sum() + spec.payload <= 32.0 + 1e-9
+        # the lengths use the hook height (the bounds allow it here)
+        assert L[i].sum() == pytest.approx(2.0, rel=1e-8)
+        if inside:
+            assert scores[i] == INFEASIBLE + 10 * inside
+        else:
+            feasible += 1
+            assert scores[i] == pytest.approx(_fine_worst(spec, ch, 2001), abs=1e-7)
+    assert feasible >= 8  # the comparison with the FRF was exercised
+
+
+def test_population_search_is_reproducible_and_improves_on_its_screen() -> None:
+    g = genotype(CRANE, 6)
+    a = evolve(g, np.random.default_rng(1), 4000)
+    b = evolve(g, np.random.default_rng(1), 4000)
+    assert np.array_equal(a.U, b.U) and np.array_equal(a.scores, b.scores)
+    assert a.evaluations <= 4000 and a.generations > 0
+    screen_only = evolve(g, np.random.default_rng(1), 1)  # the Sobol screen alone
+    assert a.best <= screen_only.best
+    assert list(a.scores) == sorted(a.scores)
+
+
+def test_stages_one_by_one_give_the_design() -> None:
+    spec = DesignSpec(
+        band=(3.0, 8.0), payload=20.0, links=(2, 4), mass_bounds=(0.3, 10.0),
+        length_bounds=(0.05, 1.0), total_length=2.0, total_mass=40.0,
+        damping={"joints": 0.03, "drag": 5e-4},
+    )  # fmt: skip
+    grid = stages.screen(spec)
+    pops = stages.global_search(spec, np.random.default_rng(0), evaluations=6000)
+    assert [p.geno.n for p in pops] == feasible_counts(spec) == [2, 3, 4]
+    starts = stages.polish_starts(pops, 3)
+    assert 1 <= len(starts) <= 3 and starts == sorted(starts, key=lambda t: t[0])
+    polished, _ = stages.polish(spec, [(n, m, ell) for _, n, m, ell in starts], [])
+    scored = stages.verify(spec, polished)
+    assert scored and [t[0] for t in scored] == sorted(t[0] for t in scored)
+    d = design(spec, evaluations=6000, starts=3)
+    assert d.worst_db <= scored[0][0] + 1e-9  # the design also has the grid's candidates
+    periodic, uniform, single = stages.compare(spec, d.chain, grid)
+    assert single.worst_db == pytest.approx(d.single.worst_db)
+    assert d.search is not None and d.search.link_counts == (2, 3, 4)
+    assert d.search.evaluations <= 6000 and d.search.polished == 3
+
+
+@pytest.mark.parametrize("spec", [CRANE, TETHER], ids=["crane", "tether"])
+def test_global_design_beats_the_single_pendulum_by_8_db(spec: DesignSpec) -> None:
+    """Issue 21's requirement: on the crane (and a tether like the issue's) the default
+    design beats the single pendulum of the same hook height by at least 8 dB, its level
+    confirmed on an independent linear grid of the exact FRF (undamped: the maximum is at
+    a band edge, which that grid contains, hence the tight 0.02 dB)."""
+    d = design(spec, seed=0)
+    _holds(spec, d.chain)
+    fine = _fine_worst(spec, d.chain)
+    assert fine == pytest.approx(d.worst_db, abs=0.02)
+    assert _single(spec) - fine >= 8.0
+    assert d.beats_single and d.over_single_db >= 8.0
+    assert d.search is not None and d.search.link_counts == tuple(range(1, 21))
+
+
+def test_crane_design_is_as_good_as_an_outside_search() -> None:
+    """Within 0.3 dB (issue 21's target) of the chain scipy's differential evolution finds
+    in minutes, both evaluated here by the exact FRF on the same fine grid."""
+    d = design(CRANE, seed=0)
+    _holds(CRANE, DE_CRANE)
+    assert _fine_worst(CRANE, d.chain) <= _fine_worst(CRANE, DE_CRANE) + 0.3
+
+
+def test_no_chain_better_than_a_single_pendulum_is_said_first() -> None:
+    """With one link the best chain is a single pendulum: it cannot beat itself, and the
+    summary says so in its first line instead of presenting it as a design."""
+    spec = DesignSpec(
+        band=(3.0, 8.0), payload=20.0, links=(1, 1), mass_bounds=(0.3, 10.0),
+        length_bounds=(0.05, 2.0), total_length=2.0, total_mass=40.0,
+    )  # fmt: skip
+    d = design(spec)
+    assert not d.beats_single
+    assert d.summary()[0].startswith("NO BETTER THAN A SINGLE PENDULUM")
+    assert repr(d).startswith("NOT BETTER THAN A SINGLE PENDULUM")
+
+
+def test_bad_search_arguments_name_the_parameter() -> None:
+    spec = DesignSpec(
+        band=(3.0, 8.0), payload=20.0, links=(2, 2), mass_bounds=(0.3, 10.0),
+        length_bounds=(0.05, 1.0), total_length=2.0,
+    )  # fmt: skip
+    with pytest.raises(ParameterError, match="^search "):
+        design(spec, search="everywhere")
+    with pytest.raises(ParameterError, match="^budget "):
+        design(spec, budget=-1.0)
+    with pytest.raises(ParameterError, match="^evaluations "):
+        design(spec, evaluations=0)
