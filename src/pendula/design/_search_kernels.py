@@ -168,8 +168,9 @@ def _compiled() -> dict[str, Any]:
         return 20.0 * logs / _LN10
 
     @nb.njit(cache=True)
-    def screen(U, n, p, cnt, mlo, mhi, llo, lhi, budget, total_l, cat, payload, g, q, w,
-               glo2, ghi2):  # pragma: no cover - compiled
+    def screen(
+        U, n, p, cnt, mlo, mhi, llo, lhi, budget, total_l, cat, payload, g, q, w, glo2, ghi2
+    ):  # pragma: no cover - compiled
         B = U.shape[0]
         out = np.empty(B)
         for b in range(B):

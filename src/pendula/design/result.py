@@ -182,8 +182,8 @@ class Design(Result):
 
     def __repr__(self) -> str:
         return (
-            ("" if self.beats_single else "NOT BETTER THAN A SINGLE PENDULUM: ") +
-            f"Design({self.chain.n} links, worst {self.worst_db:.2f} dB at "
+            ("" if self.beats_single else "NOT BETTER THAN A SINGLE PENDULUM: ")
+            + f"Design({self.chain.n} links, worst {self.worst_db:.2f} dB at "
             f"{self.worst_frequency:.4g} {self.spec.unit}, {self.over_single_db:+.1f} dB "
             "over the single pendulum)"
         )
@@ -192,11 +192,15 @@ class Design(Result):
         """The report's lines: the design and what it adds over the trivial answers."""
         s = self.spec
         c = self.chain
-        lines = [] if self.beats_single else [
-            f"NO BETTER THAN A SINGLE PENDULUM: the best chain found ({c.n} links, "
-            f"{self.worst_db:.2f} dB) does not beat one pendulum of the same length and mass "
-            f"({self.single.worst_db:.2f} dB); build the single pendulum"
-        ]
+        lines = (
+            []
+            if self.beats_single
+            else [
+                f"NO BETTER THAN A SINGLE PENDULUM: the best chain found ({c.n} links, "
+                f"{self.worst_db:.2f} dB) does not beat one pendulum of the same length and mass "
+                f"({self.single.worst_db:.2f} dB); build the single pendulum"
+            ]
+        )
         lines += [
             f"band {s.band[0]:g}-{s.band[1]:g} {s.unit}, payload {s.payload:g} kg, "
             f"{s.form} chain of {s.links[0]}-{s.links[1]} links"
