@@ -99,3 +99,18 @@ def test_bad_report_tolerances_are_refused_before_the_design(
     assert proc.returncode == 2
     assert proc.stderr.startswith(f"pendula: error: {option} must be"), proc.stderr
     assert not (tmp_path / "out").exists()  # nothing designed, nothing written
+
+
+def test_a_chain_no_better_than_a_single_pendulum_is_said_in_the_first_line(
+    tmp_path: Path,
+) -> None:
+    """One link of the full hook height is the single pendulum itself: the command's first
+    line of output and the report's summary say that no chain beats it."""
+    spec = tmp_path / "spec.toml"
+    text = SPEC.replace("links = [3, 3]", "links = [1, 1]")
+    text = text.replace("length_bounds = [0.05, 1.0]", "length_bounds = [0.05, 1.5]")
+    spec.write_text(text)
+    proc = _run(str(spec), "--out", "out", "--samples", "50", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines()[0].startswith("NO BETTER THAN A SINGLE PENDULUM")
+    assert "NO BETTER THAN A SINGLE PENDULUM" in (tmp_path / "out" / "report.md").read_text()

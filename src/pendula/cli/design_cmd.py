@@ -48,6 +48,13 @@ def design(
     samples: Annotated[
         int, typer.Option("--samples", help="Report: Monte Carlo samples of the tolerances.")
     ] = 1000,
+    budget: Annotated[
+        float | None,
+        typer.Option(
+            "--budget",
+            help="Seconds for the global search (default: a fixed number of evaluations).",
+        ),
+    ] = None,
     force: ForceOpt = False,
 ) -> None:
     """Design the chain that minimises the worst response over a band under a spec's
@@ -57,9 +64,10 @@ def design(
     the best periodic chain (frf.png, design.nc), the Monte Carlo spread of the design under
     the parts' tolerances (tolerance.png), and report.md / report.html (the spec, the design
     table, the binding constraints, the comparison, the tolerance percentiles and, with the
-    spec's required_db, the yield). An infeasible spec (no chain
-    within the bounds has a gap over the band) is an error naming the nearest achievable
-    band.
+    spec's required_db, the yield). When no chain found beats the single pendulum of the
+    same hook height, the first line of the output and of the report says so. An
+    infeasible spec (no chain within the bounds has a gap over the band) is an error naming
+    the nearest achievable band.
     """
     from ..core.atomic import save_figure
     from ..core.results import save_dataset
@@ -83,9 +91,11 @@ def design(
     check_tolerance("--length-tol", lt, dist)
     if isinstance(samples, bool) or samples < 1:
         raise ParameterError("--samples", "an integer >= 1", samples)
+    if budget is not None and not budget > 0:
+        raise ParameterError("--budget", "a number of seconds > 0", budget)
     defaults = r is None and mass_tol is None and length_tol is None
     with progress_bar("designing", 1) as update:
-        d = run(spec, seed=seed, progress=update)
+        d = run(spec, seed=seed, progress=update, budget=budget)
     use_headless_backend()
     import matplotlib.pyplot as plt
 
