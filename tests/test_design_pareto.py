@@ -74,6 +74,12 @@ def test_every_point_is_a_verified_design_within_its_budget(front: ParetoFront) 
         single = Chain([d.chain.masses.sum()], [d.chain.total_length], payload=spec.payload)
         assert abs(_fine_worst(spec, single) - front.single_db[i]) < 0.1
         assert front.over_single_db[i] == pytest.approx(d.over_single_db, abs=1e-12)
+        # each point flagged by its own single pendulum
+        assert front.beats_single[i] == (front.worst_db[i] < front.single_db[i])
+        assert ("no better than its single pendulum" in front.table()[i + 2]) != bool(
+            front.beats_single[i]
+        )
+    assert not front.beats_single[0]  # the infeasible budget
 
 
 def test_the_front_never_rises_and_beats_a_brute_force_grid(front: ParetoFront) -> None:

@@ -197,3 +197,26 @@ def test_a_deeply_nested_spec_file_is_one_line(tmp_path) -> None:  # type: ignor
     p.write_text("a = " + "[" * 10_000)
     with pytest.raises(SpecFileError, match="nested too deeply"):
         DesignSpec.from_file(p)
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [
+        {},
+        {"name": 'a "quoted" crane', "margin": 0.1, "catalogue": [0.5, 1.0, 2.0]},
+        {"form": "periodic", "cell": 2, "mass": 2, "required_db": -40.0,
+         "robust": {"mass_tol": 0.02, "length_tol": 0.01}, "unit": "rad/s",
+         "band": (20.0, 50.0)},
+    ],
+)  # fmt: skip
+def test_spec_as_toml_reads_back_to_the_same_spec(extra: dict, tmp_path: Path) -> None:  # type: ignore[type-arg]
+    """The report's spec section is a spec file: written and read back, the same spec."""
+    base = dict(
+        band=(3.0, 8.0), payload=20.0, links=(3, 5), mass_bounds=(0.3, 10.0),
+        length_bounds=(0.05, 1.0), total_length=2.0, total_mass=40.0,
+        damping={"joints": 0.03, "drag": 5e-4, "payload_drag": 0.012},
+    )  # fmt: skip
+    spec = DesignSpec(**(base | extra))
+    p = tmp_path / "s.toml"
+    p.write_text(spec.to_toml())
+    assert DesignSpec.from_file(p) == spec

@@ -127,10 +127,12 @@ def design(
     refs = [d.single, d.uniform] + ([d.periodic] if d.periodic is not None else [])
     comp += [f"| design | {d.chain.n} | {d.worst_db:.2f} | |"]
     comp += [
-        f"| {r.label} | {r.chain.n} | {r.worst_db:.2f} | {r.worst_db - d.worst_db:.1f} |"
+        f"| {r.label} | {r.chain.n} | "
+        + ("mode in band | |" if r.modes_in_band else
+           f"{r.worst_db:.2f} | {r.worst_db - d.worst_db:.1f} |")
         for r in refs
-    ]
-    spec_text = "\n".join(f"{k} = {v}" for k, v in spec.to_dict().items())
+    ]  # fmt: skip
+    spec_text = spec.to_toml()  # a spec file: it can be pasted back
     panels = [
         Panel("spec", "the specification", text=spec_text),
         Panel("design", "the designed chain, from the cart down", text="\n".join(rows)),

@@ -33,6 +33,8 @@ def parse_fraction(name: str, text: str) -> float:
         x /= 100.0
     if not math.isfinite(x) or x < 0:
         raise ParameterError(name, allowed + " (>= 0)", text)
+    if not pct and x >= 1:  # "2" meant as a percentage: say how to write it
+        raise ParameterError(name, f"a fraction below 1 (for {s} % write {s}%)", text)
     return round(x, 15)
 
 
@@ -104,7 +106,7 @@ def tolerance(
     mt = parse_fraction("--mass-tol", mass_tol)
     lt = parse_fraction("--length-tol", length_tol)
     if not band:
-        raise ParameterError("--band", "LOW:HIGH, such as 3:8", "(missing)")
+        raise ParameterError("--band", "given (it is required): LOW:HIGH, such as 3:8", "nothing")
     lo, hi = parse_band(band)
     if threshold_db is not None:
         threshold_db = finite("--threshold-db", threshold_db)

@@ -33,6 +33,8 @@ def nominal_gap_indices(chain: Chain) -> list[tuple[int, int, float, float]]:
             continue
         ia = int(chain.sturm_count(a * (1 + 1e-9))) - 1
         ib = int(chain.sturm_count(b * (1 - 1e-9)))
+        if any(o[0] == ia and o[1] == ib for o in out):
+            continue  # two lattice gaps between the same two poles: one gap of the chain
         out.append((ia, ib, float(a), float(b)))
     return out
 

@@ -181,7 +181,12 @@ def design(
     scored = stages.verify(spec, candidates)
     tick()
     if not scored:
-        _raise_infeasible(spec, grid)
+        how = (
+            f"the global search scored {screened} chains of {counts[0]}-{counts[-1]} links and "
+            "the polish found none with the band free of modes" if search == "global" and counts
+            else "the grid and its local optimisation found none with the band free of modes"
+        )  # fmt: skip
+        _raise_infeasible(spec, grid, how)
     if spec.objective == "margin":
         req = spec.required_db
         assert req is not None
@@ -207,12 +212,19 @@ def design(
     if worst >= 0.0:
         # mode-free is not isolated: a band below every mode moves the payload with the cart
         w1 = float(spec.to_unit(best.modes(k=1).omega[0]))
+        if spec.band[0] < w1:
+            why = (f"isolation starts above the lowest mode, {w1:.4g} {spec.unit} for that "
+                   "chain")  # fmt: skip
+            nearest = (w1, float("inf"))
+        else:  # the band is above the lowest mode and still not attenuated
+            why = (f"every chain found amplifies it (its lowest mode is at {w1:.4g} "
+                   f"{spec.unit}, below the band)")  # fmt: skip
+            nearest = (float(spec.band[0]), float(spec.band[1]))
         raise DesignInfeasible(
             f"no chain within the bounds isolates {spec.band[0]:g}-{spec.band[1]:g} "
             f"{spec.unit}: the best reaches {worst:+.1f} dB there (the payload follows the "
-            f"cart); isolation starts above the lowest mode, {w1:.4g} {spec.unit} for that "
-            "chain",
-            (w1, float("inf")), best,
+            f"cart); {why}",
+            nearest, best,
         )  # fmt: skip
     periodic, uniform, single = stages.compare(spec, best, grid)
     tick()
@@ -256,7 +268,7 @@ def _perturbed(
     return prob.unpack(np.clip(z0, lo_b, hi_b))
 
 
-def _raise_infeasible(spec: DesignSpec, grid: Any) -> None:
+def _raise_infeasible(spec: DesignSpec, grid: Any, how: str) -> None:
     nearest = grid.nearest
     assert nearest is not None
     _, a, b, m, ell = nearest
@@ -274,6 +286,6 @@ def _raise_infeasible(spec: DesignSpec, grid: Any) -> None:
     raise DesignInfeasible(
         f"no chain within the bounds has a gap over {over}: the nearest achievable "
         f"band is {where} "
-        f"({ch.n} links, masses {np.round(m, 3).tolist()} kg)",
+        f"({ch.n} links, masses {np.round(m, 3).tolist()} kg); {how}",
         (lo_u, hi_u), ch,
     )  # fmt: skip

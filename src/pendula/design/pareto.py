@@ -13,7 +13,7 @@ flagged ``dominated``, never hidden.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -52,6 +52,9 @@ class ParetoFront(Result):
         The design's own total mass or length (at most the budget).
     dominated : ndarray of bool (points,)
         A design with a smaller budget is better (the optimiser's miss).
+    beats_single : ndarray of bool (points,)
+        The design beats the single pendulum of its own length and mass (False where
+        infeasible); a point that does not is flagged in :meth:`table`.
     designs : tuple of Design or None
     reasons : tuple of str
         Empty where a design was found; the infeasibility message otherwise.
@@ -67,6 +70,7 @@ class ParetoFront(Result):
     dominated: NDArray[np.bool_]
     designs: tuple[Design | None, ...]
     reasons: tuple[str, ...]
+    beats_single: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool))
 
     @property
     def over_single_db(self) -> NDArray[np.float64]:
@@ -93,6 +97,8 @@ class ParetoFront(Result):
                 rows.append(f"| {val:.4g} | | | infeasible | | |")
                 continue
             mark = " (dominated)" if self.dominated[i] else ""
+            if not d.beats_single:
+                mark += " (no better than its single pendulum)"
             rows.append(
                 f"| {val:.4g} | {self.used[i]:.4g} | {d.chain.n} | {self.worst_db[i]:.2f}{mark}"
                 f" | {self.single_db[i]:.2f} | {self.over_single_db[i]:.1f} |"
@@ -146,6 +152,7 @@ def pareto_front(
     seed: int = 0,
     starts: int = 4,
     progress: Callable[[int, int], None] | None = None,
+    search: str = "global",
 ) -> ParetoFront:
     """Designs of ``spec`` at several limits on ``over``: the trade-off of isolation against
     the total mass or the total length.
@@ -159,8 +166,10 @@ def pareto_front(
         The budgets (kg or m); default ``points`` values from just above the lightest
         (shortest) chain the spec allows up to the spec's own limit.
     points : int
-    seed, starts
-        As for :func:`pendula.design_chain`.
+    seed, starts, search
+        As for :func:`pendula.design_chain` (every point is a design of the global search by
+        default: a budget is infeasible only when the search over every number of links
+        finds no chain with the band free of modes).
     progress : callable(done, total), optional
 
     Examples
@@ -194,7 +203,7 @@ def pareto_front(
             reasons.append(str(exc))
         else:
             try:
-                d = design(s_i, seed=seed, starts=starts, initial=previous)
+                d = design(s_i, seed=seed, starts=starts, initial=previous, search=search)
             except DesignInfeasible as exc:
                 designs.append(None)
                 reasons.append(str(exc))
@@ -214,4 +223,5 @@ def pareto_front(
         spec=spec, over=over, unit=BUDGETS[over], values=vals, worst_db=worst,
         single_db=single, used=used, dominated=dominated, designs=tuple(designs),
         reasons=tuple(reasons),
+        beats_single=np.array([d is not None and d.beats_single for d in designs], dtype=bool),
     )  # fmt: skip

@@ -41,6 +41,20 @@ class Comparison:
     chain: Chain
     worst_db: float
     worst_frequency: float
+    modes_in_band: int = 0
+
+    def level_text(self) -> str:
+        """The worst level, or "mode in band" when a natural frequency lies inside it
+        (undamped, the level there is unbounded; the grid's value would mean nothing)."""
+        if self.modes_in_band:
+            return f"mode in band ({self.modes_in_band}; undamped: unbounded)"
+        return f"{self.worst_db:.2f} dB"
+
+    def adds_text(self, worst_db: float) -> str:
+        """What a design of ``worst_db`` adds over this chain."""
+        if self.modes_in_band:
+            return "the design has no mode in the band"
+        return f"the design adds {self.worst_db - worst_db:.1f} dB"
 
 
 @dataclass(frozen=True)
@@ -218,13 +232,13 @@ class Design(Result):
             f"single pendulum of the same length and mass: {self.single.worst_db:.2f} dB "
             f"(it isolates above its resonance as (w1/w)^2): the chain adds "
             f"{self.over_single_db:.1f} dB",
-            f"uniform chain of the same length and mass: {self.uniform.worst_db:.2f} dB: the "
-            f"design adds {self.over_uniform_db:.1f} dB",
+            f"uniform chain of the same length and mass: {self.uniform.level_text()}: "
+            + self.uniform.adds_text(self.worst_db),
         ]
         if self.periodic is not None:
             lines.append(
                 f"best periodic chain of the grid ({self.periodic.chain.n} links): "
-                f"{self.periodic.worst_db:.2f} dB: the design adds {self.over_periodic_db:.1f} dB"
+                f"{self.periodic.level_text()}: " + self.periodic.adds_text(self.worst_db)
             )
         am = self.attenuation_margin_db
         if am is not None:

@@ -12,7 +12,16 @@ from numpy.typing import NDArray
 from .problem import modes_rad_s
 from .spec import DesignSpec
 
-__all__ = ["n_values", "periodic_grid", "free_interval", "coverage", "project", "snap", "fit"]
+__all__ = [
+    "n_values",
+    "periodic_grid",
+    "free_interval",
+    "coverage",
+    "project",
+    "snap",
+    "fit",
+    "to_bounds",
+]
 
 Arr = NDArray[Any]
 
@@ -86,13 +95,21 @@ def coverage(spec: DesignSpec, a: float, b: float) -> float:
     return float(np.log(y / x) / np.log(hi / lo)) if y > x else 0.0
 
 
+def to_bounds(x: Arr, lo: float, hi: float, rel: float = 1e-9) -> Arr:
+    """Values within ``rel`` (relative) of a bound are the bound: a buildable value, not
+    ``7.999999999999547`` (SLSQP ends within ~1e-10 of an active bound)."""
+    x = np.asarray(x, dtype=float)
+    return np.where(np.abs(x / lo - 1) <= rel, lo, np.where(np.abs(x / hi - 1) <= rel, hi, x))
+
+
 def project(spec: DesignSpec, m: Arr, ell: Arr) -> tuple[Arr, Arr]:
-    """Clip to the bounds and scale into the totals (SLSQP ends within ~1e-10 of them)."""
+    """Clip to the bounds and scale into the totals (SLSQP ends within ~1e-10 of them);
+    values within 1e-9 of a bound are the bound (the totals then hold within 1e-9)."""
     m = np.clip(m, *spec.mass_bounds)
     ell = fit(ell[None], *spec.length_bounds, spec.total_length * (1 - 1e-12))[0]
     if spec.total_mass is not None:
         m = fit(m[None], *spec.mass_bounds, (spec.total_mass - spec.payload) * (1 - 1e-12))[0]
-    return m, ell
+    return to_bounds(m, *spec.mass_bounds), to_bounds(ell, *spec.length_bounds)
 
 
 def snap(spec: DesignSpec, m: Arr) -> Arr:

@@ -78,6 +78,21 @@ def _pair(
     return lo, hi
 
 
+def _toml(value: Any) -> str:
+    """One TOML value: text quoted, booleans, integers, floats (``repr``), arrays."""
+    from ..model.io import toml_string
+
+    if isinstance(value, str):
+        return toml_string(value)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | np.integer):
+        return str(int(value))
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml(x) for x in value) + "]"
+    return repr(float(value))
+
+
 @dataclass(frozen=True)
 class DesignSpec:
     """What a designed chain must do and the constraints it must meet (SI units).
@@ -388,6 +403,24 @@ class DesignSpec:
                 "passes": r.passes,
             }  # fmt: skip
         return out
+
+    def to_toml(self) -> str:
+        """The spec as a spec file (TOML) that :meth:`from_file` reads back to an equal spec.
+
+        >>> s = DesignSpec(band=(3, 8), payload=50, links=(4, 6), mass_bounds=(0.2, 10),
+        ...                length_bounds=(0.05, 0.6), total_length=2.0, name="a crane")
+        >>> import tomllib
+        >>> DesignSpec.from_dict(tomllib.loads(s.to_toml())) == s
+        True
+        """
+        d = self.to_dict()
+        if self.name:
+            d = {"name": self.name, **d}
+        tables = {k: d.pop(k) for k in ("damping", "robust") if k in d}
+        lines = [f"{k} = {_toml(val)}" for k, val in d.items()]
+        for name, table in tables.items():
+            lines += ["", f"[{name}]"] + [f"{k} = {_toml(val)}" for k, val in table.items()]
+        return "\n".join(lines) + "\n"
 
     # ------------------------------------------------------------------ files
     @classmethod

@@ -30,7 +30,7 @@ from .result import Comparison
 from .search import Population, evolve, feasible_counts, genotype
 from .seeds import coverage, free_interval, n_values, periodic_grid
 from .spec import DesignSpec
-from .verify import constraint_report, verify_worst
+from .verify import constraint_report, modes_in_band, verify_worst
 
 __all__ = [
     "Screen", "screen", "global_search", "polish_starts", "polish", "verify", "compare",
@@ -164,7 +164,10 @@ def verify(
 
 def _compare(spec: DesignSpec, chain: Chain, label: str) -> Comparison:
     w, wf = verify_worst(spec, chain, points=801)
-    return Comparison(label=label, chain=chain, worst_db=w, worst_frequency=float(spec.to_unit(wf)))
+    return Comparison(
+        label=label, chain=chain, worst_db=w, worst_frequency=float(spec.to_unit(wf)),
+        modes_in_band=modes_in_band(spec, chain),
+    )  # fmt: skip
 
 
 def compare(
