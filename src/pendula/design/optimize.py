@@ -226,7 +226,7 @@ def design(
             f"cart); {why}",
             nearest, best,
         )  # fmt: skip
-    periodic, uniform, single = stages.compare(spec, best, grid)
+    periodic, uniform, single = stages.compare(spec, best, grid, scored)
     tick()
     effort = SearchEffort(
         method=search, link_counts=tuple(counts), evaluations=screened,

@@ -171,15 +171,24 @@ def _compare(spec: DesignSpec, chain: Chain, label: str) -> Comparison:
 
 
 def compare(
-    spec: DesignSpec, best: Chain, grid: Screen
-) -> tuple[Comparison | None, Comparison, Comparison]:
+    spec: DesignSpec, best: Chain, grid: Screen,
+    scored: Sequence[tuple[float, float, Chain, str]] = (),
+) -> tuple[Comparison | None, Comparison, Comparison]:  # fmt: skip
     """Stage 5: the best periodic chain of the grid (None without one), the uniform chain
-    and the single pendulum of ``best``'s total length and mass."""
+    and the single pendulum of ``best``'s total length and mass. The grid's chains already
+    verified (``kind == "grid"`` in ``scored``) are not verified again."""
     periodic = None
-    per = grid.feasible
-    if per:
+    done = [(w, wf, ch) for w, wf, ch, kind in scored if kind == "grid"]
+    if done:
+        w, wf, ch = min(done, key=lambda t: t[0])
+        periodic = Comparison(
+            label="best periodic chain of the grid", chain=ch.with_(name="best periodic (grid)"),
+            worst_db=w, worst_frequency=float(spec.to_unit(wf)),
+            modes_in_band=modes_in_band(spec, ch),
+        )  # fmt: skip
+    elif grid.feasible:
         pw = [(verify_worst(spec, Chain(s_[2], s_[3], payload=spec.payload, g=spec.g))[0], s_)
-              for s_ in per[:3]]  # fmt: skip
+              for s_ in grid.feasible[:2]]  # fmt: skip
         pw.sort(key=lambda t: t[0])
         s_ = pw[0][1]
         pc = Chain(s_[2], s_[3], payload=spec.payload, g=spec.g, name="best periodic (grid)")
