@@ -181,3 +181,33 @@ def test_bad_search_arguments_name_the_parameter() -> None:
         design(spec, budget=-1.0)
     with pytest.raises(ParameterError, match="^evaluations "):
         design(spec, evaluations=0)
+
+
+def test_resolution_rounds_the_design_and_verifies_the_rounded_chain() -> None:
+    """Masses to 1 g, lengths to 1 mm: the design's parts are multiples of the steps,
+    within every bound and total, and its level is the rounded chain's own (independent
+    grid); rounding 1 g and 1 mm moves the level by little (the unrounded one is kept)."""
+    spec = DesignSpec(
+        band=(3.0, 8.0), payload=20.0, links=(3, 4), mass_bounds=(0.3, 10.0),
+        length_bounds=(0.05, 1.0), total_length=2.0, total_mass=40.0,
+        damping={"joints": 0.03, "drag": 5e-4}, resolution=(0.001, 0.001),
+    )  # fmt: skip
+    d = design(spec, evaluations=20000)
+    c = d.chain
+    for x, step in ((c.masses, 1e-3), (c.lengths, 1e-3)):
+        np.testing.assert_allclose(x / step, np.round(x / step), rtol=0, atol=1e-6)
+    _holds(spec, c)
+    assert _fine_worst(spec, c) == pytest.approx(d.worst_db, abs=0.1)
+    assert d.unrounded_db is not None and abs(d.worst_db - d.unrounded_db) < 1.0
+    assert any(line.startswith("rounded to 1 g and 1 mm") for line in d.summary())
+
+
+def test_bad_resolution_names_the_field() -> None:
+    base = dict(
+        band=(3.0, 8.0), payload=20.0, links=(3, 4), mass_bounds=(0.31, 0.35),
+        length_bounds=(0.05, 1.0), total_length=2.0,
+    )  # fmt: skip
+    with pytest.raises(ParameterError, match=r"^resolution\[0\] must be a step with a multiple"):
+        DesignSpec(**base, resolution=(0.1, 0.001))  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match=r"^resolution\[1\] must be"):
+        DesignSpec(**base, resolution=(0.001, -1.0))  # type: ignore[arg-type]

@@ -204,7 +204,7 @@ def test_a_deeply_nested_spec_file_is_one_line(tmp_path) -> None:  # type: ignor
     [
         {},
         {"name": 'a "quoted" crane', "margin": 0.1, "catalogue": [0.5, 1.0, 2.0]},
-        {"form": "periodic", "cell": 2, "mass": 2, "required_db": -40.0,
+        {"form": "periodic", "cell": 2, "mass": 2, "required_db": -40.0, "resolution": (1e-3, 1e-3),
          "robust": {"mass_tol": 0.02, "length_tol": 0.01}, "unit": "rad/s",
          "band": (20.0, 50.0)},
     ],

@@ -54,6 +54,7 @@ class SpecFile(StrictModel):
     required_db: float | None = None
     objective: str = "worst"
     robust: _RobustTable | None = None
+    resolution: list[float] | None = None
 
     def model_dump(self, **kw: Any) -> dict[str, Any]:
         out = super().model_dump(**kw)

@@ -201,6 +201,19 @@ def design(
             )  # fmt: skip
         meets.sort(key=lambda t: (-frequency_margin(spec, t[2]), t[0]))
         scored = meets
+    unrounded: float | None = None
+    if spec.resolution is not None and robust is None:
+        unrounded = scored[0][0]
+        rs = stages.rounded(spec, scored)
+        if spec.objective == "margin":
+            rs = [t for t in rs if t[0] <= float(spec.required_db or 0.0)]
+            rs.sort(key=lambda t: (-frequency_margin(spec, t[2]), t[0]))
+        if not rs:
+            raise DesignInfeasible(
+                f"no design rounded to the resolution {spec.resolution} (kg, m) still meets "
+                "the spec (its bounds, totals and mode-free band)", spec.band, scored[0][2],
+            )  # fmt: skip
+        scored = rs
     worst, wf, best, kind = scored[0]
     pct: float | None = None
     pct_nominal: float | None = None
@@ -208,6 +221,15 @@ def design(
         pct, pct_nominal, best, kind, evals = robust_phase(spec, robust, scored, history)
         evaluations_slsqp += evals
         worst, wf = verify_worst(spec, best)
+        if spec.resolution is not None:
+            unrounded = worst
+            rb = stages.rounded(spec, [(worst, wf, best, kind)])
+            if not rb:
+                raise DesignInfeasible(
+                    f"the robust design rounded to the resolution {spec.resolution} (kg, m) "
+                    "no longer meets the spec", spec.band, best,
+                )  # fmt: skip
+            worst, wf, best, kind = rb[0]
     best = best.with_(name=spec.name or "design")
     if worst >= 0.0:
         # mode-free is not isolated: a band below every mode moves the payload with the cart
@@ -251,6 +273,7 @@ def design(
         percentile_db=pct,
         nominal_percentile_db=pct_nominal,
         search=effort,
+        unrounded_db=unrounded,
     )
 
 

@@ -134,6 +134,9 @@ class Design(Result):
         ``low / (1 + margin) .. high * (1 + margin)`` (what ``objective="margin"``
         maximises).
     starts : int
+    unrounded_db : float or None
+        With the spec's ``resolution``: the verified level of the best chain before rounding
+        (the design is the rounded chain, verified again).
     search : SearchEffort or None
         What the search did (link counts, evaluations, local optima, the best few).
     robust : Robustness or None
@@ -159,6 +162,7 @@ class Design(Result):
     percentile_db: float | None = None
     nominal_percentile_db: float | None = None
     search: SearchEffort | None = None
+    unrounded_db: float | None = None
 
     @property
     def beats_single(self) -> bool:
@@ -256,6 +260,12 @@ class Design(Result):
                 f"chains with {100 * r.mass_tol:g} % mass and {100 * r.length_tol:g} % length "
                 f"tolerances: {self.percentile_db:.2f} dB (the nominally best chain: "
                 f"{self.nominal_percentile_db:.2f} dB)"
+            )
+        if self.unrounded_db is not None and s.resolution is not None:
+            lines.append(
+                f"rounded to {1e3 * s.resolution[0]:g} g and {1e3 * s.resolution[1]:g} mm "
+                f"(verified again): {self.worst_db:.2f} dB; before rounding "
+                f"{self.unrounded_db:.2f} dB"
             )
         if self.search is not None:
             lines.append(self.search.line())

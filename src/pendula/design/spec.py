@@ -18,6 +18,8 @@ A spec file (TOML) uses the same names as :class:`DesignSpec`:
     required_db = -40.0        # optional: the level the output must stay under in the band
     objective = "worst"        # or "margin": the widest mode-free margin at required_db
 
+    resolution = [0.001, 0.001] # optional: masses to 1 g, lengths to 1 mm (buildable)
+
     [robust]                   # optional: minimise a percentile over the parts' tolerances
     mass_tol = 0.02            # relative (half-width, or sigma for "normal")
     length_tol = 0.01
@@ -153,6 +155,10 @@ class DesignSpec:
     robust : Robustness or dict, optional
         Minimise a percentile of the worst level over perturbed parts instead of the nominal
         worst level (:class:`pendula.Robustness`; a spec file's ``[robust]`` table).
+    resolution : (mass step, length step), optional
+        kg and m: the design is rounded to multiples of these (inside the bounds and
+        totals; a catalogue's masses are kept) and the rounded chain is verified like any
+        design. Without it, values within 1e-9 of a bound are the bound.
 
     Examples
     --------
@@ -190,6 +196,7 @@ class DesignSpec:
     required_db: float | None = None
     objective: str = "worst"
     robust: Any = None
+    resolution: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         s = object.__setattr__
@@ -310,6 +317,18 @@ class DesignSpec:
                 s(self, "robust", Robustness(**self.robust))
             elif not isinstance(self.robust, Robustness):
                 raise ParameterError("robust", "a Robustness or a table of its fields", self.robust)
+        if self.resolution is not None:
+            r = self.resolution
+            if isinstance(r, str) or not hasattr(r, "__len__") or len(r) != 2:
+                raise ParameterError("resolution", "a pair (mass step kg, length step m)", r)
+            res = (v.positive_scalar("resolution[0]", r[0]),
+                   v.positive_scalar("resolution[1]", r[1]))  # fmt: skip
+            for i, (step, (lo, hi)) in enumerate(zip(res, (mb, lb), strict=True)):
+                if np.ceil(lo / step - 1e-9) > np.floor(hi / step + 1e-9):
+                    raise ParameterError(
+                        f"resolution[{i}]", f"a step with a multiple inside [{lo:g}, {hi:g}]", step
+                    )  # fmt: skip
+            s(self, "resolution", res)
         mg = v.nonnegative_scalar("margin", self.margin)
         if mg > 1.0:
             raise ParameterError("margin", "a relative margin from 0 to 1 (e.g. 0.05)", mg)
@@ -386,6 +405,8 @@ class DesignSpec:
             out["required_db"] = self.required_db
         if self.objective != "worst":
             out["objective"] = self.objective
+        if self.resolution is not None:
+            out["resolution"] = list(self.resolution)
         out["g"] = self.g
         if self.omega0 is not None:
             out["omega0"] = self.omega0

@@ -34,7 +34,7 @@ from .verify import constraint_report, modes_in_band, verify_worst
 
 __all__ = [
     "Screen", "screen", "global_search", "polish_starts", "polish", "verify", "compare",
-    "distinct_best", "EVALUATIONS_PER_DIM",
+    "distinct_best", "round_chain", "rounded", "EVALUATIONS_PER_DIM",
 ]  # fmt: skip
 
 Arr = NDArray[Any]
@@ -160,6 +160,56 @@ def verify(
         scored.append((worst, wf, ch, kind))
     scored.sort(key=lambda t: t[0])
     return scored
+
+
+def _steps(x: Arr, step: float, lo: float, hi: float, budget: float | None) -> Arr | None:
+    """``x`` rounded to multiples of ``step`` inside ``[lo, hi]``; while the sum is over
+    ``budget``, the largest value that can steps down. None if it cannot get under."""
+    k = np.clip(np.round(x / step), np.ceil(lo / step - 1e-9), np.floor(hi / step + 1e-9))
+    kmin = np.ceil(lo / step - 1e-9)
+    if budget is not None:
+        for _ in range(10 * x.size + 1000):
+            if k.sum() * step <= budget * (1 + 1e-12):
+                break
+            free = np.flatnonzero(k > kmin)
+            if not free.size:
+                return None
+            k[free[np.argmax(k[free])]] -= 1
+        else:
+            return None
+    return np.asarray(k * step)
+
+
+def round_chain(spec: DesignSpec, chain: Chain) -> Chain | None:
+    """Stage 4b: ``chain`` rounded to the spec's ``resolution`` (masses unless from a
+    catalogue, lengths), inside the bounds and totals; None if that cannot be done."""
+    assert spec.resolution is not None
+    dm, dl = spec.resolution
+    m = chain.masses
+    if spec.catalogue is None:
+        budget = None if spec.total_mass is None else spec.total_mass - spec.payload
+        mr = _steps(m, dm, *spec.mass_bounds, budget)
+        if mr is None:
+            return None
+        m = mr
+    ell = _steps(chain.lengths, dl, *spec.length_bounds, spec.total_length)
+    if ell is None:
+        return None
+    return Chain(m, ell, payload=spec.payload, g=spec.g)
+
+
+def rounded(
+    spec: DesignSpec, scored: Sequence[tuple[float, float, Chain, str]]
+) -> list[tuple[float, float, Chain, str]]:
+    """The verified candidates rounded to the spec's resolution and verified again (every
+    constraint, the exact FRF on a fine grid), best first; those that no longer meet the
+    spec (a mode moved into the band) are dropped."""
+    out = []
+    for _, _, ch, kind in scored[:6]:
+        r = round_chain(spec, ch)
+        if r is not None:
+            out.append((r, kind))
+    return verify(spec, out)
 
 
 def _compare(spec: DesignSpec, chain: Chain, label: str) -> Comparison:
