@@ -5,10 +5,11 @@ Design the chain between a gantry crane's trolley and its hook load (pendula.des
 
 The trolley vibrates at 3-8 Hz; the hook hangs 2 m below it with a 20 kg load; the chain may
 add at most 30 kg, each mass 0.2-8 kg, each link 5-80 cm (examples/gantry_design.toml).
-``pendula.design`` finds the graded chain that minimises the load's worst acceleration over
-the band, verifies it with the exact FRF on a fine grid, and compares it with the trivial
-answer, a single pendulum of the same length and mass (which already isolates above its
-resonance as (w1/w)^2), with the uniform chain and with the best periodic chain.
+``pendula.design`` searches every number of links globally and finds the graded chain that
+minimises the load's worst acceleration over the band, verifies it with the exact FRF on a
+fine grid, and compares it with the trivial answer, a single pendulum of the same length and
+mass (which already isolates above its resonance as (w1/w)^2), with the uniform chain and
+with the best periodic chain.
 
 Why the constraints make it hard: the band is wide (8/3 = 2.7), so a Bragg gap over it needs
 a contrast of at least (8/3)^2 = 7 between neighbouring stiffness-to-mass ratios (the
@@ -18,9 +19,10 @@ allow neither many long links nor many heavy beads. The design (printed below wi
 modes) resolves it by putting the band in the widest mode-free interval it can make: the
 lower modes well below 3 Hz, the next one pushed above 8 Hz, with the heavy beads and long
 links at the bounds (the binding constraints). The spec's 10 % frequency margin keeps that
-mode at 8.8 Hz, not at the band's edge: without it 2 % mass and 1 % length tolerances put a
-mode inside the band in half of the built chains; with it in none (the tolerance analysis
-printed last), for about 0.5 dB of nominal attenuation.
+mode at 8.8 Hz, not at the band's edge: without it (the design then has a mode at 8.05 Hz)
+2 % mass and 1 % length tolerances put a mode inside the band in about a tenth of the built
+chains (9.7 %, measured 2026-12-20 with the global search); with it in none (the tolerance
+analysis printed last), for about 0.7 dB of nominal attenuation.
 
 Run: python examples/gantry_design.py [output folder]
 """
@@ -43,8 +45,8 @@ here = Path(__file__).parent if "__file__" in globals() else Path.cwd()  # sphin
 spec = pendula.DesignSpec.from_file(here / "gantry_design.toml")
 t0 = time.perf_counter()
 d = pendula.design_chain(spec, seed=0)
-print(f"designed in {time.perf_counter() - t0:.1f} s ({d.starts} starts, {d.evaluations} "
-      "level-and-gradient evaluations)")  # fmt: skip
+print(f"designed in {time.perf_counter() - t0:.1f} s ({d.starts} local optima polished, "
+      f"{d.search.evaluations if d.search else 0} chains screened)")  # fmt: skip
 for line in d.summary():
     print(line)
 print("link  mass (kg)  length (m)")
