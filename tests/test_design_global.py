@@ -168,6 +168,7 @@ def test_no_chain_better_than_a_single_pendulum_is_said_first() -> None:
     assert not d.beats_single
     assert d.summary()[0].startswith("NO BETTER THAN A SINGLE PENDULUM")
     assert repr(d).startswith("NOT BETTER THAN A SINGLE PENDULUM")
+    assert "band 3-8 Hz" in d.summary()[1]  # the unit as printed
 
 
 def test_bad_search_arguments_name_the_parameter() -> None:

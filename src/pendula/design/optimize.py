@@ -195,7 +195,7 @@ def design(
             w0, _, c0, _ = scored[0]
             raise DesignInfeasible(
                 f"no chain within the bounds keeps the level over {spec.band[0]:g}-"
-                f"{spec.band[1]:g} {spec.unit} under required_db = {req:g} dB: the best "
+                f"{spec.band[1]:g} {spec.unit_label} under required_db = {req:g} dB: the best "
                 f"reaches {w0:.2f} dB ({c0.n} links)",
                 spec.band, c0,
             )  # fmt: skip
@@ -235,16 +235,16 @@ def design(
         # mode-free is not isolated: a band below every mode moves the payload with the cart
         w1 = float(spec.to_unit(best.modes(k=1).omega[0]))
         if spec.band[0] < w1:
-            why = (f"isolation starts above the lowest mode, {w1:.4g} {spec.unit} for that "
+            why = (f"isolation starts above the lowest mode, {w1:.4g} {spec.unit_label} for that "
                    "chain")  # fmt: skip
             nearest = (w1, float("inf"))
         else:  # the band is above the lowest mode and still not attenuated
             why = (f"every chain found amplifies it (its lowest mode is at {w1:.4g} "
-                   f"{spec.unit}, below the band)")  # fmt: skip
+                   f"{spec.unit_label}, below the band)")  # fmt: skip
             nearest = (float(spec.band[0]), float(spec.band[1]))
         raise DesignInfeasible(
             f"no chain within the bounds isolates {spec.band[0]:g}-{spec.band[1]:g} "
-            f"{spec.unit}: the best reaches {worst:+.1f} dB there (the payload follows the "
+            f"{spec.unit_label}: the best reaches {worst:+.1f} dB there (the payload follows the "
             f"cart); {why}",
             nearest, best,
         )  # fmt: skip
@@ -299,13 +299,13 @@ def _raise_infeasible(spec: DesignSpec, grid: Any, how: str) -> None:
     lo_u = float(spec.to_unit(a)) if a > 0 else 0.0
     hi_u = float(spec.to_unit(b)) if np.isfinite(b) else np.inf
     where = (
-        f"{lo_u:.4g}-{hi_u:.4g} {spec.unit}" if np.isfinite(hi_u)
-        else f"above {lo_u:.4g} {spec.unit} (above every mode)"
+        f"{lo_u:.4g}-{hi_u:.4g} {spec.unit_label}" if np.isfinite(hi_u)
+        else f"above {lo_u:.4g} {spec.unit_label} (above every mode)"
     )  # fmt: skip
     glo, ghi = spec.guard_band
-    over = f"{glo:.4g}-{ghi:.4g} {spec.unit} (the band widened by {100 * spec.margin:g} %)"
+    over = f"{glo:.4g}-{ghi:.4g} {spec.unit_label} (the band widened by {100 * spec.margin:g} %)"
     if not spec.margin:
-        over = f"{spec.band[0]:g}-{spec.band[1]:g} {spec.unit}"
+        over = f"{spec.band[0]:g}-{spec.band[1]:g} {spec.unit_label}"
     raise DesignInfeasible(
         f"no chain within the bounds has a gap over {over}: the nearest achievable "
         f"band is {where} "

@@ -202,7 +202,7 @@ class Design(Result):
         return (
             ("" if self.beats_single else "NOT BETTER THAN A SINGLE PENDULUM: ")
             + f"Design({self.chain.n} links, worst {self.worst_db:.2f} dB at "
-            f"{self.worst_frequency:.4g} {self.spec.unit}, {self.over_single_db:+.1f} dB "
+            f"{self.worst_frequency:.4g} {self.spec.unit_label}, {self.over_single_db:+.1f} dB "
             "over the single pendulum)"
         )
 
@@ -220,10 +220,10 @@ class Design(Result):
             ]
         )
         lines += [
-            f"band {s.band[0]:g}-{s.band[1]:g} {s.unit}, payload {s.payload:g} kg, "
+            f"band {s.band[0]:g}-{s.band[1]:g} {s.unit_label}, payload {s.payload:g} kg, "
             f"{s.form} chain of {s.links[0]}-{s.links[1]} links"
             + (
-                f" (no mode within {s.guard_band[0]:.4g}-{s.guard_band[1]:.4g} {s.unit}: "
+                f" (no mode within {s.guard_band[0]:.4g}-{s.guard_band[1]:.4g} {s.unit_label}: "
                 f"margin {100 * s.margin:g} %)"
                 if s.margin
                 else ""
@@ -231,7 +231,7 @@ class Design(Result):
             f"design: {c.n} links, total length {c.total_length:.4g} m, total mass "
             f"{c.total_mass:.4g} kg (payload included)",
             f"worst level over the band {self.worst_db:.2f} dB at {self.worst_frequency:.4g} "
-            f"{s.unit} (exact FRF, fine grid); no mode within {100 * self.margin:.1f} % of "
+            f"{s.unit_label} (exact FRF, fine grid); no mode within {100 * self.margin:.1f} % of "
             "the band's edges",
             f"single pendulum of the same length and mass: {self.single.worst_db:.2f} dB "
             f"(it isolates above its resonance as (w1/w)^2): the chain adds "

@@ -341,6 +341,11 @@ class DesignSpec:
         return float(self.omega0) if self.omega0 is not None else 1.0
 
     @property
+    def unit_label(self) -> str:
+        """The unit as printed: "Hz", "rad/s" or "Omega"."""
+        return "Hz" if self.unit == "hz" else self.unit
+
+    @property
     def band_rad_s(self) -> tuple[float, float]:
         """The band in rad/s."""
         lo, hi = to_rad_s(np.array(self.band), self.unit, self.omega_ref)
