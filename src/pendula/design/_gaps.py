@@ -27,7 +27,7 @@ def nominal_gap_indices(chain: Chain) -> list[tuple[int, int, float, float]]:
 
     if chain.payload <= 0 or detect_period(chain.masses, chain.lengths) > MAX_CELL:
         return []
-    out = []
+    out: list[tuple[int, int, float, float]] = []
     for a, b in finite_gaps(chain).edges:
         if not (np.isfinite(a) and np.isfinite(b)):
             continue
