@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -35,6 +36,9 @@ from pendula.design.problem import Problem, modes_rad_s
 from pendula.design.search import feasible_counts
 from pendula.design.seeds import project, snap
 from pendula.design.verify import constraint_report, verify_worst
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _bench import arguments  # noqa: E402
 
 UNDAMPED: dict[str, Any] = {}
 GANTRY = DesignSpec.from_file(__file__.rsplit("/", 2)[0] + "/examples/gantry_design.toml")
@@ -158,13 +162,12 @@ def multistart(spec: DesignSpec, starts: int, seed: int = 0) -> tuple[float, Cha
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--smoke", action="store_true", help="one small spec, tiny sizes")
+    ap = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
     ap.add_argument("--specs", default="", help="comma-separated names (default: all)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--cache", default="", help="JSON file: reuse (and store) the baselines' "
                     "chains, so that pendula alone can be re-measured")  # fmt: skip
-    a = ap.parse_args()
+    a = arguments(__doc__, ap)  # --smoke; prints the date, cores and load first
     cache: dict[str, Any] = {}
     if a.cache and Path(a.cache).exists():
         cache = json.loads(Path(a.cache).read_text())
