@@ -93,9 +93,7 @@ def context(url: str) -> Iterator[Any]:
     SHOTS.mkdir(parents=True, exist_ok=True)
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)
-        ctx = browser.new_context(
-            viewport={"width": 1500, "height": 1150}, accept_downloads=True
-        )
+        ctx = browser.new_context(viewport={"width": 1500, "height": 1150}, accept_downloads=True)
         yield ctx
         ctx.close()
         browser.close()

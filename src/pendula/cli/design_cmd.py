@@ -71,9 +71,9 @@ def design(
     """
     from ..core.atomic import save_figure
     from ..core.results import save_dataset
+    from ..design.analysis.tolerance import check_tolerance, tolerance_analysis
     from ..design.optimize import design as run
     from ..design.spec import DesignSpec
-    from ..design.tolerance import check_tolerance, tolerance_analysis
     from ..plotting._common import use_headless_backend
     from ..report.writer import Panel, write_report
     from .tolerance_cmd import parse_fraction

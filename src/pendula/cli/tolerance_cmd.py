@@ -98,7 +98,7 @@ def tolerance(
     worst level (undamped).
     """
     from ..core.atomic import save_figure
-    from ..design.tolerance import tolerance_analysis
+    from ..design.analysis.tolerance import tolerance_analysis
 
     if png is None and not as_json:
         png = Path("tolerance.png")

@@ -1,5 +1,7 @@
 """Design: the chain that isolates a band under constraints (specification, exact gradients,
-optimisation), its robustness to part tolerances, and the physics of disorder.
+the stages of the search in :mod:`pendula.design.stages`); the robustness of a given chain to
+its parts' tolerances and the physics of disorder are the subpackage
+:mod:`pendula.design.analysis`.
 
 >>> from pendula.design import DesignSpec, design   # also pendula.design_chain, pendula.DesignSpec
 """

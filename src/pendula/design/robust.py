@@ -1,7 +1,7 @@
 """Robust design: minimise a high percentile of the worst in-band level over a fixed set of
 Monte Carlo perturbations of the parts (common random numbers).
 
-The perturbations are the relative draws of :func:`pendula.design.tolerance.draw_samples`
+The perturbations are the relative draws of :func:`pendula.design.analysis.tolerance.draw_samples`
 (``m_i (1 + t_m xi)``, ``l_i (1 + t_l xi)``, the same generator and seed), so that
 ``tolerance_analysis(design.chain, mass_tol, length_tol, samples=samples, seed=seed)`` sees
 exactly the chains the optimiser saw. The percentile itself is not smooth; each pass takes

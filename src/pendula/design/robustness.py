@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from ..core import validate as v
 from ..core.errors import ParameterError
 from ..model.chain import Chain
-from ._samples import DISTRIBUTIONS, draw_samples
+from .analysis._samples import DISTRIBUTIONS, draw_samples
 
 __all__ = ["Robustness"]
 

@@ -10,8 +10,8 @@ import numpy as np
 from ._common import axes, freq_label, shade_gaps, use_headless_backend
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..design.disorder import DisorderGapMap, LyapunovSpectrum
-    from ..design.tolerance_result import ToleranceAnalysis
+    from ..design.analysis.disorder import DisorderGapMap, LyapunovSpectrum
+    from ..design.analysis.tolerance_result import ToleranceAnalysis
 
 __all__ = ["plot_tolerance", "plot_lyapunov", "plot_disorder_gap_map"]
 

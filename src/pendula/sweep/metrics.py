@@ -241,8 +241,8 @@ def _gaps(batch: ChainBatch, ctx: MetricContext) -> tuple[NDArray[np.float64], .
         for i, c in enumerate(batch.chains):
             lo[i], hi[i] = _first_gap(c)
     else:
-        from ..design._gaps import nominal_gap_indices
-        from ..design._mc_kernels import eigenvalue_by_index
+        from ..design.analysis._gaps import nominal_gap_indices
+        from ..design.analysis._mc_kernels import eigenvalue_by_index
 
         memo: dict[Chain, tuple[int, int] | None] = {}
         which = []
@@ -278,7 +278,7 @@ def _gap_upper(batch: ChainBatch, ctx: MetricContext) -> NDArray[np.float64]:
     description="worst undamped payload acceleration over the band (per cart acceleration)",
 )  # fmt: skip
 def _band_level_db(batch: ChainBatch, ctx: MetricContext) -> NDArray[np.float64]:
-    from ..design._mc_kernels import payload_levels
+    from ..design.analysis._mc_kernels import payload_levels
 
     assert ctx.band is not None
     out = np.empty(len(batch))
@@ -299,7 +299,7 @@ def _band_level_db(batch: ChainBatch, ctx: MetricContext) -> NDArray[np.float64]
 
 @register_metric("lowest_mode", FREQUENCY, batch=True, description="first natural frequency")
 def _lowest_mode(batch: ChainBatch, ctx: MetricContext) -> NDArray[np.float64]:
-    from ..design._mc_kernels import eigenvalue_by_index
+    from ..design.analysis._mc_kernels import eigenvalue_by_index
 
     w = np.empty(len(batch))
     for part, springs, beads in batch.groups():

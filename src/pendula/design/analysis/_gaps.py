@@ -8,11 +8,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ..core.units import from_rad_s
+from ...core.units import from_rad_s
 from ._mc_kernels import eigenvalue_by_index
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..model.chain import Chain
+    from ...model.chain import Chain
 
 __all__ = ["nominal_gap_indices", "gap_edges"]
 
@@ -21,9 +21,9 @@ def nominal_gap_indices(chain: Chain) -> list[tuple[int, int, float, float]]:
     """``(index below, index above, edge below, edge above)`` (0-based mode numbers,
     rad/s) of the poles around each of the chain's gaps (:func:`pendula.finite_gaps`);
     empty without a payload or a repeating cell."""
-    from ..lattice.bands import MAX_CELL
-    from ..lattice.equivalent import detect_period
-    from ..lattice.maps import finite_gaps
+    from ...lattice.bands import MAX_CELL
+    from ...lattice.equivalent import detect_period
+    from ...lattice.maps import finite_gaps
 
     if chain.payload <= 0 or detect_period(chain.masses, chain.lengths) > MAX_CELL:
         return []

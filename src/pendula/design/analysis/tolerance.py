@@ -26,17 +26,17 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..core import validate as v
-from ..core.errors import ParameterError
-from ..core.units import check_memory, check_unit, to_rad_s
-from ..model.damping import Damping, as_damping
+from ...core import validate as v
+from ...core.errors import ParameterError
+from ...core.units import check_memory, check_unit, to_rad_s
+from ...model.damping import Damping, as_damping
 from ._gaps import gap_edges
 from ._mc_kernels import payload_levels
 from ._samples import DISTRIBUTIONS, draw_samples
 from .tolerance_result import ToleranceAnalysis
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..model.chain import Chain
+    from ...model.chain import Chain
 
 __all__ = [
     "ToleranceAnalysis", "tolerance_analysis", "check_tolerance", "draw_samples", "DISTRIBUTIONS",
@@ -103,10 +103,10 @@ def tolerance_analysis(
     >>> r.nominal_worst_db < -100, 0.5 < r.yield_fraction <= 1.0
     (True, True)
     """
-    from ..model.rigid import require_point_masses
+    from ...model.rigid import require_point_masses
 
     require_point_masses(chain, "tolerance_analysis")
-    from ..model.chain import Chain
+    from ...model.chain import Chain
 
     if distribution not in DISTRIBUTIONS:
         raise ParameterError("distribution", "'uniform' or 'normal'", distribution)

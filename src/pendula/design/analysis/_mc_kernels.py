@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..core._numba import load_numba
+from ...core._numba import load_numba
 
 __all__ = ["payload_levels", "eigenvalue_by_index", "lyapunov_string"]
 

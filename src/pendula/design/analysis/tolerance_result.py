@@ -9,8 +9,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..core.errors import ParameterError
-from ..core.results import Result
+from ...core.errors import ParameterError
+from ...core.results import Result
 
 __all__ = ["ToleranceAnalysis"]
 
@@ -241,6 +241,6 @@ class ToleranceAnalysis(Result):
 
     def plot(self, ax: Any = None) -> Any:
         """Histograms of the worst in-band level and of the gap edges. Returns the figure."""
-        from ..plotting.tolerance import plot_tolerance
+        from ...plotting.tolerance import plot_tolerance
 
         return plot_tolerance(self, ax=ax)

@@ -25,15 +25,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..core import validate as v
-from ..core.errors import ParameterError
-from ..core.results import Result
-from ..core.units import check_memory, check_unit, to_rad_s
-from ..model.rigid import require_point_masses
+from ...core import validate as v
+from ...core.errors import ParameterError
+from ...core.results import Result
+from ...core.units import check_memory, check_unit, to_rad_s
+from ...model.rigid import require_point_masses
 from ._mc_kernels import lyapunov_string
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..model.chain import Chain
+    from ...model.chain import Chain
 
 __all__ = [
     "LyapunovSpectrum",
@@ -116,7 +116,7 @@ class LyapunovSpectrum(Result):
         )
 
     def plot(self, ax: Any = None) -> Any:
-        from ..plotting.tolerance import plot_lyapunov
+        from ...plotting.tolerance import plot_lyapunov
 
         return plot_lyapunov(self, ax=ax)
 
@@ -128,8 +128,8 @@ def _string(chain: Chain) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
 
 
 def _periodic_gamma(chain: Chain, w: NDArray[np.float64]) -> NDArray[np.float64] | None:
-    from ..lattice.bands import MAX_CELL, complex_bands
-    from ..lattice.equivalent import detect_period
+    from ...lattice.bands import MAX_CELL, complex_bands
+    from ...lattice.equivalent import detect_period
 
     p = detect_period(chain.masses, chain.lengths)
     if p > MAX_CELL:
@@ -183,7 +183,7 @@ def random_chain(
     ``1 + d xi``: ``xi`` uniform on [-1, 1] or a standard normal truncated at 3 sigma; the
     payload is kept."""
     require_point_masses(chain, "random_chain")
-    from ..model.chain import Chain as _Chain
+    from ...model.chain import Chain as _Chain
     from .tolerance import DISTRIBUTIONS
 
     if distribution not in DISTRIBUTIONS:
@@ -194,7 +194,7 @@ def random_chain(
         if not 0 <= v.nonnegative_scalar(name, d) < top:
             raise ParameterError(name, f"a relative strength from 0 to below {top:.3g}", d)
     check_memory(48.0 * links, f"a random chain of {links} links")
-    from ..lattice.equivalent import detect_period
+    from ...lattice.equivalent import detect_period
 
     rng = np.random.default_rng(seed)
     p = detect_period(chain.masses, chain.lengths)
@@ -330,7 +330,7 @@ class DisorderGapMap(Result):
         )
 
     def plot(self, ax: Any = None) -> Any:
-        from ..plotting.tolerance import plot_disorder_gap_map
+        from ...plotting.tolerance import plot_disorder_gap_map
 
         return plot_disorder_gap_map(self, ax=ax)
 

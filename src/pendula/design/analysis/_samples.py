@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:  # pragma: no cover
-    from ..model.chain import Chain
+    from ...model.chain import Chain
 
 __all__ = ["DISTRIBUTIONS", "draw_samples"]
 

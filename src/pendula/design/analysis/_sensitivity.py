@@ -18,10 +18,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..core.errors import ParameterError
-from ..core.units import to_rad_s
-from .gradients import chain_damping_arrays, string_levels
-from .problem import string_eigen
+from ...core.errors import ParameterError
+from ...core.units import to_rad_s
+from ..gradients import chain_damping_arrays, string_levels
+from ..problem import string_eigen
 
 if TYPE_CHECKING:  # pragma: no cover
     from .tolerance import ToleranceAnalysis
