@@ -212,3 +212,24 @@ def test_bad_resolution_names_the_field() -> None:
         DesignSpec(**base, resolution=(0.1, 0.001))  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match=r"^resolution\[1\] must be"):
         DesignSpec(**base, resolution=(0.001, -1.0))  # type: ignore[arg-type]
+
+
+def test_a_graded_chain_lists_each_gap_once() -> None:
+    """A graded chain (one cell of 8 links) has several lattice gaps between the same two
+    natural frequencies; the tolerance analysis lists each gap of the chain once, its edges
+    two consecutive natural frequencies (the chain's own modes, independently)."""
+    c = Chain(
+        [0.2003, 3.5289, 7.9997, 1.3532, 2.2763, 7.9985, 0.2013, 0.2005],
+        [0.05, 0.5566, 0.05, 0.05, 0.6207, 0.05, 0.05, 0.5727], payload=20.0,
+    )  # fmt: skip
+    from pendula import tolerance_analysis
+    from pendula.lattice.maps import finite_gaps
+
+    assert len(set(finite_gaps(c).edges)) < len(finite_gaps(c).edges)  # the duplicates exist
+    res = tolerance_analysis(c, 0.01, 0.01, samples=20, band=(3.0, 8.0), unit="hz", seed=0)
+    gaps = [tuple(g) for g in res.nominal_gaps]
+    assert len(gaps) == len(set(gaps)) >= 2
+    f = c.modes().hz
+    for lo, hi in gaps:
+        i = int(np.argmin(np.abs(f - lo)))
+        assert f[i] == pytest.approx(lo, rel=1e-9) and f[i + 1] == pytest.approx(hi, rel=1e-9)
