@@ -126,7 +126,8 @@ class Design(Result):
         ``"optimised"`` or ``"grid"`` (a seed of the grid was better).
     periodic, uniform, single : Comparison
         The best periodic chain of the coarse grid (None if it had none with a gap over the
-        band), the uniform chain and the single pendulum of the same total length and mass.
+        band), the uniform chain of the same total length and mass, and the single pendulum
+        of the hook height (``spec.total_length``) hanging the same mass (the trivial answer).
     evaluations : int
         Level-and-gradient evaluations of the optimiser.
     margin : float
@@ -215,7 +216,8 @@ class Design(Result):
             if self.beats_single
             else [
                 f"NO BETTER THAN A SINGLE PENDULUM: the best chain found ({c.n} links, "
-                f"{self.worst_db:.2f} dB) does not beat one pendulum of the same length and mass "
+                f"{self.worst_db:.2f} dB) does not beat one pendulum of the hook height "
+                f"hanging the same mass "
                 f"({self.single.worst_db:.2f} dB); build the single pendulum"
             ]
         )
@@ -233,7 +235,8 @@ class Design(Result):
             f"worst level over the band {self.worst_db:.2f} dB at {self.worst_frequency:.4g} "
             f"{s.unit_label} (exact FRF, fine grid); no mode within {100 * self.margin:.1f} % of "
             "the band's edges",
-            f"single pendulum of the same length and mass: {self.single.worst_db:.2f} dB "
+            f"single pendulum of the hook height ({s.total_length:g} m) and the same mass: "
+            f"{self.single.worst_db:.2f} dB "
             f"(it isolates above its resonance as (w1/w)^2): the chain adds "
             f"{self.over_single_db:.1f} dB",
             f"uniform chain of the same length and mass: {self.uniform.level_text()}: "

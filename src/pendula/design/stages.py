@@ -225,7 +225,8 @@ def compare(
     scored: Sequence[tuple[float, float, Chain, str]] = (),
 ) -> tuple[Comparison | None, Comparison, Comparison]:  # fmt: skip
     """Stage 5: the best periodic chain of the grid (None without one), the uniform chain
-    and the single pendulum of ``best``'s total length and mass. The grid's chains already
+    of ``best``'s total length and mass, and the single pendulum of the hook height
+    (``spec.total_length``) hanging ``best``'s mass. The grid's chains already
     verified (``kind == "grid"`` in ``scored``) are not verified again."""
     periodic = None
     done = [(w, wf, ch) for w, wf, ch, kind in scored if kind == "grid"]
@@ -245,12 +246,14 @@ def compare(
         periodic = _compare(spec, pc, "best periodic chain of the grid")
     uni = Chain.uniform(best.n, mass=float(best.masses.mean()), length=float(best.lengths.mean()),
                         payload=spec.payload, g=spec.g).with_(name="uniform")  # fmt: skip
-    single = Chain([float(best.masses.sum())], [best.total_length], payload=spec.payload,
+    # the trivial answer: one pendulum hanging the same mass from the hook height (its level
+    # does not depend on the mass; a chain shorter than the hook height is compared with it)
+    single = Chain([float(best.masses.sum())], [spec.total_length], payload=spec.payload,
                    g=spec.g, name="single pendulum")  # fmt: skip
     return (
         periodic,
         _compare(spec, uni, "uniform chain of the same length and mass"),
-        _compare(spec, single, "single pendulum of the same length and mass"),
+        _compare(spec, single, "single pendulum of the hook height and the same mass"),
     )
 
 
