@@ -91,8 +91,9 @@ def test_kernel_scores_are_the_exact_undamped_worst_level(form: str, catalogue) 
         assert np.all(M[i] >= 0.3 - 1e-12) and np.all(M[i] <= 6.0 + 1e-12)
         assert np.all(L[i] >= 0.05 - 1e-12) and np.all(L[i] <= 0.8 + 1e-12)
         assert M[i].sum() + spec.payload <= 32.0 + 1e-9
-        # the lengths use the hook height (the bounds allow it here)
-        assert L[i].sum() == pytest.approx(2.0, rel=1e-8)
+        # the lengths use the fill of the hook height (the bounds allow it here)
+        fill = min(1.0, 0.5 + 0.6 * U[i, -1])
+        assert L[i].sum() == pytest.approx(2.0 * fill, rel=1e-8)
         if inside:
             assert scores[i] == INFEASIBLE + 10 * inside
         else:

@@ -1,14 +1,18 @@
 """Compiled kernels of the global design search (internal); numba is imported on first use.
 
-A candidate is a point ``u`` of the unit cube (the genotype): ``2 p`` coordinates, the
+A candidate is a point ``u`` of the unit cube (the genotype): ``2 p + 1`` coordinates, the
 first ``p`` the free masses (log-spaced between the bounds, or an index into the
-catalogue) and the last ``p`` the free lengths (log-spaced), ``p = n`` for a graded chain
-and the cell's links for a periodic one (link ``i`` takes the free value ``i % p``).
+catalogue), the next ``p`` the free lengths (log-spaced), ``p = n`` for a graded chain and
+the cell's links for a periodic one (link ``i`` takes the free value ``i % p``), and the
+last the fill ``f``: the chain's length is ``min(1, 0.5 + 0.6 f)`` of the hook height (a
+shorter chain can push its upper modes above a wide band; the full height, best for most
+specs, is the top sixth of the fill's range).
 Decoding repairs it into the spec's constraints, elementwise so that a periodic chain
 stays periodic:
 
-- the lengths are scaled, each clipped to its bounds, until they add up to the hook
-  height (the total length that the bounds allow, if less): bisection on the scale;
+- the lengths are scaled, each clipped to its bounds, until they add up to that fill of
+  the hook height (the total length that the bounds allow, if less): bisection on the
+  scale;
 - the masses, if over the budget ``total_mass - payload``, are scaled down the same way
   (from a catalogue: the heaviest free value steps down the catalogue until under it).
 
@@ -99,7 +103,8 @@ def _compiled() -> dict[str, Any]:
         xl = np.empty(p)
         for i in range(p):
             xl[i] = llo * np.exp(u[p + i] * np.log(lhi / llo))
-        scale_into(xl, cnt, llo, lhi, total_l, ell)
+        fill = min(1.0, 0.5 + 0.6 * u[2 * p])
+        scale_into(xl, cnt, llo, lhi, total_l * fill, ell)
         if cat.size:
             K = cat.size
             idx = np.empty(p, dtype=np.int64)
@@ -228,7 +233,7 @@ def screen(
     U: NDArray[np.float64], geno: dict[str, Any], payload: float, g: float, q: int,
     omegas: NDArray[np.float64], guard: tuple[float, float],
 ) -> NDArray[np.float64]:  # fmt: skip
-    """Scores (dB) of the genotypes ``U`` (B, 2p): the undamped worst level at ``omegas``
+    """Scores (dB) of the genotypes ``U`` (B, 2p + 1): the undamped worst level at ``omegas``
     (rad/s; the band's edges for the payload), or :data:`INFEASIBLE` plus 10 per mode
     inside ``guard`` (rad/s)."""
     f = _compiled()["screen"]
@@ -241,6 +246,6 @@ def screen(
 def decode(
     U: NDArray[np.float64], geno: dict[str, Any]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The masses and lengths (B, n) of the genotypes ``U`` (B, 2p)."""
+    """The masses and lengths (B, n) of the genotypes ``U`` (B, 2p + 1)."""
     M, L = _compiled()["decode"](np.ascontiguousarray(U, dtype=float), *_args(geno))
     return np.asarray(M), np.asarray(L)

@@ -50,7 +50,8 @@ def feasible_counts(spec: DesignSpec) -> list[int]:
 
 @dataclass(frozen=True)
 class Genotype:
-    """How a point of the unit cube ``[0, 1]^(2p)`` maps to a chain of ``n`` links."""
+    """How a point of the unit cube ``[0, 1]^(2p + 1)`` maps to a chain of ``n`` links
+    (:mod:`pendula.design._search_kernels`)."""
 
     spec: DesignSpec
     n: int
@@ -58,7 +59,7 @@ class Genotype:
 
     @property
     def dim(self) -> int:
-        return 2 * self.p
+        return 2 * self.p + 1
 
     def kernel_args(self) -> dict[str, Any]:
         s = self.spec

@@ -34,7 +34,7 @@ from .verify import constraint_report, modes_in_band, verify_worst
 
 __all__ = [
     "Screen", "screen", "global_search", "polish_starts", "polish", "verify", "compare",
-    "distinct_best", "round_chain", "rounded", "EVALUATIONS_PER_DIM",
+    "distinct_best", "round_chain", "rounded", "inherited", "EVALUATIONS_PER_DIM",
 ]  # fmt: skip
 
 Arr = NDArray[Any]
@@ -99,7 +99,7 @@ def global_search(
     else:
         per = evaluations * dims / dims.sum()
     t0 = time.perf_counter()
-    out = []
+    out: list[Population] = []
     left = float(dims.sum())
     for g, e in zip(genos, per, strict=True):
         deadline = None
@@ -107,10 +107,33 @@ def global_search(
             now = time.perf_counter() - t0
             deadline = time.perf_counter() + max(0.0, seconds - now) * g.dim / left
         left -= g.dim
-        out.append(evolve(g, rng, int(max(e, 2)), deadline=deadline))
+        parents = inherited(out[-1], g) if out and out[-1].geno.n == g.n - 1 else None
+        out.append(evolve(g, rng, int(max(e, 2)), deadline=deadline, initial=parents))
         if tick:
             tick()
     return out
+
+
+def inherited(prev: Population, geno: Any, k: int = 3) -> Arr | None:
+    """Starting members at ``geno.n`` links from the best ``k`` distinct members of ``prev``
+    (``n - 1`` links): a graded chain with one more link, the lightest and shortest the
+    bounds allow, at every position (it adds a mode far above the parents' and hardly
+    changes the rest), so that a population at ``n`` links starts about as good as the
+    best at ``n - 1``; a periodic cell as it is."""
+    idx = prev.distinct(k)
+    if not idx:
+        return None
+    P = prev.U[idx]
+    if geno.p == prev.geno.p:  # periodic: the same cell
+        return np.asarray(P)
+    p0 = prev.geno.p
+    rows = []
+    for u in P:
+        for j in range(p0 + 1):
+            um = np.insert(u[:p0], j, 0.0)
+            ul = np.insert(u[p0 : 2 * p0], j, 0.0)
+            rows.append(np.concatenate((um, ul, u[2 * p0 :])))
+    return np.asarray(rows)
 
 
 def polish_starts(
