@@ -19,10 +19,10 @@ allow neither many long links nor many heavy beads. The design (printed below wi
 modes) resolves it by putting the band in the widest mode-free interval it can make: the
 lower modes well below 3 Hz, the next one pushed above 8 Hz, with the heavy beads and long
 links at the bounds (the binding constraints). The spec's 10 % frequency margin keeps that
-mode at 8.8 Hz, not at the band's edge: without it (the design then has a mode at 8.05 Hz)
+mode at 8.8 Hz, not at the band's edge: without it (the design then has a mode at 8.06 Hz)
 2 % mass and 1 % length tolerances put a mode inside the band in about a tenth of the built
-chains (9.7 %, measured 2026-12-20 with the global search); with it in none (the tolerance
-analysis printed last), for about 0.7 dB of nominal attenuation.
+chains (6.7 %, measured 2026-12-20 with the global search); with it in none (the tolerance
+analysis printed last), for about 0.8 dB of nominal attenuation.
 
 Run: python examples/gantry_design.py [output folder]
 """
