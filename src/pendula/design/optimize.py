@@ -218,7 +218,9 @@ def design(
     pct: float | None = None
     pct_nominal: float | None = None
     if robust is not None:
-        pct, pct_nominal, best, kind, evals = robust_phase(spec, robust, scored, history)
+        # five starts: the global search leaves several near-equal nominal optima, and the
+        # most robust is often not among the best two (gantry: -51.75 dB with two, -55.00)
+        pct, pct_nominal, best, kind, evals = robust_phase(spec, robust, scored, history, 5)
         evaluations_slsqp += evals
         worst, wf = verify_worst(spec, best)
         if spec.resolution is not None:
