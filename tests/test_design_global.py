@@ -234,3 +234,22 @@ def test_a_graded_chain_lists_each_gap_once() -> None:
     for lo, hi in gaps:
         i = int(np.argmin(np.abs(f - lo)))
         assert f[i] == pytest.approx(lo, rel=1e-9) and f[i + 1] == pytest.approx(hi, rel=1e-9)
+
+
+def test_a_reference_chain_with_a_mode_in_the_band_reads_mode_in_band() -> None:
+    """Undamped, a chain with a natural frequency inside the band has no finite worst level:
+    the comparison says "mode in band" (counted by the Chain's own Sturm counts), not the
+    grid's value; a mode-free chain gives its level."""
+    spec = DesignSpec(
+        band=(3.0, 8.0), payload=20.0, links=(1, 6), mass_bounds=(0.2, 10.0),
+        length_bounds=(0.05, 2.0), total_length=2.0,
+    )  # fmt: skip
+    uni = Chain.uniform(5, mass=4.0, length=0.4, payload=20.0)
+    single = Chain([4.0], [2.0], payload=20.0)
+    inside = uni.sturm_count(8.0, unit="hz") - uni.sturm_count(3.0, unit="hz")
+    assert inside > 0 and single.sturm_count(8.0, unit="hz") == single.sturm_count(3.0, unit="hz")
+    cu = stages._compare(spec, uni, "uniform")
+    cs = stages._compare(spec, single, "single")
+    assert cu.modes_in_band == inside and cu.level_text().startswith("mode in band")
+    assert cs.modes_in_band == 0 and cs.level_text() == f"{cs.worst_db:.2f} dB"
+    assert "no mode in the band" in cu.adds_text(-50.0)
