@@ -48,6 +48,13 @@ def design(
     samples: Annotated[
         int, typer.Option("--samples", help="Report: Monte Carlo samples of the tolerances.")
     ] = 1000,
+    budget: Annotated[
+        float | None,
+        typer.Option(
+            "--budget",
+            help="Seconds for the global search (default: a fixed number of evaluations).",
+        ),
+    ] = None,
     force: ForceOpt = False,
 ) -> None:
     """Design the chain that minimises the worst response over a band under a spec's
@@ -57,15 +64,16 @@ def design(
     the best periodic chain (frf.png, design.nc), the Monte Carlo spread of the design under
     the parts' tolerances (tolerance.png), and report.md / report.html (the spec, the design
     table, the binding constraints, the comparison, the tolerance percentiles and, with the
-    spec's required_db, the yield). An infeasible spec (no chain
-    within the bounds has a gap over the band) is an error naming the nearest achievable
-    band.
+    spec's required_db, the yield). When no chain found beats the single pendulum of the
+    same hook height, the first line of the output and of the report says so. An
+    infeasible spec (no chain within the bounds has a gap over the band) is an error naming
+    the nearest achievable band.
     """
     from ..core.atomic import save_figure
     from ..core.results import save_dataset
+    from ..design.analysis.tolerance import check_tolerance, tolerance_analysis
     from ..design.optimize import design as run
     from ..design.spec import DesignSpec
-    from ..design.tolerance import check_tolerance, tolerance_analysis
     from ..plotting._common import use_headless_backend
     from ..report.writer import Panel, write_report
     from .tolerance_cmd import parse_fraction
@@ -83,9 +91,11 @@ def design(
     check_tolerance("--length-tol", lt, dist)
     if isinstance(samples, bool) or samples < 1:
         raise ParameterError("--samples", "an integer >= 1", samples)
+    if budget is not None and not budget > 0:
+        raise ParameterError("--budget", "a number of seconds > 0", budget)
     defaults = r is None and mass_tol is None and length_tol is None
     with progress_bar("designing", 1) as update:
-        d = run(spec, seed=seed, progress=update)
+        d = run(spec, seed=seed, progress=update, budget=budget)
     use_headless_backend()
     import matplotlib.pyplot as plt
 
@@ -117,10 +127,12 @@ def design(
     refs = [d.single, d.uniform] + ([d.periodic] if d.periodic is not None else [])
     comp += [f"| design | {d.chain.n} | {d.worst_db:.2f} | |"]
     comp += [
-        f"| {r.label} | {r.chain.n} | {r.worst_db:.2f} | {r.worst_db - d.worst_db:.1f} |"
+        f"| {r.label} | {r.chain.n} | "
+        + ("mode in band | |" if r.modes_in_band else
+           f"{r.worst_db:.2f} | {r.worst_db - d.worst_db:.1f} |")
         for r in refs
-    ]
-    spec_text = "\n".join(f"{k} = {v}" for k, v in spec.to_dict().items())
+    ]  # fmt: skip
+    spec_text = spec.to_toml()  # a spec file: it can be pasted back
     panels = [
         Panel("spec", "the specification", text=spec_text),
         Panel("design", "the designed chain, from the cart down", text="\n".join(rows)),

@@ -17,7 +17,7 @@ from ..model.chain import Chain
 if TYPE_CHECKING:  # pragma: no cover
     from .spec import DesignSpec
 
-__all__ = ["Design", "Constraint", "Comparison"]
+__all__ = ["Design", "Constraint", "Comparison", "SearchEffort"]
 
 
 @dataclass(frozen=True)
@@ -41,6 +41,67 @@ class Comparison:
     chain: Chain
     worst_db: float
     worst_frequency: float
+    modes_in_band: int = 0
+
+    def level_text(self) -> str:
+        """The worst level, or "mode in band" when a natural frequency lies inside it
+        (undamped, the level there is unbounded; the grid's value would mean nothing)."""
+        if self.modes_in_band:
+            return f"mode in band ({self.modes_in_band}; undamped: unbounded)"
+        return f"{self.worst_db:.2f} dB"
+
+    def adds_text(self, worst_db: float) -> str:
+        """What a design of ``worst_db`` adds over this chain."""
+        if self.modes_in_band:
+            return "the design has no mode in the band"
+        return f"the design adds {self.worst_db - worst_db:.1f} dB"
+
+
+@dataclass(frozen=True)
+class SearchEffort:
+    """What the search behind a design did.
+
+    Attributes
+    ----------
+    method : str
+        ``"global"`` (a population search per number of links, then SLSQP) or ``"local"``
+        (SLSQP from the best chains of a coarse periodic grid).
+    link_counts : tuple of int
+        The numbers of links searched.
+    evaluations : int
+        Chains scored by the global stage's kernels (0 for ``"local"``).
+    polished : int
+        Local optima polished by SLSQP.
+    best : tuple of (links, worst dB)
+        The best few distinct verified candidates (exact FRF, fine grid), best first.
+    seconds : float
+        Wall time of the whole design.
+    """
+
+    method: str
+    link_counts: tuple[int, ...]
+    evaluations: int
+    polished: int
+    best: tuple[tuple[int, float], ...]
+    seconds: float
+
+    @property
+    def spread_db(self) -> float:
+        """Worst minus best level of :attr:`best` (0 with one candidate)."""
+        return float(self.best[-1][1] - self.best[0][1]) if self.best else 0.0
+
+    def line(self) -> str:
+        """One line for a report."""
+        counts = self.link_counts
+        span = (f"{counts[0]}-{counts[-1]}" if len(counts) > 1 and
+                tuple(range(counts[0], counts[-1] + 1)) == counts
+                else ", ".join(str(n) for n in counts))  # fmt: skip
+        few = ", ".join(f"{db:.2f} dB ({n} links)" for n, db in self.best)
+        return (
+            f"search ({self.method}): links {span}, {self.evaluations} chains screened, "
+            f"{self.polished} local optima polished, {self.seconds:.1f} s; the best "
+            f"{len(self.best)} distinct: {few} (spread {self.spread_db:.2f} dB)"
+        )
 
 
 @dataclass(frozen=True, repr=False)
@@ -65,7 +126,8 @@ class Design(Result):
         ``"optimised"`` or ``"grid"`` (a seed of the grid was better).
     periodic, uniform, single : Comparison
         The best periodic chain of the coarse grid (None if it had none with a gap over the
-        band), the uniform chain and the single pendulum of the same total length and mass.
+        band), the uniform chain of the same total length and mass, and the single pendulum
+        of the hook height (``spec.total_length``) hanging the same mass (the trivial answer).
     evaluations : int
         Level-and-gradient evaluations of the optimiser.
     margin : float
@@ -73,6 +135,11 @@ class Design(Result):
         ``low / (1 + margin) .. high * (1 + margin)`` (what ``objective="margin"``
         maximises).
     starts : int
+    unrounded_db : float or None
+        With the spec's ``resolution``: the verified level of the best chain before rounding
+        (the design is the rounded chain, verified again).
+    search : SearchEffort or None
+        What the search did (link counts, evaluations, local optima, the best few).
     robust : Robustness or None
         The robust objective, if the design minimised it; then ``percentile_db`` is the
         design's percentile of the worst level over the perturbed chains and
@@ -95,6 +162,15 @@ class Design(Result):
     robust: Any = None
     percentile_db: float | None = None
     nominal_percentile_db: float | None = None
+    search: SearchEffort | None = None
+    unrounded_db: float | None = None
+
+    @property
+    def beats_single(self) -> bool:
+        """Whether the design's worst level is below that of the single pendulum of the same
+        hook height and hanging mass (the trivial answer). When it is not, the chain is no
+        design: :meth:`summary` says so in its first line."""
+        return bool(self.worst_db < self.single.worst_db)
 
     # ------------------------------------------------------------------ numbers
     @property
@@ -125,8 +201,9 @@ class Design(Result):
 
     def __repr__(self) -> str:
         return (
-            f"Design({self.chain.n} links, worst {self.worst_db:.2f} dB at "
-            f"{self.worst_frequency:.4g} {self.spec.unit}, {self.over_single_db:+.1f} dB "
+            ("" if self.beats_single else "NOT BETTER THAN A SINGLE PENDULUM: ")
+            + f"Design({self.chain.n} links, worst {self.worst_db:.2f} dB at "
+            f"{self.worst_frequency:.4g} {self.spec.unit_label}, {self.over_single_db:+.1f} dB "
             "over the single pendulum)"
         )
 
@@ -134,11 +211,21 @@ class Design(Result):
         """The report's lines: the design and what it adds over the trivial answers."""
         s = self.spec
         c = self.chain
-        lines = [
-            f"band {s.band[0]:g}-{s.band[1]:g} {s.unit}, payload {s.payload:g} kg, "
+        lines = (
+            []
+            if self.beats_single
+            else [
+                f"NO BETTER THAN A SINGLE PENDULUM: the best chain found ({c.n} links, "
+                f"{self.worst_db:.2f} dB) does not beat one pendulum of the hook height "
+                f"hanging the same mass "
+                f"({self.single.worst_db:.2f} dB); build the single pendulum"
+            ]
+        )
+        lines += [
+            f"band {s.band[0]:g}-{s.band[1]:g} {s.unit_label}, payload {s.payload:g} kg, "
             f"{s.form} chain of {s.links[0]}-{s.links[1]} links"
             + (
-                f" (no mode within {s.guard_band[0]:.4g}-{s.guard_band[1]:.4g} {s.unit}: "
+                f" (no mode within {s.guard_band[0]:.4g}-{s.guard_band[1]:.4g} {s.unit_label}: "
                 f"margin {100 * s.margin:g} %)"
                 if s.margin
                 else ""
@@ -146,18 +233,19 @@ class Design(Result):
             f"design: {c.n} links, total length {c.total_length:.4g} m, total mass "
             f"{c.total_mass:.4g} kg (payload included)",
             f"worst level over the band {self.worst_db:.2f} dB at {self.worst_frequency:.4g} "
-            f"{s.unit} (exact FRF, fine grid); no mode within {100 * self.margin:.1f} % of "
+            f"{s.unit_label} (exact FRF, fine grid); no mode within {100 * self.margin:.1f} % of "
             "the band's edges",
-            f"single pendulum of the same length and mass: {self.single.worst_db:.2f} dB "
+            f"single pendulum of the hook height ({s.total_length:g} m) and the same mass: "
+            f"{self.single.worst_db:.2f} dB "
             f"(it isolates above its resonance as (w1/w)^2): the chain adds "
             f"{self.over_single_db:.1f} dB",
-            f"uniform chain of the same length and mass: {self.uniform.worst_db:.2f} dB: the "
-            f"design adds {self.over_uniform_db:.1f} dB",
+            f"uniform chain of the same length and mass: {self.uniform.level_text()}: "
+            + self.uniform.adds_text(self.worst_db),
         ]
         if self.periodic is not None:
             lines.append(
                 f"best periodic chain of the grid ({self.periodic.chain.n} links): "
-                f"{self.periodic.worst_db:.2f} dB: the design adds {self.over_periodic_db:.1f} dB"
+                f"{self.periodic.level_text()}: " + self.periodic.adds_text(self.worst_db)
             )
         am = self.attenuation_margin_db
         if am is not None:
@@ -176,6 +264,14 @@ class Design(Result):
                 f"tolerances: {self.percentile_db:.2f} dB (the nominally best chain: "
                 f"{self.nominal_percentile_db:.2f} dB)"
             )
+        if self.unrounded_db is not None and s.resolution is not None:
+            lines.append(
+                f"rounded to {1e3 * s.resolution[0]:g} g and {1e3 * s.resolution[1]:g} mm "
+                f"(verified again): {self.worst_db:.2f} dB; before rounding "
+                f"{self.unrounded_db:.2f} dB"
+            )
+        if self.search is not None:
+            lines.append(self.search.line())
         bind = self.binding
         lines.append(
             "binding constraints: " + (", ".join(b.name for b in bind) if bind else "none")

@@ -1,7 +1,7 @@
 """Robust design: minimise a high percentile of the worst in-band level over a fixed set of
 Monte Carlo perturbations of the parts (common random numbers).
 
-The perturbations are the relative draws of :func:`pendula.design.tolerance.draw_samples`
+The perturbations are the relative draws of :func:`pendula.design.analysis.tolerance.draw_samples`
 (``m_i (1 + t_m xi)``, ``l_i (1 + t_l xi)``, the same generator and seed), so that
 ``tolerance_analysis(design.chain, mass_tol, length_tol, samples=samples, seed=seed)`` sees
 exactly the chains the optimiser saw. The percentile itself is not smooth; each pass takes
@@ -92,7 +92,7 @@ def robust_phase(
     """The robust phase: from the best nominal candidates, passes over the samples' tail;
     every verified candidate ranked by the percentile. Returns (percentile of the chosen,
     percentile of the nominal design, chain, origin, evaluations)."""
-    from .optimize import _run
+    from .polish import _run
     from .seeds import project as _project
     from .seeds import snap as _snap
     from .verify import constraint_report

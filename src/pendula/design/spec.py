@@ -18,6 +18,8 @@ A spec file (TOML) uses the same names as :class:`DesignSpec`:
     required_db = -40.0        # optional: the level the output must stay under in the band
     objective = "worst"        # or "margin": the widest mode-free margin at required_db
 
+    resolution = [0.001, 0.001] # optional: masses to 1 g, lengths to 1 mm (buildable)
+
     [robust]                   # optional: minimise a percentile over the parts' tolerances
     mass_tol = 0.02            # relative (half-width, or sigma for "normal")
     length_tol = 0.01
@@ -76,6 +78,21 @@ def _pair(
     if not (lo < hi if strict else lo <= hi):
         raise ParameterError(name, f"(low, high) with low {'<' if strict else '<='} high", (lo, hi))
     return lo, hi
+
+
+def _toml(value: Any) -> str:
+    """One TOML value: text quoted, booleans, integers, floats (``repr``), arrays."""
+    from ..model.io import toml_string
+
+    if isinstance(value, str):
+        return toml_string(value)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | np.integer):
+        return str(int(value))
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml(x) for x in value) + "]"
+    return repr(float(value))
 
 
 @dataclass(frozen=True)
@@ -138,6 +155,10 @@ class DesignSpec:
     robust : Robustness or dict, optional
         Minimise a percentile of the worst level over perturbed parts instead of the nominal
         worst level (:class:`pendula.Robustness`; a spec file's ``[robust]`` table).
+    resolution : (mass step, length step), optional
+        kg and m: the design is rounded to multiples of these (inside the bounds and
+        totals; a catalogue's masses are kept) and the rounded chain is verified like any
+        design. Without it, values within 1e-9 of a bound are the bound.
 
     Examples
     --------
@@ -175,6 +196,7 @@ class DesignSpec:
     required_db: float | None = None
     objective: str = "worst"
     robust: Any = None
+    resolution: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         s = object.__setattr__
@@ -295,6 +317,18 @@ class DesignSpec:
                 s(self, "robust", Robustness(**self.robust))
             elif not isinstance(self.robust, Robustness):
                 raise ParameterError("robust", "a Robustness or a table of its fields", self.robust)
+        if self.resolution is not None:
+            r = self.resolution
+            if isinstance(r, str) or not hasattr(r, "__len__") or len(r) != 2:
+                raise ParameterError("resolution", "a pair (mass step kg, length step m)", r)
+            res = (v.positive_scalar("resolution[0]", r[0]),
+                   v.positive_scalar("resolution[1]", r[1]))  # fmt: skip
+            for i, (step, (lo, hi)) in enumerate(zip(res, (mb, lb), strict=True)):
+                if np.ceil(lo / step - 1e-9) > np.floor(hi / step + 1e-9):
+                    raise ParameterError(
+                        f"resolution[{i}]", f"a step with a multiple inside [{lo:g}, {hi:g}]", step
+                    )  # fmt: skip
+            s(self, "resolution", res)
         mg = v.nonnegative_scalar("margin", self.margin)
         if mg > 1.0:
             raise ParameterError("margin", "a relative margin from 0 to 1 (e.g. 0.05)", mg)
@@ -305,6 +339,11 @@ class DesignSpec:
     def omega_ref(self) -> float:
         """The ``omega0`` used to convert ``unit`` (1 when the unit is not Omega)."""
         return float(self.omega0) if self.omega0 is not None else 1.0
+
+    @property
+    def unit_label(self) -> str:
+        """The unit as printed: "Hz", "rad/s" or "Omega"."""
+        return "Hz" if self.unit == "hz" else self.unit
 
     @property
     def band_rad_s(self) -> tuple[float, float]:
@@ -371,6 +410,8 @@ class DesignSpec:
             out["required_db"] = self.required_db
         if self.objective != "worst":
             out["objective"] = self.objective
+        if self.resolution is not None:
+            out["resolution"] = list(self.resolution)
         out["g"] = self.g
         if self.omega0 is not None:
             out["omega0"] = self.omega0
@@ -388,6 +429,24 @@ class DesignSpec:
                 "passes": r.passes,
             }  # fmt: skip
         return out
+
+    def to_toml(self) -> str:
+        """The spec as a spec file (TOML) that :meth:`from_file` reads back to an equal spec.
+
+        >>> s = DesignSpec(band=(3, 8), payload=50, links=(4, 6), mass_bounds=(0.2, 10),
+        ...                length_bounds=(0.05, 0.6), total_length=2.0, name="a crane")
+        >>> import tomllib
+        >>> DesignSpec.from_dict(tomllib.loads(s.to_toml())) == s
+        True
+        """
+        d = self.to_dict()
+        if self.name:
+            d = {"name": self.name, **d}
+        tables = {k: d.pop(k) for k in ("damping", "robust") if k in d}
+        lines = [f"{k} = {_toml(val)}" for k, val in d.items()]
+        for name, table in tables.items():
+            lines += ["", f"[{name}]"] + [f"{k} = {_toml(val)}" for k, val in table.items()]
+        return "\n".join(lines) + "\n"
 
     # ------------------------------------------------------------------ files
     @classmethod
