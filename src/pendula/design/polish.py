@@ -18,10 +18,11 @@ from .problem import Problem
 from .seeds import project, snap
 from .verify import frequency_margin
 
-__all__ = ["polish_start", "History"]
+# History is a type alias of the stages, not documented API (autodoc cannot sign an alias)
+__all__ = ["polish_start"]
 
 Arr = NDArray[Any]
-#: (start, iteration, worst dB on the optimiser's grid, worst constraint violation)
+# (start, iteration, worst dB on the optimiser's grid, worst constraint violation)
 History = list[tuple[int, int, float, float]]
 
 
