@@ -96,6 +96,25 @@ def test_data_plot_and_bad_budget(front: ParetoFront) -> None:
     np.testing.assert_array_equal(ds["worst_db"].values, front.worst_db)
     fig = front.plot()
     assert len(fig.axes) == 1
+    # the points that do not beat their single pendulum are marked, and only those
+    ok = np.isfinite(front.worst_db)
+    flagged = ok & ~front.beats_single
+    marks = [ln for ln in fig.axes[0].lines if ln.get_label().startswith("no better")]
+    assert len(marks) == int(np.any(flagged))
+    if marks:
+        np.testing.assert_array_equal(marks[0].get_xdata(), front.values[flagged])
+
+
+def test_a_point_no_better_than_its_single_pendulum_is_marked(front: ParetoFront) -> None:
+    from dataclasses import replace
+
+    flags = np.isfinite(front.worst_db).copy()
+    flags[np.flatnonzero(flags)[0]] = False  # as if the first feasible point did not beat it
+    fig = replace(front, beats_single=flags).plot()
+    marks = [ln for ln in fig.axes[0].lines if ln.get_label().startswith("no better")]
+    assert len(marks) == 1
+    expected = front.values[np.isfinite(front.worst_db) & ~flags]
+    np.testing.assert_array_equal(marks[0].get_xdata(), expected)
     assert "infeasible" in front.table()[2]
     with pytest.raises(ParameterError, match="^over "):
         pareto_front(DesignSpec(**SPEC), over="height")

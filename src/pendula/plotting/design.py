@@ -48,20 +48,25 @@ def plot_design(design: Design, ax: Any = None) -> Any:
 
 def plot_pareto(front: ParetoFront, ax: Any = None) -> Any:
     """Worst in-band level of the design at each budget, and of the single pendulum of the
-    same length and mass; dominated points (the optimiser's misses) hollow. Returns the
-    figure."""
+    hook height and the same mass; dominated points (the optimiser's misses) hollow, points
+    no better than their single pendulum crossed in red. Returns the figure."""
     import numpy as np
 
     fig, ax = axes(ax, figsize=(6, 4))
     x, y = front.values, front.worst_db
     ok = np.isfinite(y)
     ax.plot(x[ok], front.single_db[ok], "s:", color="0.3", ms=4,
-            label="single pendulum, same length and mass")  # fmt: skip
+            label="single pendulum, hook height and same mass")  # fmt: skip
     good = ok & ~front.dominated
     ax.plot(x[good], y[good], "o-", color="C0", label="design")
     if np.any(front.dominated):
         ax.plot(x[front.dominated], y[front.dominated], "o", mfc="none", color="C0",
                 label="dominated (optimiser's miss)")  # fmt: skip
+    beats = front.beats_single if front.beats_single.size == x.size else np.ones(x.size, bool)
+    flagged = ok & ~beats
+    if np.any(flagged):
+        ax.plot(x[flagged], y[flagged], "x", color="C3", ms=9, mew=2,
+                label="no better than its single pendulum")  # fmt: skip
     for xi in x[~ok]:
         ax.axvline(xi, color="C3", alpha=0.3, lw=1)
     if np.any(~ok):
@@ -69,7 +74,7 @@ def plot_pareto(front: ParetoFront, ax: Any = None) -> Any:
     s = front.spec
     ax.set_xlabel(f"{front.over.replace('_', ' ')} limit ({front.unit})")
     ax.set_ylabel("worst level over the band (dB)")
-    ax.set_title(f"isolation of {s.band[0]:g}-{s.band[1]:g} {s.unit} against the budget",
+    ax.set_title(f"isolation of {s.band[0]:g}-{s.band[1]:g} {s.unit_label} against the budget",
                  fontsize="medium")  # fmt: skip
     ax.legend(fontsize="small")
     ax.grid(True, alpha=0.3)
