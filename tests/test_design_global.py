@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from _design_checks import check_within_spec, fine_worst
 from pendula import Chain, DesignSpec
 from pendula.core.errors import ParameterError
 from pendula.design import stages
@@ -34,13 +35,7 @@ DE_CRANE = Chain(
 
 
 def _fine_worst(spec: DesignSpec, chain: Chain, points: int = 8001) -> float:
-    """The worst level on a fine linear grid (not the optimiser's log grid), exact FRF."""
-    f = np.linspace(*spec.band, points)
-    r = chain.frequency_response(
-        f, unit=spec.unit, output="acceleration", masses="payload",
-        damping=spec.damping_for(chain.n),
-    )  # fmt: skip
-    return float(np.max(r.db[:, 0]))
+    return fine_worst(spec, chain, points)[0]
 
 
 def _single(spec: DesignSpec) -> float:
@@ -49,17 +44,7 @@ def _single(spec: DesignSpec) -> float:
 
 
 def _holds(spec: DesignSpec, chain: Chain) -> None:
-    tol = 1e-9
-    assert spec.links[0] <= chain.n <= spec.links[1]
-    assert np.all(chain.masses >= spec.mass_bounds[0] * (1 - tol))
-    assert np.all(chain.masses <= spec.mass_bounds[1] * (1 + tol))
-    assert np.all(chain.lengths >= spec.length_bounds[0] * (1 - tol))
-    assert np.all(chain.lengths <= spec.length_bounds[1] * (1 + tol))
-    assert chain.total_length <= spec.total_length * (1 + tol)
-    if spec.total_mass is not None:
-        assert chain.total_mass <= spec.total_mass * (1 + tol)
-    lo, hi = spec.guard_band
-    assert chain.sturm_count(hi, unit="hz") == chain.sturm_count(lo, unit="hz")
+    check_within_spec(spec, chain, spec.guard_band)
 
 
 @pytest.mark.parametrize("form", ["graded", "periodic"])

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import pendula
+from _design_checks import check_within_spec, fine_worst
 from pendula import Chain, DesignSpec, load_chain
 from pendula.design.optimize import DesignInfeasible, design
 
@@ -30,30 +31,12 @@ def small_periodic() -> pendula.design.result.Design:
     return design(DesignSpec(**(SMALL | {"form": "periodic", "cell": 2, "links": (4, 6)})))
 
 
-def _fine_worst(spec: DesignSpec, chain: Chain, points: int = 8001) -> tuple[float, float]:
-    """The worst level on a fine linear grid (not the optimiser's log grid), exact FRF."""
-    f = np.linspace(*spec.band, points)
-    r = chain.frequency_response(
-        f, unit=spec.unit, output="acceleration", masses="payload",
-        damping=spec.damping_for(chain.n),
-    )  # fmt: skip
-    i = int(np.argmax(r.db[:, 0]))
-    return float(r.db[i, 0]), float(f[i])
+_fine_worst = fine_worst
 
 
 def _check_constraints(spec: DesignSpec, chain: Chain) -> None:
-    tol = 1e-9
-    assert spec.links[0] <= chain.n <= spec.links[1]
-    assert np.all(chain.masses >= spec.mass_bounds[0] * (1 - tol))
-    assert np.all(chain.masses <= spec.mass_bounds[1] * (1 + tol))
-    assert np.all(chain.lengths >= spec.length_bounds[0] * (1 - tol))
-    assert np.all(chain.lengths <= spec.length_bounds[1] * (1 + tol))
-    assert chain.total_length <= spec.total_length * (1 + tol)
-    if spec.total_mass is not None:
-        assert chain.total_mass <= spec.total_mass * (1 + tol)
+    check_within_spec(spec, chain, spec.band)  # a gap over the band
     assert chain.payload == spec.payload
-    lo, hi = spec.band
-    assert chain.sturm_count(hi, unit="hz") == chain.sturm_count(lo, unit="hz")  # a gap
 
 
 @pytest.mark.parametrize("which", ["small", "small_periodic"])

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from _design_checks import fine_worst
 from pendula import Chain, DesignSpec, ParameterError
 from pendula.cli.pareto_cmd import PARETO_FILES
 from pendula.design.pareto import ParetoFront, pareto_front
@@ -30,12 +31,7 @@ def front() -> ParetoFront:
 
 
 def _fine_worst(spec: DesignSpec, chain: Chain) -> float:
-    f = np.linspace(*spec.band, 6001)
-    r = chain.frequency_response(
-        f, unit=spec.unit, output="acceleration", masses="payload",
-        damping=spec.damping_for(chain.n),
-    )  # fmt: skip
-    return float(r.db[:, 0].max())
+    return fine_worst(spec, chain, 6001)[0]
 
 
 def _brute_force(spec: DesignSpec, budget: float) -> float:

@@ -9,7 +9,6 @@ from typing import Annotated
 import typer
 
 from ..core.errors import ParameterError
-from ..core.extras import require_extra
 from ._util import handles_errors, load
 from .app import command
 
@@ -38,8 +37,7 @@ def explore(
         from ..explore.state import require_point_chain
 
         require_point_chain(chain)
-    require_extra("explore", "pendula explore")
-    from ..explore.server import serve
+    from ..explore.server import serve  # it names the explore extra when that is missing
 
     def announce(url: str) -> None:
         print(f"pendula explore: serving {url} (Ctrl-C to stop)", flush=True)

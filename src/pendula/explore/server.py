@@ -83,6 +83,7 @@ def serve(
     gains, and much more on a busy machine (measured on 2 shared cores, n = 1000: 140 ms on
     one thread, 2-6 s on two).
     """
+    require_extra("explore", "pendula explore")  # before the warm-up's work
     if "numba" not in sys.modules:
         os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     warm_up()
