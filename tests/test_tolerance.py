@@ -168,6 +168,9 @@ def test_result_object(chain: Chain, tmp_path) -> None:  # type: ignore[no-untyp
     assert path.exists()
     fig = res.plot()
     assert len(fig.axes) == 2
+    assert fig.axes[0].get_title().endswith(" Omega")
+    hz = tolerance_analysis(chain, 0.02, 0.01, samples=3, band=(1.0, 2.0), unit="hz", points=20)
+    assert hz.plot().axes[0].get_title().endswith("1-2 Hz")  # the unit as printed, not the key "hz"
     s = res.summary()
     assert s["yield"] == res.yield_fraction and len(s["most_sensitive"]) == 5
     assert s["sensitivity_method"] == "gradient"

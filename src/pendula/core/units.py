@@ -33,6 +33,7 @@ __all__ = [
     "FrequencyUnit",
     "UNITS",
     "check_unit",
+    "unit_name",
     "to_rad_s",
     "from_rad_s",
     "MEMORY_LIMIT_BYTES",
@@ -54,6 +55,16 @@ def check_unit(unit: str) -> str:
     if canon is None:
         raise ParameterError("unit", "one of 'rad/s', 'hz', 'Omega'", unit)
     return canon
+
+
+def unit_name(unit: str) -> str:
+    """A frequency unit as printed beside a number: ``"Hz"``, ``"rad/s"`` or ``"Omega"``.
+
+    >>> unit_name("hz"), unit_name("Omega")
+    ('Hz', 'Omega')
+    """
+    canon = check_unit(unit)
+    return "Hz" if canon == "hz" else canon
 
 
 def to_rad_s(values: ArrayLike, unit: str, omega0: float) -> NDArray[np.float64]:

@@ -47,7 +47,7 @@ from pydantic import ValidationError
 
 from ..core import validate as v
 from ..core.errors import ParameterError, PendulaError
-from ..core.units import check_unit, from_rad_s, to_rad_s
+from ..core.units import check_unit, from_rad_s, to_rad_s, unit_name
 from ..model.damping import Damping
 from ..model.io import read_table
 from ._spec_file import SpecFile, first_error
@@ -343,7 +343,7 @@ class DesignSpec:
     @property
     def unit_label(self) -> str:
         """The unit as printed: "Hz", "rad/s" or "Omega"."""
-        return "Hz" if self.unit == "hz" else self.unit
+        return unit_name(self.unit)
 
     @property
     def band_rad_s(self) -> tuple[float, float]:

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..core.units import unit_name
 from ._common import axes, freq_label, shade_gaps, use_headless_backend
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -25,7 +26,7 @@ def _worst_hist(res: ToleranceAnalysis, ax: Any) -> None:
         y = res.yield_fraction or 0.0
         ax.axvline(res.threshold_db, color="C3", ls="--", lw=1, label=f"spec (yield {y:.1%})")
     bad = int(np.sum(~np.isfinite(res.worst_db)))
-    title = f"worst level over {res.band[0]:g}-{res.band[1]:g} {res.unit}"
+    title = f"worst level over {res.band[0]:g}-{res.band[1]:g} {unit_name(res.unit)}"
     if bad:
         title += f" ({bad} samples with a mode in the band)"
     ax.set_title(title, fontsize="small")
