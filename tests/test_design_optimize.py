@@ -198,3 +198,30 @@ def test_unreachable_requirement_is_infeasible() -> None:
     spec = DesignSpec(**(SMALL | {"required_db": -400.0, "objective": "margin"}))
     with pytest.raises(DesignInfeasible, match="required_db = -400 dB: the best reaches"):
         design(spec, starts=2)
+
+
+def test_the_nearest_band_comes_from_the_global_search_too() -> None:
+    """No chain of 3-6 links has 2-30 Hz free of modes: the nearest band reported covers at
+    least as much of the band as the coarse grid's nearest (the grid is one of the sources),
+    and the chain reported has no mode inside it (Sturm counts, independent of the search's
+    eigenvalues)."""
+    from pendula.design import stages
+    from pendula.design.seeds import coverage
+
+    spec = DesignSpec(
+        band=(2, 30), payload=10.0, links=(3, 6), mass_bounds=(0.5, 5),
+        length_bounds=(0.05, 0.5), total_length=1.5, total_mass=30,
+    )  # fmt: skip
+    with pytest.raises(DesignInfeasible, match="nearest achievable band") as exc:
+        design(spec)
+    lo, hi = exc.value.nearest
+    two_pi = 2 * np.pi
+    got = coverage(spec, lo * two_pi, hi * two_pi)
+    g = stages.screen(spec).nearest
+    assert g is not None
+    # the grid is one of the sources, so never less; on this spec the search's populations
+    # (fewest modes inside the band) hold a strictly nearer chain than any two-valued grid one
+    assert got > coverage(spec, g[1], g[2])
+    ch = exc.value.chain
+    top = min(hi, 1e6)
+    assert ch.sturm_count(top * (1 - 1e-9), unit="hz") == ch.sturm_count(lo * (1 + 1e-9), unit="hz")

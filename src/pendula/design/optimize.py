@@ -136,84 +136,45 @@ def design(
     rng = np.random.default_rng(seed)
     nvals = n_values(spec)
     counts = feasible_counts(spec) if search == "global" else nvals
-    total = len(nvals) + starts + 2 + (len(counts) if search == "global" else 0)
-    done = 0
+    tick = _Ticks(len(nvals) + starts + 2 + (len(counts) if search == "global" else 0), progress)
 
-    def tick() -> None:
-        nonlocal done
-        done += 1
-        if progress:
-            progress(min(done, total), total)
-
+    # 1. screen, 2. global search (or the grid's starts): candidates and SLSQP starts
     grid = stages.screen(spec, tick)
-    history: list[tuple[int, int, float, float]] = []
-    candidates: list[tuple[Chain, str]] = []
-    runs: list[tuple[int, Arr, Arr]] = []
-    screened = 0
+    pops: list[Any] = []
     if search == "global":
         pops = stages.global_search(spec, rng, evaluations, budget, tick)
-        screened = sum(p.evaluations for p in pops)
-        for _, n, m0, l0 in stages.polish_starts(pops, starts):
-            candidates.append((Chain(m0, l0, payload=spec.payload, g=spec.g), "global"))
-            runs.append((n, m0, l0))
+        found = stages.polish_starts(pops, starts)
+        runs = [(n, m0, l0) for _, n, m0, l0 in found]
+        candidates = [(Chain(m0, l0, payload=spec.payload, g=spec.g), "global")
+                      for _, _, m0, l0 in found]  # fmt: skip
     else:
-        chosen: list[tuple[float, int, Arr, Arr]] = []
-        per_n: dict[int, int] = {}
-        cap = max(2, -(-starts // len(nvals)))
-        pool = grid.feasible or grid.seeds[: starts * 3]
-        for s_ in pool:
-            if per_n.get(s_[1], 0) < cap and len(chosen) < starts:
-                chosen.append(s_)
-                per_n[s_[1]] = per_n.get(s_[1], 0) + 1
-        for j, (_, n, m0, l0) in enumerate(chosen):
-            if j >= 2:  # a perturbed start for diversity (reproducible by seed)
-                m0, l0 = _perturbed(spec, n, m0, l0, rng)
-            runs.append((n, m0, l0))
+        runs, candidates = _local_starts(spec, grid, nvals, starts, rng), []
     # the grid's best periodic chains are candidates too: never worse than the grid
-    for _, _n, m0, l0 in grid.feasible[:2]:
-        candidates.append((Chain(m0, l0, payload=spec.payload, g=spec.g), "grid"))
+    candidates += [(Chain(m0, l0, payload=spec.payload, g=spec.g), "grid")
+                   for _, _, m0, l0 in grid.feasible[:2]]  # fmt: skip
     for ch in initial:
         if spec.links[0] <= ch.n <= spec.links[1] and ch.payload == spec.payload:
             candidates.append((ch, "given"))
             runs.append((ch.n, ch.masses, ch.lengths))
+    # 3. polish, 4. verify (and round to the resolution)
+    history: list[tuple[int, int, float, float]] = []
     polished, evaluations_slsqp = stages.polish(spec, runs, history, analytic, tick)
-    candidates += polished
-    scored = stages.verify(spec, candidates)
+    scored = stages.verify(spec, candidates + polished)
     tick()
+    screened = sum(p.evaluations for p in pops)
     if not scored:
         how = (
             f"the global search scored {screened} chains of {counts[0]}-{counts[-1]} links and "
             "the polish found none with the band free of modes" if search == "global" and counts
             else "the grid and its local optimisation found none with the band free of modes"
         )  # fmt: skip
-        _raise_infeasible(spec, grid, how)
+        _raise_infeasible(spec, stages.nearest_band(spec, grid, pops), how)
     if spec.objective == "margin":
-        req = spec.required_db
-        assert req is not None
-        meets = [t for t in scored if t[0] <= req]
-        if not meets:
-            w0, _, c0, _ = scored[0]
-            raise DesignInfeasible(
-                f"no chain within the bounds keeps the level over {spec.band[0]:g}-"
-                f"{spec.band[1]:g} {spec.unit_label} under required_db = {req:g} dB: the best "
-                f"reaches {w0:.2f} dB ({c0.n} links)",
-                spec.band, c0,
-            )  # fmt: skip
-        meets.sort(key=lambda t: (-frequency_margin(spec, t[2]), t[0]))
-        scored = meets
+        scored = _meeting_required(spec, scored)
     unrounded: float | None = None
     if spec.resolution is not None and robust is None:
         unrounded = scored[0][0]
-        rs = stages.rounded(spec, scored)
-        if spec.objective == "margin":
-            rs = [t for t in rs if t[0] <= float(spec.required_db or 0.0)]
-            rs.sort(key=lambda t: (-frequency_margin(spec, t[2]), t[0]))
-        if not rs:
-            raise DesignInfeasible(
-                f"no design rounded to the resolution {spec.resolution} (kg, m) still meets "
-                "the spec (its bounds, totals and mode-free band)", spec.band, scored[0][2],
-            )  # fmt: skip
-        scored = rs
+        scored = _rounded(spec, scored, "no design")
     worst, wf, best, kind = scored[0]
     pct: float | None = None
     pct_nominal: float | None = None
@@ -225,31 +186,11 @@ def design(
         worst, wf = verify_worst(spec, best)
         if spec.resolution is not None:
             unrounded = worst
-            rb = stages.rounded(spec, [(worst, wf, best, kind)])
-            if not rb:
-                raise DesignInfeasible(
-                    f"the robust design rounded to the resolution {spec.resolution} (kg, m) "
-                    "no longer meets the spec", spec.band, best,
-                )  # fmt: skip
-            worst, wf, best, kind = rb[0]
+            worst, wf, best, kind = _rounded(spec, [(worst, wf, best, kind)],
+                                             "the robust design")[0]  # fmt: skip
     best = best.with_(name=spec.name or "design")
-    if worst >= 0.0:
-        # mode-free is not isolated: a band below every mode moves the payload with the cart
-        w1 = float(spec.to_unit(best.modes(k=1).omega[0]))
-        if spec.band[0] < w1:
-            why = (f"isolation starts above the lowest mode, {w1:.4g} {spec.unit_label} for that "
-                   "chain")  # fmt: skip
-            nearest = (w1, float("inf"))
-        else:  # the band is above the lowest mode and still not attenuated
-            why = (f"every chain found amplifies it (its lowest mode is at {w1:.4g} "
-                   f"{spec.unit_label}, below the band)")  # fmt: skip
-            nearest = (float(spec.band[0]), float(spec.band[1]))
-        raise DesignInfeasible(
-            f"no chain within the bounds isolates {spec.band[0]:g}-{spec.band[1]:g} "
-            f"{spec.unit_label}: the best reaches {worst:+.1f} dB there (the payload follows the "
-            f"cart); {why}",
-            nearest, best,
-        )  # fmt: skip
+    _check_isolates(spec, worst, best)
+    # 5. compare with the trivial answers
     periodic, uniform, single = stages.compare(spec, best, grid, scored)
     tick()
     effort = SearchEffort(
@@ -279,6 +220,100 @@ def design(
     )
 
 
+Scored = list[tuple[float, float, Chain, str]]
+
+
+class _Ticks:
+    """The progress callback, called with (done, total) after each stage step."""
+
+    def __init__(self, total: int, progress: ProgressFn | None) -> None:
+        self.total, self.done, self.progress = total, 0, progress
+
+    def __call__(self) -> None:
+        self.done += 1
+        if self.progress:
+            self.progress(min(self.done, self.total), self.total)
+
+
+def _local_starts(
+    spec: DesignSpec, grid: Any, nvals: Sequence[int], starts: int, rng: np.random.Generator
+) -> list[tuple[int, Arr, Arr]]:
+    """``search="local"``: the grid's best chains (a few per number of links), the third
+    and later moved a little for diversity (reproducible by seed)."""
+    chosen: list[tuple[float, int, Arr, Arr]] = []
+    per_n: dict[int, int] = {}
+    cap = max(2, -(-starts // len(nvals)))
+    for s_ in grid.feasible or grid.seeds[: starts * 3]:
+        if per_n.get(s_[1], 0) < cap and len(chosen) < starts:
+            chosen.append(s_)
+            per_n[s_[1]] = per_n.get(s_[1], 0) + 1
+    runs = []
+    for j, (_, n, m0, l0) in enumerate(chosen):
+        if j >= 2:
+            m0, l0 = _perturbed(spec, n, m0, l0, rng)
+        runs.append((n, m0, l0))
+    return runs
+
+
+def _by_margin(spec: DesignSpec, scored: Scored) -> Scored:
+    """``objective="margin"``: the chains keeping the level under ``required_db``, the
+    widest frequency margin first (then the lowest level)."""
+    req = float(spec.required_db if spec.required_db is not None else 0.0)
+    meets = [t for t in scored if t[0] <= req]
+    meets.sort(key=lambda t: (-frequency_margin(spec, t[2]), t[0]))
+    return meets
+
+
+def _meeting_required(spec: DesignSpec, scored: Scored) -> Scored:
+    meets = _by_margin(spec, scored)
+    if not meets:
+        w0, _, c0, _ = scored[0]
+        raise DesignInfeasible(
+            f"no chain within the bounds keeps the level over {spec.band[0]:g}-"
+            f"{spec.band[1]:g} {spec.unit_label} under required_db = {spec.required_db:g} dB: "
+            f"the best reaches {w0:.2f} dB ({c0.n} links)",
+            spec.band, c0,
+        )  # fmt: skip
+    return meets
+
+
+def _rounded(spec: DesignSpec, scored: Scored, what: str) -> Scored:
+    """Stage 4b: the candidates rounded to the spec's resolution and verified again,
+    ranked as the objective ranks them; DesignInfeasible if none still meets the spec."""
+    from . import stages
+
+    rs = stages.rounded(spec, scored)
+    if spec.objective == "margin":
+        rs = _by_margin(spec, rs)
+    if not rs:
+        raise DesignInfeasible(
+            f"{what} rounded to the resolution {spec.resolution} (kg, m) still meets the spec "
+            "(its bounds, totals and mode-free band)", spec.band, scored[0][2],
+        )  # fmt: skip
+    return rs
+
+
+def _check_isolates(spec: DesignSpec, worst: float, best: Chain) -> None:
+    """Mode-free is not isolated: a band below every mode moves the payload with the cart,
+    and a chain can amplify a band above its modes; DesignInfeasible then."""
+    if worst < 0.0:
+        return
+    w1 = float(spec.to_unit(best.modes(k=1).omega[0]))
+    if spec.band[0] < w1:
+        why = f"isolation starts above the lowest mode, {w1:.4g} {spec.unit_label} for that chain"
+        nearest = (w1, float("inf"))
+    else:  # the band is above the lowest mode and still not attenuated
+        why = (f"every chain found amplifies it (its lowest mode is at {w1:.4g} "
+               f"{spec.unit_label}, below the band)")  # fmt: skip
+        nearest = (float(spec.band[0]), float(spec.band[1]))
+    follows = "the payload follows the cart" if worst < 1.0 else "the payload amplifies the cart"
+    raise DesignInfeasible(
+        f"no chain within the bounds isolates {spec.band[0]:g}-{spec.band[1]:g} "
+        f"{spec.unit_label}: the best reaches {worst:+.1f} dB there ({follows}); {why}",
+        nearest, best,
+    )  # fmt: skip
+
+
 def _perturbed(
     spec: DesignSpec, n: int, m0: Arr, l0: Arr, rng: np.random.Generator
 ) -> tuple[Arr, Arr]:
@@ -293,8 +328,7 @@ def _perturbed(
     return prob.unpack(np.clip(z0, lo_b, hi_b))
 
 
-def _raise_infeasible(spec: DesignSpec, grid: Any, how: str) -> None:
-    nearest = grid.nearest
+def _raise_infeasible(spec: DesignSpec, nearest: Any, how: str) -> None:
     assert nearest is not None
     _, a, b, m, ell = nearest
     ch = Chain(m, ell, payload=spec.payload, g=spec.g)

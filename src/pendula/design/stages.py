@@ -33,8 +33,9 @@ from .spec import DesignSpec
 from .verify import constraint_report, modes_in_band, verify_worst
 
 __all__ = [
-    "Screen", "screen", "global_search", "polish_starts", "polish", "verify", "compare",
-    "distinct_best", "round_chain", "rounded", "inherited", "EVALUATIONS_PER_DIM",
+    "Screen", "screen", "nearness", "nearest_band", "global_search", "polish_starts",
+    "polish", "verify", "compare", "distinct_best", "round_chain", "rounded", "inherited",
+    "EVALUATIONS_PER_DIM",
 ]  # fmt: skip
 
 Arr = NDArray[Any]
@@ -69,16 +70,42 @@ def screen(spec: DesignSpec, tick: Tick | None = None) -> Screen:
             worst = np.max(prob.batch_levels(M, L), axis=1)
             for i in np.argsort(worst)[:40]:
                 a, b = free_interval(spec, M[i], L[i])
-                cov = coverage(spec, a, b)
-                gap_ok = cov >= 1.0 - 1e-12
+                gap_ok = coverage(spec, a, b) >= 1.0 - 1e-12
                 seeds.append((float(worst[i]) if gap_ok else np.inf, n, M[i], L[i]))
-                score = cov + 1e-3 * np.log(min(b, 1e300) / max(a, 1e-300))
+                score = nearness(spec, a, b)
                 if nearest is None or score > nearest[0]:
                     nearest = (score, a, b, M[i], L[i])
         if tick:
             tick()
     seeds.sort(key=lambda s: s[0])
     return Screen(seeds, nearest)
+
+
+def nearness(spec: DesignSpec, a: float, b: float) -> float:
+    """How near the mode-free interval ``(a, b)`` (rad/s) comes to covering the guarded
+    band: the covered fraction (log frequency), ties broken by the interval's width."""
+    return coverage(spec, a, b) + 1e-3 * float(np.log(min(b, 1e300) / max(a, 1e-300)))
+
+
+def nearest_band(
+    spec: DesignSpec, grid: Screen, pops: Sequence[Population] = (), k: int = 12
+) -> tuple[float, float, float, Arr, Arr] | None:
+    """The chain whose mode-free interval comes nearest to covering the band (score, edge
+    below, edge above in rad/s, masses, lengths): the grid's nearest, or one of the best
+    ``k`` members of each population of the global search (with the fewest modes inside
+    the band, and so often far nearer than any two-valued periodic chain)."""
+    best = grid.nearest
+    for pop in pops:
+        top = min(k, pop.U.shape[0])
+        if not top:
+            continue
+        M, L = pop.geno.chains(pop.U[:top])
+        for m, ell in zip(M, L, strict=True):
+            a, b = free_interval(spec, m, ell)
+            score = nearness(spec, a, b)
+            if best is None or score > best[0]:
+                best = (score, a, b, m, ell)
+    return best
 
 
 def global_search(
