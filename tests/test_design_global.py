@@ -238,3 +238,60 @@ def test_a_reference_chain_with_a_mode_in_the_band_reads_mode_in_band() -> None:
     assert cu.modes_in_band == inside and cu.level_text().startswith("mode in band")
     assert cs.modes_in_band == 0 and cs.level_text() == f"{cs.worst_db:.2f} dB"
     assert "no mode in the band" in cu.adds_text(-50.0)
+
+
+def test_length_catalogue_decodes_onto_it_within_the_hook_height() -> None:
+    """With a length catalogue every decoded length is one of its entries and the chain is
+    never longer than the hook height (the longest steps down the catalogue); the scores are
+    still the exact worst level (fine-grid FRF) or infeasible by Sturm counts."""
+    lcat = (0.1, 0.2, 0.35, 0.6)
+    spec = DesignSpec(
+        band=(3.0, 8.0), payload=20.0, links=(4, 4), mass_bounds=(0.3, 6.0),
+        length_bounds=(0.05, 0.8), total_length=1.2, total_mass=32.0, length_catalogue=lcat,
+    )  # fmt: skip
+    g = genotype(spec, 4)
+    U = np.random.default_rng(5).random((3000, g.dim))
+    scores = g.score(U)
+    M, L = g.chains(U)
+    assert np.all(np.isin(L, lcat))
+    assert np.all(L.sum(axis=1) <= 1.2 * (1 + 1e-12))
+    ok = np.flatnonzero(scores < INFEASIBLE)[:6]
+    assert ok.size
+    for i in ok:
+        ch = Chain(M[i], L[i], payload=spec.payload)
+        assert scores[i] == pytest.approx(_fine_worst(spec, ch, 2001), abs=1e-7)
+
+
+def test_both_catalogues_find_the_exhaustive_optimum() -> None:
+    """Masses and lengths both from catalogues: the problem is finite, so every chain of 2-3
+    links is enumerated (undamped, mode-free: the worst level over the band is at one of its
+    edges, PHYSICS.md; Sturm counts for the modes inside) and the design must be that
+    optimum: never better (it is within the same constraints) and not worse than 0.01 dB
+    (the fine verification grid refines the maximum at the edges)."""
+    import itertools
+
+    mcat, lcat = (0.5, 2.0, 6.0), (0.15, 0.3, 0.6)
+    spec = DesignSpec(
+        band=(3.0, 8.0), payload=20.0, links=(2, 3), mass_bounds=(0.3, 6.0),
+        length_bounds=(0.1, 0.8), total_length=1.2, total_mass=30.0, catalogue=mcat,
+        length_catalogue=lcat,
+    )  # fmt: skip
+    lo, hi = spec.band
+    best = np.inf
+    for n in (2, 3):
+        for m in itertools.product(mcat, repeat=n):
+            if sum(m) + spec.payload > 30.0 * (1 + 1e-12):
+                continue
+            for ell in itertools.product(lcat, repeat=n):
+                if sum(ell) > 1.2 * (1 + 1e-12):
+                    continue
+                ch = Chain(list(m), list(ell), payload=spec.payload)
+                if ch.sturm_count(hi, unit="hz") != ch.sturm_count(lo, unit="hz"):
+                    continue
+                r = ch.frequency_response([lo, hi], unit="hz", output="acceleration",
+                                          masses="payload")  # fmt: skip
+                best = min(best, float(np.max(r.db[:, 0])))
+    d = design(spec)
+    assert set(d.chain.masses.tolist()) <= set(mcat)
+    assert set(d.chain.lengths.tolist()) <= set(lcat)
+    assert best - 1e-9 <= d.worst_db <= best + 0.01

@@ -96,6 +96,8 @@ def test_margin_widens_the_band(tmp_path: Path) -> None:
         ({"unit": "Omega"}, "omega0"),
         ({"unit": "furlong"}, "unit"),
         ({"catalogue": [20.0, 30.0]}, "catalogue"),
+        ({"length_catalogue": [2.0, 3.0]}, "length_catalogue"),
+        ({"length_catalogue": [0.0, 0.5]}, "length_catalogue[0]"),
         ({"damping": {"zeta": 0.02}}, "damping"),
         ({"damping": {"joints": [0.1, 0.2]}}, "damping"),
         ({"payload": -1.0}, "payload"),
@@ -204,6 +206,7 @@ def test_a_deeply_nested_spec_file_is_one_line(tmp_path) -> None:  # type: ignor
     [
         {},
         {"name": 'a "quoted" crane', "margin": 0.1, "catalogue": [0.5, 1.0, 2.0]},
+        {"length_catalogue": [0.1, 0.25, 0.5]},
         {"form": "periodic", "cell": 2, "mass": 2, "required_db": -40.0, "resolution": (1e-3, 1e-3),
          "robust": {"mass_tol": 0.02, "length_tol": 0.01}, "unit": "rad/s",
          "band": (20.0, 50.0)},

@@ -14,7 +14,9 @@ stays periodic:
   the hook height (the total length that the bounds allow, if less): bisection on the
   scale;
 - the masses, if over the budget ``total_mass - payload``, are scaled down the same way
-  (from a catalogue: the heaviest free value steps down the catalogue until under it).
+  (from a catalogue: the heaviest free value steps down the catalogue until under it);
+- from a length catalogue, the lengths are its entries (an index, as for the masses) and the
+  longest free value steps down the catalogue until the chain is within that fill.
 
 The level is that of the *undamped* chain (PHYSICS.md, "Designing for a band"): the output
 ``X_q / x`` of the payload has only poles, and ``log |X_n/x|`` is convex in ``w^2`` between
@@ -98,34 +100,45 @@ def _compiled() -> dict[str, Any]:
                 out[i] = min(max(a * x[i], lo), hi)
 
     @nb.njit(cache=True)
-    def decode_one(u, p, cnt, mlo, mhi, llo, lhi, budget, total_l, cat, m, ell):  # pragma: no cover
+    def from_catalogue(u, cnt, cat, budget, out):  # pragma: no cover - compiled
+        # out_i = cat[floor(u_i K)]; the largest steps down the catalogue while over budget
+        p = u.size
+        K = cat.size
+        idx = np.empty(p, dtype=np.int64)
+        tot = 0.0
+        for i in range(p):
+            j = int(u[i] * K)
+            idx[i] = min(max(j, 0), K - 1)
+            tot += cnt[i] * cat[idx[i]]
+        for _ in range(K * p):
+            if tot <= budget * (1 + 1e-12):
+                break
+            best = -1
+            for i in range(p):
+                if idx[i] > 0 and (best < 0 or cat[idx[i]] > cat[idx[best]]):
+                    best = i
+            if best < 0:
+                break
+            tot -= cnt[best] * (cat[idx[best]] - cat[idx[best] - 1])
+            idx[best] -= 1
+        for i in range(p):
+            out[i] = cat[idx[i]]
+
+    @nb.njit(cache=True)
+    def decode_one(
+        u, p, cnt, mlo, mhi, llo, lhi, budget, total_l, cat, lcat, m, ell
+    ):  # pragma: no cover - compiled
         xm = np.empty(p)
         xl = np.empty(p)
-        for i in range(p):
-            xl[i] = llo * np.exp(u[p + i] * np.log(lhi / llo))
         fill = min(1.0, 0.5 + 0.6 * u[2 * p])
-        scale_into(xl, cnt, llo, lhi, total_l * fill, ell)
+        if lcat.size:
+            from_catalogue(u[p : 2 * p], cnt, lcat, total_l * fill, ell)
+        else:
+            for i in range(p):
+                xl[i] = llo * np.exp(u[p + i] * np.log(lhi / llo))
+            scale_into(xl, cnt, llo, lhi, total_l * fill, ell)
         if cat.size:
-            K = cat.size
-            idx = np.empty(p, dtype=np.int64)
-            tot = 0.0
-            for i in range(p):
-                j = int(u[i] * K)
-                idx[i] = min(max(j, 0), K - 1)
-                tot += cnt[i] * cat[idx[i]]
-            for _ in range(K * p):
-                if tot <= budget * (1 + 1e-12):
-                    break
-                best = -1
-                for i in range(p):
-                    if idx[i] > 0 and (best < 0 or cat[idx[i]] > cat[idx[best]]):
-                        best = i
-                if best < 0:
-                    break
-                tot -= cnt[best] * (cat[idx[best]] - cat[idx[best] - 1])
-                idx[best] -= 1
-            for i in range(p):
-                m[i] = cat[idx[i]]
+            from_catalogue(u[:p], cnt, cat, budget, m)
         else:
             tot = 0.0
             for i in range(p):
@@ -174,14 +187,31 @@ def _compiled() -> dict[str, Any]:
 
     @nb.njit(cache=True)
     def screen(
-        U, n, p, cnt, mlo, mhi, llo, lhi, budget, total_l, cat, payload, g, q, w, glo2, ghi2
+        U,
+        n,
+        p,
+        cnt,
+        mlo,
+        mhi,
+        llo,
+        lhi,
+        budget,
+        total_l,
+        cat,
+        lcat,
+        payload,
+        g,
+        q,
+        w,
+        glo2,
+        ghi2,
     ):  # pragma: no cover - compiled
         B = U.shape[0]
         out = np.empty(B)
         for b in range(B):
             mf = np.empty(p)
             lf = np.empty(p)
-            decode_one(U[b], p, cnt, mlo, mhi, llo, lhi, budget, total_l, cat, mf, lf)
+            decode_one(U[b], p, cnt, mlo, mhi, llo, lhi, budget, total_l, cat, lcat, mf, lf)
             mb = np.empty(n)
             k = np.empty(n)
             for i in range(n):
@@ -204,14 +234,14 @@ def _compiled() -> dict[str, Any]:
         return out
 
     @nb.njit(cache=True)
-    def decode(U, n, p, cnt, mlo, mhi, llo, lhi, budget, total_l, cat):  # pragma: no cover
+    def decode(U, n, p, cnt, mlo, mhi, llo, lhi, budget, total_l, cat, lcat):  # pragma: no cover
         B = U.shape[0]
         M = np.empty((B, n))
         L = np.empty((B, n))
         mf = np.empty(p)
         lf = np.empty(p)
         for b in range(B):
-            decode_one(U[b], p, cnt, mlo, mhi, llo, lhi, budget, total_l, cat, mf, lf)
+            decode_one(U[b], p, cnt, mlo, mhi, llo, lhi, budget, total_l, cat, lcat, mf, lf)
             for i in range(n):
                 M[b, i] = mf[i % p]
                 L[b, i] = lf[i % p]
@@ -226,6 +256,7 @@ def _args(geno: dict[str, Any]) -> tuple[Any, ...]:
         float(geno["mlo"]), float(geno["mhi"]), float(geno["llo"]), float(geno["lhi"]),
         float(geno["budget"]), float(geno["total_length"]),
         np.ascontiguousarray(geno["catalogue"], dtype=float),
+        np.ascontiguousarray(geno["length_catalogue"], dtype=float),
     )  # fmt: skip
 
 

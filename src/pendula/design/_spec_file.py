@@ -47,6 +47,7 @@ class SpecFile(StrictModel):
     output: str = "acceleration"
     mass: str | int = "payload"
     catalogue: list[float] | None = None
+    length_catalogue: list[float] | None = None
     g: float = 9.81
     omega0: float | None = None
     points: int = 64

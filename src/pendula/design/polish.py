@@ -2,7 +2,8 @@
 form (minimise ``t``, ``t >= L(w_f)`` on the spec's grid, with the spec's damping), with
 the exact adjoint gradients (:mod:`pendula.design.gradients`), the total length and mass,
 and the gap edges (the highest mode below the band and the lowest above stay outside it,
-widened by the spec's ``margin``); a catalogue's masses held while the lengths move.
+widened by the spec's ``margin``); a catalogue's masses (or lengths) held while the
+other values move.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from scipy.optimize import minimize
 
 from ..model.chain import Chain
 from .problem import Problem
-from .seeds import project, snap
+from .seeds import project, snap, snap_lengths
 from .verify import frequency_margin
 
 # History is a type alias of the stages, not documented API (autodoc cannot sign an alias)
@@ -29,7 +30,7 @@ History = list[tuple[int, int, float, float]]
 # ---------------------------------------------------------------------- one start
 def _run(
     prob: Problem, z0: Arr, history: list[tuple[int, int, float, float]], start: int,
-    analytic: bool = True, maxiter: int = 150, fixed_masses: bool = False,
+    analytic: bool = True, maxiter: int = 150, hold: str = "",
     first: dict[str, Any] | None = None,
 ) -> Arr:  # fmt: skip
     k_below = prob.gap_index(z0)
@@ -42,12 +43,12 @@ def _run(
     x0 = np.append(z0, lev0.max() + 0.1)
     # the epigraph's own constraint (t >= levels) holds at every iterate: not a violation
     return _slsqp(prob, x0, prob.bounds(), cons, cons[1:], history, start, 1.0,
-                  analytic, maxiter, 1e-7, fixed_masses)  # fmt: skip
+                  analytic, maxiter, 1e-7, hold)  # fmt: skip
 
 
 def _run_margin(
     prob: Problem, z0: Arr, history: list[tuple[int, int, float, float]], start: int,
-    k_below: int, maxiter: int, fixed_masses: bool,
+    k_below: int, maxiter: int, hold: str,
 ) -> Arr:  # fmt: skip
     """Maximise ``u = log(1 + m)`` with the levels at most ``required_db``."""
     spec = prob.spec
@@ -59,20 +60,21 @@ def _run_margin(
     x0 = np.append(z0, np.clip(np.log1p(max(m0, 0.0)), u_lo, u_hi))
     bounds = prob.bounds()[:-1] + [(u_lo, u_hi)]
     return _slsqp(prob, x0, bounds, cons, cons, history, start, -1.0, True, maxiter, 1e-9,
-                  fixed_masses)  # fmt: skip
+                  hold)  # fmt: skip
 
 
 def _slsqp(
     prob: Problem, x0: Arr, bounds: list[tuple[float, float]], cons: list[dict[str, Any]],
     watched: list[dict[str, Any]], history: list[tuple[int, int, float, float]], start: int,
-    sign: float, analytic: bool, maxiter: int, ftol: float, fixed_masses: bool,
+    sign: float, analytic: bool, maxiter: int, ftol: float, hold: str,
 ) -> Arr:  # fmt: skip
     """SLSQP on ``sign * x[-1]`` (the epigraph level or the negated margin), recording the
     level on the grid and the worst violation of the ``watched`` constraints per
-    iteration; the masses held at ``x0`` with ``fixed_masses``. Returns ``z``."""
-    if fixed_masses:
-        p = prob.nfree
-        bounds = [(x0[i], x0[i]) for i in range(p)] + bounds[p:]
+    iteration; the masses (``hold="masses"``) or the lengths (``"lengths"``) held at
+    ``x0``. Returns ``z``."""
+    p = prob.nfree
+    held = {"": range(0), "masses": range(p), "lengths": range(p, 2 * p)}[hold]
+    bounds = [(x0[i], x0[i]) if i in held else b for i, b in enumerate(bounds)]
     it = [0]
 
     def callback(x: Arr) -> None:
@@ -95,25 +97,35 @@ def polish_start(
     prob: Problem, masses: Arr, lengths: Arr, history: History, start: int,
     analytic: bool = True, margin_objective: bool = False,
 ) -> list[Chain]:  # fmt: skip
-    """SLSQP from one chain (its masses and lengths, of ``prob``'s form); with a catalogue,
-    the masses snapped to it and the lengths polished again with them held. Returns the
-    polished chain and, with ``margin_objective``, the chain of the widest frequency
-    margin at the spec's ``required_db`` polished from it."""
+    """SLSQP from one chain (its masses and lengths, of ``prob``'s form); with a catalogue
+    (of masses or of lengths), the values snapped to it and the others polished again with
+    them held; with both catalogues the start itself, snapped. Returns the polished chain
+    and, with ``margin_objective``, the chain of the widest frequency margin at the spec's
+    ``required_db`` polished from it."""
     spec = prob.spec
+    cat_m, cat_l = spec.catalogue is not None, spec.length_catalogue is not None
+    hold = "masses" if cat_m else "lengths" if cat_l else ""
+    if cat_m and cat_l:  # nothing continuous is left to polish
+        return [Chain(snap(spec, masses), snap_lengths(spec, lengths), payload=spec.payload,
+                      g=spec.g)]  # fmt: skip
     z = _run(prob, prob.pack(masses, lengths), history, start, analytic=analytic)
-    m, ell = project(spec, *prob.unpack(z))
-    if spec.catalogue is not None:
-        m = snap(spec, m)
-        z = _run(prob, prob.pack(m, ell), history, start, analytic=analytic, fixed_masses=True)
-        m2, ell = project(spec, *prob.unpack(z))
-        m = snap(spec, m2)
+    m, ell = _snapped(spec, *project(spec, *prob.unpack(z)))
+    if hold:
+        z = _run(prob, prob.pack(m, ell), history, start, analytic=analytic, hold=hold)
+        m, ell = _snapped(spec, *project(spec, *prob.unpack(z)))
     out = [Chain(m, ell, payload=spec.payload, g=spec.g)]
     if margin_objective:  # from the level-optimal chain, widen the margin
         zm = prob.pack(m, ell)
-        zm = _run_margin(prob, zm, history, 50 + start, prob.gap_index(zm), 150,
-                         spec.catalogue is not None)  # fmt: skip
-        m, ell = project(spec, *prob.unpack(zm))
-        if spec.catalogue is not None:
-            m = snap(spec, m)
+        zm = _run_margin(prob, zm, history, 50 + start, prob.gap_index(zm), 150, hold)
+        m, ell = _snapped(spec, *project(spec, *prob.unpack(zm)))
         out.append(Chain(m, ell, payload=spec.payload, g=spec.g))
     return out
+
+
+def _snapped(spec: Any, m: Arr, ell: Arr) -> tuple[Arr, Arr]:
+    """The masses and lengths on the spec's catalogues (where it has them)."""
+    if spec.catalogue is not None:
+        m = snap(spec, m)
+    if spec.length_catalogue is not None:
+        ell = snap_lengths(spec, ell)
+    return m, ell

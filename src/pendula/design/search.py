@@ -37,7 +37,8 @@ def feasible_counts(spec: DesignSpec) -> list[int]:
     """The numbers of links whose lightest and shortest chain meets the totals."""
     out = []
     for n in range(spec.links[0], spec.links[1] + 1):
-        if n * spec.length_bounds[0] > spec.total_length * (1 + 1e-12):
+        shortest = min(spec.length_catalogue) if spec.length_catalogue else spec.length_bounds[0]
+        if n * shortest > spec.total_length * (1 + 1e-12):
             continue
         if spec.total_mass is not None:
             budget = spec.total_mass - spec.payload
@@ -70,6 +71,9 @@ class Genotype:
             "mhi": s.mass_bounds[1], "llo": s.length_bounds[0], "lhi": s.length_bounds[1],
             "budget": budget * (1 - 1e-12), "total_length": s.total_length * (1 - 1e-12),
             "catalogue": np.asarray(s.catalogue if s.catalogue is not None else [], float),
+            "length_catalogue": np.asarray(
+                s.length_catalogue if s.length_catalogue is not None else [], float
+            ),
         }  # fmt: skip
 
     def score(self, U: Arr) -> Arr:

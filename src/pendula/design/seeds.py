@@ -1,6 +1,7 @@
 """The starting points of a design: a coarse grid of two-valued periodic chains within the
 bounds, the mode-free interval of a chain around the band, and the projection of an
-optimiser's result back into the bounds and totals (and onto a catalogue of masses)."""
+optimiser's result back into the bounds and totals (and onto catalogues of masses and
+lengths)."""
 
 from __future__ import annotations
 
@@ -19,6 +20,8 @@ __all__ = [
     "coverage",
     "project",
     "snap",
+    "snap_lengths",
+    "snap_to",
     "fit",
     "to_bounds",
 ]
@@ -71,6 +74,8 @@ def periodic_grid(spec: DesignSpec, n: int, cell: int, k: int = 6) -> tuple[Arr,
     if s.catalogue is None:
         M = fit(M, *s.mass_bounds, budget)
     L = fit(L, *s.length_bounds, s.total_length)
+    if s.length_catalogue is not None:
+        L = np.array([snap_lengths(s, row) for row in L])
     ok = L.sum(axis=1) <= s.total_length * (1 + 1e-12)
     if budget is not None:
         ok &= M.sum(axis=1) <= budget * (1 + 1e-12)
@@ -112,17 +117,29 @@ def project(spec: DesignSpec, m: Arr, ell: Arr) -> tuple[Arr, Arr]:
     return to_bounds(m, *spec.mass_bounds), to_bounds(ell, *spec.length_bounds)
 
 
+def snap_to(values: Arr, catalogue: Any, budget: float | None) -> Arr:
+    """Each value to the nearest catalogue entry (in log); while the sum is over ``budget``,
+    the largest that can steps down the catalogue."""
+    cat = np.asarray(catalogue, dtype=float)
+    idx = np.argmin(np.abs(np.log(values[:, None] / cat[None])), axis=1)
+    if budget is not None:
+        for _ in range(idx.size * cat.size + 1):
+            if cat[idx].sum() <= budget * (1 + 1e-12):
+                break
+            free = np.flatnonzero(idx > 0)
+            if not free.size:
+                break
+            idx[free[np.argmax(cat[idx[free]])]] -= 1
+    return np.asarray(cat[idx])
+
+
 def snap(spec: DesignSpec, m: Arr) -> Arr:
     """Each mass to the nearest catalogue mass (in log), lighter ones while the total is over."""
-    cat = np.asarray(spec.catalogue)
-    idx = np.argmin(np.abs(np.log(m[:, None] / cat[None])), axis=1)
-    if spec.total_mass is not None:
-        budget = spec.total_mass - spec.payload
-        order = np.argsort(-cat[idx])
-        j = 0
-        while cat[idx].sum() > budget * (1 + 1e-12) and j < 10 * m.size:
-            i = order[j % m.size]
-            if idx[i] > 0:
-                idx[i] -= 1
-            j += 1
-    return cat[idx]
+    budget = None if spec.total_mass is None else spec.total_mass - spec.payload
+    return snap_to(m, spec.catalogue, budget)
+
+
+def snap_lengths(spec: DesignSpec, ell: Arr) -> Arr:
+    """Each length to the nearest catalogue length (in log), shorter ones while the chain is
+    longer than ``total_length``."""
+    return snap_to(ell, spec.length_catalogue, spec.total_length)

@@ -14,6 +14,7 @@ A spec file (TOML) uses the same names as :class:`DesignSpec`:
     total_mass = 80.0          # kg, at most, payload included
     form = "graded"            # or "periodic" (with cell = p)
     catalogue = [0.5, 1, 2, 5] # kg, optional: the masses one can buy
+    length_catalogue = [0.1, 0.2, 0.25, 0.5]  # m, optional: the link lengths one can buy
     margin = 0.05              # relative: no mode within low/1.05 .. high*1.05
     required_db = -40.0        # optional: the level the output must stay under in the band
     objective = "worst"        # or "margin": the widest mode-free margin at required_db
@@ -132,6 +133,9 @@ class DesignSpec:
         Which mass (1 = top; at most ``links[0]``).
     catalogue : sequence of float, optional
         The masses available (kg); the design then uses only these.
+    length_catalogue : sequence of float, optional
+        The link lengths available (m), e.g. stock rods or chain segments; the design then
+        uses only these (values outside ``length_bounds`` are dropped).
     g : float
         Gravity, m/s^2.
     omega0 : float, optional
@@ -157,8 +161,8 @@ class DesignSpec:
         worst level (:class:`pendula.Robustness`; a spec file's ``[robust]`` table).
     resolution : (mass step, length step), optional
         kg and m: the design is rounded to multiples of these (inside the bounds and
-        totals; a catalogue's masses are kept) and the rounded chain is verified like any
-        design. Without it, values within 1e-9 of a bound are the bound.
+        totals; a catalogue's masses and lengths are kept) and the rounded chain is verified
+        like any design. Without it, values within 1e-9 of a bound are the bound.
 
     Examples
     --------
@@ -188,6 +192,7 @@ class DesignSpec:
     output: str = "acceleration"
     mass: Any = "payload"
     catalogue: Any = None
+    length_catalogue: Any = None
     g: float = 9.81
     omega0: float | None = None
     points: int = 64
@@ -293,6 +298,20 @@ class DesignSpec:
             if inside.size == 0:
                 raise ParameterError("catalogue", f"masses within mass_bounds {mb}", cat.tolist())
             s(self, "catalogue", tuple(float(x) for x in inside))
+        if self.length_catalogue is not None:
+            cat = np.unique(v.positive_array("length_catalogue", self.length_catalogue))
+            inside = cat[(cat >= lb[0]) & (cat <= lb[1])]
+            if inside.size == 0:
+                raise ParameterError(
+                    "length_catalogue", f"lengths within length_bounds {lb}", cat.tolist()
+                )
+            if lo_n * inside[0] > self.total_length * (1 + 1e-12):
+                raise ParameterError(
+                    "length_catalogue",
+                    f"a length of at most total_length / n_min = {self.total_length / lo_n:g} m",
+                    inside.tolist(),
+                )  # fmt: skip
+            s(self, "length_catalogue", tuple(float(x) for x in inside))
         s(self, "g", v.positive_scalar("g", self.g))
         pts = v.positive_int("points", self.points)
         if not 8 <= pts <= 4096:
@@ -403,6 +422,8 @@ class DesignSpec:
             out["cell"] = self.cell
         if self.catalogue is not None:
             out["catalogue"] = list(self.catalogue)
+        if self.length_catalogue is not None:
+            out["length_catalogue"] = list(self.length_catalogue)
         out["mass"] = self.mass
         if self.margin:
             out["margin"] = self.margin

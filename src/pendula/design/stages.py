@@ -231,8 +231,8 @@ def _steps(x: Arr, step: float, lo: float, hi: float, budget: float | None) -> A
 
 
 def round_chain(spec: DesignSpec, chain: Chain) -> Chain | None:
-    """Stage 4b: ``chain`` rounded to the spec's ``resolution`` (masses unless from a
-    catalogue, lengths), inside the bounds and totals; None if that cannot be done."""
+    """Stage 4b: ``chain`` rounded to the spec's ``resolution`` (masses and lengths, unless
+    from a catalogue), inside the bounds and totals; None if that cannot be done."""
     assert spec.resolution is not None
     dm, dl = spec.resolution
     m = chain.masses
@@ -242,9 +242,12 @@ def round_chain(spec: DesignSpec, chain: Chain) -> Chain | None:
         if mr is None:
             return None
         m = mr
-    ell = _steps(chain.lengths, dl, *spec.length_bounds, spec.total_length)
-    if ell is None:
-        return None
+    ell = chain.lengths
+    if spec.length_catalogue is None:
+        lr = _steps(ell, dl, *spec.length_bounds, spec.total_length)
+        if lr is None:
+            return None
+        ell = lr
     return Chain(m, ell, payload=spec.payload, g=spec.g)
 
 

@@ -105,6 +105,10 @@ def constraint_report(spec: DesignSpec, chain: Chain, tol: float = 1e-3) -> tupl
         cat = np.asarray(spec.catalogue)
         ok = bool(np.all(np.min(np.abs(chain.masses[:, None] / cat[None] - 1), axis=1) < 1e-12))
         out.append(Constraint("masses from the catalogue", float(ok), 1.0, "", ok, True))
+    if spec.length_catalogue is not None:
+        cat = np.asarray(spec.length_catalogue)
+        ok = bool(np.all(np.min(np.abs(chain.lengths[:, None] / cat[None] - 1), axis=1) < 1e-12))
+        out.append(Constraint("lengths from the catalogue", float(ok), 1.0, "", ok, True))
     return tuple(out)
 
 
