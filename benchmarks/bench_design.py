@@ -34,7 +34,7 @@ from pendula.design.optimize import design
 from pendula.design.polish import polish_start
 from pendula.design.problem import Problem, modes_rad_s
 from pendula.design.search import feasible_counts
-from pendula.design.seeds import project, snap
+from pendula.design.seeds import project, snap, snap_lengths
 from pendula.design.verify import constraint_report, verify_worst
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -66,6 +66,10 @@ SPECS: dict[str, tuple[str, DesignSpec]] = {
         band=(3.0, 8.0), payload=20.0, links=(2, 10), mass_bounds=(0.2, 8.0),
         length_bounds=(0.05, 0.8), total_length=2.0, total_mass=50.0,
         catalogue=[0.25, 0.5, 1.0, 2.0, 4.0, 8.0])),
+    "lengths": ("link lengths from a catalogue (stock rods)", DesignSpec(
+        band=(3.0, 8.0), payload=20.0, links=(2, 10), mass_bounds=(0.2, 8.0),
+        length_bounds=(0.05, 0.8), total_length=2.0, total_mass=50.0,
+        length_catalogue=[0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 0.8])),
     "gantry": ("damped, 10 % margin (examples/gantry_design.toml)", GANTRY),
 }  # fmt: skip
 
@@ -89,11 +93,17 @@ def single_db(spec: DesignSpec) -> float:
     return verify_worst(spec, ch)[0]
 
 
-def _polished(spec: DesignSpec, n: int, m: Any, ell: Any) -> Chain:
-    prob = Problem(spec, n, spec.cell if spec.form == "periodic" else None)
-    m, ell = project(spec, m, ell)
+def _on_catalogues(spec: DesignSpec, m: Any, ell: Any) -> tuple[Any, Any]:
     if spec.catalogue is not None:
         m = snap(spec, m)
+    if spec.length_catalogue is not None:
+        ell = snap_lengths(spec, ell)
+    return m, ell
+
+
+def _polished(spec: DesignSpec, n: int, m: Any, ell: Any) -> Chain:
+    prob = Problem(spec, n, spec.cell if spec.form == "periodic" else None)
+    m, ell = _on_catalogues(spec, *project(spec, m, ell))
     return polish_start(prob, m, ell, [], 0)[0]
 
 
@@ -112,6 +122,9 @@ def de_baseline(spec: DesignSpec, gens: int, pop: int, seed: int = 0) -> tuple[f
             if spec.catalogue is not None:  # the nearest catalogue mass (in log)
                 cat = np.asarray(spec.catalogue)
                 M = cat[np.argmin(np.abs(np.log(M[:, :, None] / cat)), axis=2)]
+            if spec.length_catalogue is not None:  # the nearest catalogue length (in log)
+                lcat = np.asarray(spec.length_catalogue)
+                L = lcat[np.argmin(np.abs(np.log(L[:, :, None] / lcat)), axis=2)]
             worst = np.max(prob.batch_levels(M, L), axis=1)
             pen = 100.0 * np.maximum(0.0, L.sum(axis=1) / spec.total_length - 1.0)
             if budget is not None:
@@ -129,11 +142,13 @@ def de_baseline(spec: DesignSpec, gens: int, pop: int, seed: int = 0) -> tuple[f
             vectorized=True, updating="deferred",
         )  # fmt: skip
         x = res.x
+        raw = Chain(*_on_catalogues(spec, *project(spec, np.exp(x[:n]), np.exp(x[n:]))),
+                    payload=spec.payload)  # fmt: skip
         try:
             ch = _polished(spec, n, np.exp(x[:n]), np.exp(x[n:]))
         except Exception:  # noqa: BLE001 - a failed polish keeps the raw chain
-            ch = Chain(*project(spec, np.exp(x[:n]), np.exp(x[n:])), payload=spec.payload)
-        for c in (ch, Chain(*project(spec, np.exp(x[:n]), np.exp(x[n:])), payload=spec.payload)):
+            ch = raw
+        for c in (ch, raw):
             w = verified(spec, c)
             if w < best[0]:
                 best = (w, c)
