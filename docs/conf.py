@@ -1,11 +1,17 @@
 """Sphinx configuration of pendula's documentation site.
 
 Build (warnings are errors): ``sphinx-build -W --keep-going -b html docs docs/_build/html``.
+
+Pages are reStructuredText (``.rst``) or MyST Markdown (``.md``: the guides moved from the
+README keep its Markdown); the walkthrough notebook ``examples/paper_walkthrough.ipynb`` is
+copied in and executed once per build by myst-nb (it is stored without outputs). The site
+needs no network: MathJax is served from the built site (``_ext/offline_math.py``).
 """
 
 from __future__ import annotations
 
 import os
+import shutil
 import sys
 from pathlib import Path
 
@@ -26,10 +32,11 @@ release = version = pendula.__version__
 extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
-    "sphinx.ext.mathjax",
+    "offline_math",  # docs/_ext: sphinx.ext.mathjax with MathJax served from the site
     "sphinx.ext.intersphinx",
     "numpydoc",
     "sphinx_gallery.gen_gallery",
+    "myst_nb",  # Markdown pages (MyST) and the walkthrough notebook, executed at build
     "pendula_docs",  # docs/_ext: the CLI reference and the API list, generated
 ]
 
@@ -40,6 +47,24 @@ smartquotes = False  # option names such as --v-max stay as typed
 # sphinx_gallery_conf holds a function (reset_argv): it cannot be pickled, which only costs
 # the incremental rebuild
 suppress_warnings = ["config.cache"]
+
+# -- Markdown pages and the walkthrough notebook (myst-nb) -------------------------------------
+myst_heading_anchors = 3  # the guides' section links (#designing-a-chain-for-a-band)
+# the notebook is stored without outputs (tests/test_notebook.py): the build runs it once, in
+# a temporary folder (what it writes stays out of the tree), and a failing cell fails the build
+NOTEBOOK = ROOT / "examples" / "paper_walkthrough.ipynb"
+_copy = DOCS / "paper_walkthrough.ipynb"  # generated, not committed (.gitignore)
+if not _copy.is_file() or _copy.read_bytes() != NOTEBOOK.read_bytes():
+    shutil.copyfile(NOTEBOOK, _copy)
+nb_execution_mode = "auto"  # execute notebooks stored without outputs
+nb_execution_in_temp = True
+nb_execution_timeout = 600
+nb_execution_raise_on_error = True
+nb_merge_streams = True
+# the kernel is a subprocess: it imports the same pendula as this build
+os.environ["PYTHONPATH"] = os.pathsep.join(
+    [str(ROOT / "src"), *filter(None, [os.environ.get("PYTHONPATH")])]
+)
 
 # -- API reference: autosummary over pendula.__all__ and the subpackages ---------------------
 autosummary_generate = True
@@ -88,6 +113,8 @@ sphinx_gallery_conf = {
     "capture_repr": ("_repr_html_", "__repr__"),
     "show_memory": False,
     "min_reported_time": 1,
+    # the execution-times page loads jQuery and DataTables from CDNs: the site needs no network
+    "write_computation_times": False,
 }
 
 # -- HTML --------------------------------------------------------------------------------------

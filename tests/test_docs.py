@@ -19,7 +19,28 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-GENERATED = ("_build", "auto_examples", "generated", "sg_execution_times.rst")
+GENERATED = (
+    "_build",
+    "auto_examples",
+    "generated",
+    "sg_execution_times.rst",
+    "paper_walkthrough.ipynb",  # conf.py copies it from examples/
+)
+# the pages of the site that the README links to (docs/*.md are the guides moved from it)
+PAGES = (
+    "index",
+    "getting_started",
+    "user_guide",
+    "paper_walkthrough",
+    "design",
+    "physics",
+    "accuracy",
+    "performance",
+    "sweeps",
+    "rigid",
+    "cli",
+    "api/index",
+)
 
 
 def _examples() -> list[str]:
@@ -65,8 +86,132 @@ def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def test_build_has_no_warnings(site: Path) -> None:
-    for page in ("index", "getting_started", "physics", "cli", "performance", "api/index"):
+    for page in PAGES:
         assert (site / "html" / f"{page}.html").is_file(), page
+
+
+def test_readme_links_every_guide_and_they_exist() -> None:
+    """The README's links to the documentation are relative paths to the sources (GitHub
+    renders them), and each names a file that exists."""
+    readme = (ROOT / "README.md").read_text()
+    links = set(re.findall(r"\]\(((?:docs|examples)/[^)#]+)", readme))
+    for page in ("user_guide", "design", "physics", "accuracy", "performance", "sweeps", "rigid"):
+        assert any(link.startswith(f"docs/{page}.") for link in links), page
+    for link in links:
+        assert (ROOT / link).is_file(), link
+
+
+# -- the site needs no network -----------------------------------------------------------------
+
+#: attributes that make a browser fetch something (a script, a stylesheet, an icon, an image,
+#: a font, a frame, media); a plain hyperlink (``<a href>``) fetches nothing until followed
+FETCHING = {
+    "script": ("src",),
+    "link": ("href",),  # stylesheets, icons, preloads: every <link> is fetched or prefetched
+    "img": ("src", "srcset"),
+    "source": ("src", "srcset"),
+    "video": ("src", "poster"),
+    "audio": ("src",),
+    "iframe": ("src",),
+    "embed": ("src",),
+    "object": ("data",),
+    "image": ("href", "xlink:href"),  # SVG
+    "use": ("href", "xlink:href"),
+}
+EXTERNAL = re.compile(r"^\s*(?:[a-z][a-z0-9+.-]*:)?//", re.IGNORECASE)  # http:, https:, //host
+CSS_URL = re.compile(r"""(?:url\(\s*['"]?|@import\s+['"])([^'")\s]+)""", re.IGNORECASE)
+
+
+def _fetched(html: str) -> list[str]:
+    """Every address the page makes a browser load: the attributes above, and ``url(...)``
+    and ``@import`` in its inline styles."""
+    from html.parser import HTMLParser
+
+    found: list[str] = []
+
+    class Parser(HTMLParser):
+        def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+            for name, value in attrs:
+                if value is None:
+                    continue
+                if name in FETCHING.get(tag, ()):
+                    parts = value.split(",") if name == "srcset" else [value]
+                    found.extend(p.strip().split(" ")[0] for p in parts)
+                if name == "style":
+                    found.extend(CSS_URL.findall(value))
+
+        def handle_data(self, data: str) -> None:
+            if self.lasttag == "style":
+                found.extend(CSS_URL.findall(data))
+
+    Parser().feed(html)
+    return found
+
+
+def test_fetched_addresses_are_parsed() -> None:
+    """The parser above finds what it must (a test of the test, on a made-up page)."""
+    page = (
+        '<link rel="stylesheet" href="https://cdn.example/x.css"><script src="//cdn.example/'
+        'm.js"></script><img srcset="a.png 1x, http://h/b.png 2x"><a href="https://ok.example">'
+        "</a><style>@import 'https://f.example/f.css'; b {background: url(i.png)}</style>"
+    )
+    got = _fetched(page)
+    assert [u for u in got if EXTERNAL.match(u)] == [
+        "https://cdn.example/x.css",
+        "//cdn.example/m.js",
+        "http://h/b.png",
+        "https://f.example/f.css",
+    ]
+    assert "https://ok.example" not in got and "i.png" in got
+
+
+def test_site_references_no_external_host(site: Path) -> None:
+    """Offline, every page renders whole: no page and no stylesheet of the site loads a
+    script, stylesheet, image, font or frame from another host (MathJax included: it is
+    served from ``_static/mathjax``), and every local address it loads exists."""
+    html = site / "html"
+    # the site's pages (what _static holds as .html are the theme's Jinja templates)
+    pages = sorted(p for p in html.rglob("*.html") if "_static" not in p.parts)
+    assert len(pages) > 50
+    external: list[tuple[str, str]] = []
+    missing: list[tuple[str, str]] = []
+    for page in pages:
+        for url in _fetched(page.read_text(encoding="utf-8")):
+            if EXTERNAL.match(url) or url.startswith(("data:", "#")):
+                if not url.startswith(("data:", "#")):
+                    external.append((str(page.relative_to(html)), url))
+                continue
+            target = (page.parent / url.split("?")[0].split("#")[0]).resolve()
+            if not target.exists():
+                missing.append((str(page.relative_to(html)), url))
+    for css in html.rglob("*.css"):
+        for url in CSS_URL.findall(css.read_text(encoding="utf-8", errors="replace")):
+            if EXTERNAL.match(url):
+                external.append((str(css.relative_to(html)), url))
+    assert external == []
+    assert missing == []
+
+
+def test_math_is_typeset_by_the_local_mathjax(site: Path) -> None:
+    """The physics page's formulas go to the MathJax copied into the site, with its fonts."""
+    page = (site / "html" / "physics.html").read_text()
+    assert page.count('class="math') > 40  # the page's formulas, inline and displayed
+    scripts = re.findall(r'<script[^>]*src="([^"]*mathjax[^"]*)"', page)
+    assert scripts == ["_static/mathjax/tex-chtml.js"], scripts
+    mathjax = site / "html" / "_static" / "mathjax"
+    assert (mathjax / "tex-chtml.js").stat().st_size > 500_000
+    assert len(list((mathjax / "output" / "chtml" / "fonts" / "woff-v2").glob("*.woff"))) > 20
+    assert (mathjax / "LICENSE").is_file()
+
+
+def test_walkthrough_notebook_is_in_the_site_with_its_outputs(site: Path) -> None:
+    """The notebook is stored without outputs; the site shows it run: its figures and its
+    tables, and no error."""
+    page = (site / "html" / "paper_walkthrough.html").read_text()
+    assert "The paper, walked through with pendula" in page
+    assert "Traceback" not in page and "Error" not in page.split("<footer")[0]
+    assert page.count("<img") >= 2 and page.count("<table") >= 3
+    assert 'href="paper_walkthrough.html"' in (site / "html" / "index.html").read_text()
 
 
 @pytest.mark.parametrize("name", _examples())

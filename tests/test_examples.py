@@ -32,10 +32,30 @@ def test_example_runs(script: str, tmp_path) -> None:  # type: ignore[no-untyped
     assert any(tmp_path.glob("*.png"))
 
 
-def test_readme_tour_runs(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    """The README's API tour, as a user would paste it, runs and its comments hold."""
-    readme = (EXAMPLES.parent / "README.md").read_text()
-    tour = readme.split("## A tour of the API", 1)[1].split("```python", 1)[1].split("```")[0]
+# The README's tour and the guides moved from it to the documentation site (docs/*.md) are
+# what a user pastes first: every Python snippet of them runs, as written, here.
+ROOT = EXAMPLES.parent
+SNIPPET_PAGES = ["README.md", *sorted(f"docs/{p.name}" for p in (ROOT / "docs").glob("*.md"))]
+TOURS = ["README.md", "docs/user_guide.md"]  # the short tour, and the whole one
+TOUR = "## A tour of the API"
+
+
+def _tour(page: str) -> str:
+    return (ROOT / page).read_text().split(TOUR, 1)[1].split("```python", 1)[1].split("```")[0]
+
+
+def test_the_tours_and_the_guides_are_there() -> None:
+    """The snippets below are collected from these pages: none may vanish unnoticed."""
+    assert {"docs/user_guide.md", "docs/design.md", "docs/rigid.md"} <= set(SNIPPET_PAGES)
+    for page in TOURS:
+        assert "Chain" in _tour(page), page
+
+
+@pytest.mark.parametrize("page", TOURS)
+def test_readme_tour_runs(page: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """The README's API tour (and the user guide's whole tour), as a user would paste it,
+    runs and its comments hold."""
+    tour = _tour(page)
     checks = (
         "\nassert chain.sturm_count(2.0, unit='Omega') == 8"
         "\nb = frf.isolation_bands(threshold_db=-40)"
@@ -44,8 +64,9 @@ def test_readme_tour_runs(tmp_path) -> None:  # type: ignore[no-untyped-def]
         # way (1.408913, 2.838082, 34.6799: >= 4e-4, 0.03 from a rounding boundary)
         "\nassert [round(b[0].low, 3), round(b[0].high, 3)] == [1.409, 2.838], b"
         "\nassert round(burst.f0, 1) == 34.7, burst.f0"
-        "\nimport pathlib; assert pathlib.Path('swing.gif').stat().st_size > 0"
     )
+    if "swing.gif" in tour:
+        checks += "\nimport pathlib; assert pathlib.Path('swing.gif').stat().st_size > 0"
     script = "import matplotlib\nmatplotlib.use('Agg')\n" + tour + checks
     proc = subprocess.run(
         [sys.executable, "-c", script],
@@ -57,16 +78,25 @@ def test_readme_tour_runs(tmp_path) -> None:  # type: ignore[no-untyped-def]
     assert proc.returncode == 0, proc.stderr[-3000:]
 
 
-def _python_blocks() -> list[str]:
-    readme = (EXAMPLES.parent / "README.md").read_text()
-    return [b.split("```")[0] for b in readme.split("```python")[1:]]
+def _python_blocks() -> list[tuple[str, int, str]]:
+    """(page, k, code) of every Python snippet of the pages but their tours."""
+    out = []
+    for page in SNIPPET_PAGES:
+        text = (ROOT / page).read_text()
+        tour = _tour(page) if TOUR in text else None
+        blocks = [b.split("```")[0] for b in text.split("```python")[1:]]
+        out += [(page, k, b) for k, b in enumerate(blocks) if b != tour]
+    return out
 
 
-@pytest.mark.parametrize("k", range(1, len(_python_blocks())))
-def test_readme_snippets_run(k: int, tmp_path) -> None:  # type: ignore[no-untyped-def]
-    """The README's other Python snippets run as written, in a folder that has the project's
-    examples (they read ``examples/...``; what they save stays in the temporary folder)."""
-    script = "import matplotlib\nmatplotlib.use('Agg')\n" + _python_blocks()[k]
+@pytest.mark.parametrize(
+    ("page", "k", "code"), _python_blocks(), ids=[f"{p}-{k}" for p, k, _ in _python_blocks()]
+)
+def test_readme_snippets_run(page: str, k: int, code: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """The other Python snippets of the README and the guides run as written, in a folder
+    that has the project's examples (they read ``examples/...``; what they save stays in the
+    temporary folder)."""
+    script = "import matplotlib\nmatplotlib.use('Agg')\n" + code
     (tmp_path / "examples").symlink_to(EXAMPLES)
     proc = subprocess.run(
         [sys.executable, "-c", script],
@@ -75,4 +105,4 @@ def test_readme_snippets_run(k: int, tmp_path) -> None:  # type: ignore[no-untyp
         timeout=600,
         cwd=tmp_path,
     )
-    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert proc.returncode == 0, (page, k, proc.stderr[-3000:])
