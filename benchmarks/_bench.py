@@ -3,7 +3,7 @@
 ``--smoke`` runs every code path of a benchmark at tiny sizes (a few seconds, numba's
 compilation included) and prints the same lines; ``tests/test_benchmarks.py`` runs each
 benchmark that way, so none can break unnoticed. Its figures mean nothing: the numbers in
-the README come from full runs.
+the documentation (docs/) come from full runs.
 """
 
 from __future__ import annotations

@@ -126,5 +126,7 @@ html_theme_options = {
     "show_toc_level": 2,
     "secondary_sidebar_items": ["page-toc"],
 }
-html_sidebars = {"**": ["sidebar-nav-bs"]}
+# the pages are one level deep: a section navigation only where a page has sub-pages (the API),
+# elsewhere the width goes to the text and its code
+html_sidebars = {"**": [], "api/**": ["sidebar-nav-bs"]}
 html_show_sourcelink = False

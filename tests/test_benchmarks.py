@@ -1,6 +1,6 @@
 """Every benchmark runs (``--smoke``: tiny sizes, the same code paths), so none can rot
 unnoticed when an interface it uses changes (issue 20). Their figures are not checked: the
-README's come from full runs."""
+documentation's (docs/) come from full runs."""
 
 from __future__ import annotations
 
