@@ -126,7 +126,7 @@ html_theme_options = {
     "show_toc_level": 2,
     "secondary_sidebar_items": ["page-toc"],
 }
-# the pages are one level deep: a section navigation only where a page has sub-pages (the API),
-# elsewhere the width goes to the text and its code
-html_sidebars = {"**": [], "api/**": ["sidebar-nav-bs"]}
+# a section navigation only where pages have sub-pages (the API, the gallery); beside the
+# guides (one level deep) the width goes to the text and its code
+html_sidebars = {"*": [], "api/**": ["sidebar-nav-bs"], "auto_examples/**": ["sidebar-nav-bs"]}
 html_show_sourcelink = False

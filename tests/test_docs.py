@@ -71,7 +71,9 @@ def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
     # conf.py finds the examples and the package beside the docs folder
     (base / "examples").symlink_to(ROOT / "examples")
     (base / "src").symlink_to(ROOT / "src")
-    env = dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=str(ROOT / "src"))
+    # this checkout's pendula first, then whatever the environment adds
+    path = os.pathsep.join([str(ROOT / "src"), *filter(None, [os.environ.get("PYTHONPATH")])])
+    env = dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=path)
     cmd = [sys.executable, "-m", "sphinx", "-W", "--keep-going", "-b", "html", "-q"]
     proc = subprocess.run(
         [*cmd, str(src), str(base / "html")],
