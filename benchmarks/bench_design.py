@@ -34,7 +34,7 @@ from pendula.design.optimize import design
 from pendula.design.polish import polish_start
 from pendula.design.problem import Problem, modes_rad_s
 from pendula.design.search import feasible_counts
-from pendula.design.seeds import project, snap, snap_lengths
+from pendula.design.seeds import on_catalogues, project
 from pendula.design.verify import constraint_report, verify_worst
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -93,17 +93,9 @@ def single_db(spec: DesignSpec) -> float:
     return verify_worst(spec, ch)[0]
 
 
-def _on_catalogues(spec: DesignSpec, m: Any, ell: Any) -> tuple[Any, Any]:
-    if spec.catalogue is not None:
-        m = snap(spec, m)
-    if spec.length_catalogue is not None:
-        ell = snap_lengths(spec, ell)
-    return m, ell
-
-
 def _polished(spec: DesignSpec, n: int, m: Any, ell: Any) -> Chain:
     prob = Problem(spec, n, spec.cell if spec.form == "periodic" else None)
-    m, ell = _on_catalogues(spec, *project(spec, m, ell))
+    m, ell = on_catalogues(spec, *project(spec, m, ell))
     return polish_start(prob, m, ell, [], 0)[0]
 
 
@@ -142,7 +134,7 @@ def de_baseline(spec: DesignSpec, gens: int, pop: int, seed: int = 0) -> tuple[f
             vectorized=True, updating="deferred",
         )  # fmt: skip
         x = res.x
-        raw = Chain(*_on_catalogues(spec, *project(spec, np.exp(x[:n]), np.exp(x[n:]))),
+        raw = Chain(*on_catalogues(spec, *project(spec, np.exp(x[:n]), np.exp(x[n:]))),
                     payload=spec.payload)  # fmt: skip
         try:
             ch = _polished(spec, n, np.exp(x[:n]), np.exp(x[n:]))

@@ -16,7 +16,7 @@ from scipy.optimize import minimize
 
 from ..model.chain import Chain
 from .problem import Problem
-from .seeds import project, snap, snap_lengths
+from .seeds import on_catalogues, project
 from .verify import frequency_margin
 
 # History is a type alias of the stages, not documented API (autodoc cannot sign an alias)
@@ -106,26 +106,16 @@ def polish_start(
     cat_m, cat_l = spec.catalogue is not None, spec.length_catalogue is not None
     hold = "masses" if cat_m else "lengths" if cat_l else ""
     if cat_m and cat_l:  # nothing continuous is left to polish
-        return [Chain(snap(spec, masses), snap_lengths(spec, lengths), payload=spec.payload,
-                      g=spec.g)]  # fmt: skip
+        return [Chain(*on_catalogues(spec, masses, lengths), payload=spec.payload, g=spec.g)]
     z = _run(prob, prob.pack(masses, lengths), history, start, analytic=analytic)
-    m, ell = _snapped(spec, *project(spec, *prob.unpack(z)))
+    m, ell = on_catalogues(spec, *project(spec, *prob.unpack(z)))
     if hold:
         z = _run(prob, prob.pack(m, ell), history, start, analytic=analytic, hold=hold)
-        m, ell = _snapped(spec, *project(spec, *prob.unpack(z)))
+        m, ell = on_catalogues(spec, *project(spec, *prob.unpack(z)))
     out = [Chain(m, ell, payload=spec.payload, g=spec.g)]
     if margin_objective:  # from the level-optimal chain, widen the margin
         zm = prob.pack(m, ell)
         zm = _run_margin(prob, zm, history, 50 + start, prob.gap_index(zm), 150, hold)
-        m, ell = _snapped(spec, *project(spec, *prob.unpack(zm)))
+        m, ell = on_catalogues(spec, *project(spec, *prob.unpack(zm)))
         out.append(Chain(m, ell, payload=spec.payload, g=spec.g))
     return out
-
-
-def _snapped(spec: Any, m: Arr, ell: Arr) -> tuple[Arr, Arr]:
-    """The masses and lengths on the spec's catalogues (where it has them)."""
-    if spec.catalogue is not None:
-        m = snap(spec, m)
-    if spec.length_catalogue is not None:
-        ell = snap_lengths(spec, ell)
-    return m, ell

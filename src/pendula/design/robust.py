@@ -92,7 +92,8 @@ def robust_phase(
     """The robust phase: from the best nominal candidates, passes over the samples' tail;
     every verified candidate ranked by the percentile. Returns (percentile of the chosen,
     percentile of the nominal design, chain, origin, evaluations)."""
-    from .polish import _run, _snapped
+    from .polish import _run
+    from .seeds import on_catalogues
     from .seeds import project as _project
     from .verify import constraint_report
 
@@ -112,7 +113,7 @@ def robust_phase(
             )
             tail = np.flatnonzero(sw >= _quantile(sw, r.percentile))
             z = _run(prob, z, history, 100 + j, first=robust_constraint(prob, r, tail))
-            m, ell = _snapped(spec, *_project(spec, *prob.unpack(z)))
+            m, ell = on_catalogues(spec, *_project(spec, *prob.unpack(z)))
             cand = Chain(m, ell, payload=spec.payload, g=spec.g)
             if all(c.holds for c in constraint_report(spec, cand)):
                 ranked.append((percentile_db(spec, r, cand), order, cand, "robust"))

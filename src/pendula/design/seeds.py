@@ -22,6 +22,7 @@ __all__ = [
     "snap",
     "snap_lengths",
     "snap_to",
+    "on_catalogues",
     "fit",
     "to_bounds",
 ]
@@ -143,3 +144,12 @@ def snap_lengths(spec: DesignSpec, ell: Arr) -> Arr:
     """Each length to the nearest catalogue length (in log), shorter ones while the chain is
     longer than ``total_length``."""
     return snap_to(ell, spec.length_catalogue, spec.total_length)
+
+
+def on_catalogues(spec: DesignSpec, m: Arr, ell: Arr) -> tuple[Arr, Arr]:
+    """The masses and lengths on the spec's catalogues (where it has them)."""
+    if spec.catalogue is not None:
+        m = snap(spec, m)
+    if spec.length_catalogue is not None:
+        ell = snap_lengths(spec, ell)
+    return m, ell
