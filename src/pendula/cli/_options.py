@@ -73,6 +73,14 @@ MassesOpt = Annotated[
         "--masses", help="Which masses: 'payload', 'all' or numbers such as '8,10,12' (1 = top)."
     ),
 ]
+ScaleOpt = Annotated[
+    str,
+    typer.Option(
+        "--scale",
+        help="Exaggeration of the animated motion: 'auto' (the largest displacement a tenth "
+        "of the chain's length, the factor printed on the frame) or a number (1 = true scale).",
+    ),
+]
 InputOpt = Annotated[
     str, typer.Option("--input", help="Per unit cart 'displacement' or 'acceleration'.")
 ]

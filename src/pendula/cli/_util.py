@@ -32,6 +32,7 @@ from ..core.extras import MissingExtraError
 
 __all__ = [
     "fail",
+    "check_scale",
     "handles_errors",
     "load",
     "print_json",
@@ -294,3 +295,16 @@ def frequency_option(name: str, value: float, unit: str, omega0: float) -> float
     if not math.isfinite(w * w):
         raise ParameterError(name, f"a frequency below 1e150 rad/s (in {unit})", value)
     return x
+
+
+def check_scale(text: str) -> float | str:
+    """``--scale``: ``"auto"`` or a number > 0 (1 = true scale), checked before any work."""
+    if text.strip().lower() == "auto":
+        return "auto"
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise ParameterError("--scale", "'auto' or a number > 0 (1 = true scale)", text)
+    return value

@@ -10,8 +10,8 @@ import typer
 
 from ..core.atomic import save_figure
 from ..core.errors import ParameterError
-from ._options import FIGURE_SUFFIXES, check_outputs, out_console
-from ._util import ForceOpt, handles_errors, load, positive, print_json
+from ._options import FIGURE_SUFFIXES, ScaleOpt, check_outputs, out_console
+from ._util import ForceOpt, check_scale, handles_errors, load, positive, print_json
 from .app import ChainArg, command
 
 __all__ = ["move", "parse_range"]
@@ -64,6 +64,7 @@ def move(
         Path | None,
         typer.Option(help="GIF of the unshaped and shaped moves side by side (.gif)."),
     ] = None,
+    scale: ScaleOpt = "auto",
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON only.")] = False,
     force: ForceOpt = False,
 ) -> None:
@@ -82,6 +83,7 @@ def move(
     if shaper not in SHAPERS:
         raise ParameterError("--shaper", f"one of {', '.join(SHAPERS)}", shaper)
     prange = parse_range(payload_range)
+    scale_value = check_scale(scale)
     if png is None and not as_json:
         png = Path("move.png")
     check_outputs(
@@ -112,7 +114,7 @@ def move(
 
         t = np.linspace(0.0, float(res.t[-1]), 20 * int(res.t[-1]) + 2)
         sims = {name: simulate(chain, t, mv) for name, mv in res.excitations.items()}
-        animate_moves(sims, str(animate))
+        animate_moves(sims, str(animate), scale=scale_value)
     if as_json:
         out = {
             "chain": chain.to_dict(),

@@ -11,6 +11,7 @@ import typer
 from ..core.atomic import save_figure
 from ..core.results import save_dataset
 from ..frequency.frf import parse_masses
+from ..plotting.exaggeration import scale_label
 from ..plotting.time import SIM_OUTPUTS, plot_simulation
 from ._options import (
     ANIMATION_SUFFIXES,
@@ -21,6 +22,7 @@ from ._options import (
     DragOpt,
     JointOpt,
     MassesOpt,
+    ScaleOpt,
     api_default,
     check_input,
     check_outputs,
@@ -29,7 +31,7 @@ from ._options import (
     progress_bar,
     require_drag_support,
 )
-from ._util import ForceOpt, finite, handles_errors, load, positive
+from ._util import ForceOpt, check_scale, finite, handles_errors, load, positive
 from .app import ChainArg, command
 
 __all__ = ["simulate", "reduced_dataset"]
@@ -50,6 +52,38 @@ def reduced_dataset(sim: Any, mass_ids: Any, max_samples: int) -> Any:
         ds = ds.isel(time=slice(None, None, stride))
         ds.attrs["decimated_every"] = stride
     return ds
+
+
+_FPS = 25  # frames per second of the animation
+_FRAMES = 600  # at most this many frames
+_PER_PERIOD = 12  # frames per period of the excitation's highest frequency, at least
+
+
+def _fastest_hz(exc: Any, hz0: float, hz1: float) -> float | None:
+    """The excitation's highest frequency, Hz (None: no frequency of its own)."""
+    from ..time import excitations as ex
+
+    if isinstance(exc, ex.Sweep):
+        return max(hz0, hz1)
+    if isinstance(exc, ex.ToneBurst | ex.Harmonic | ex.Pulse):
+        return hz0
+    return None
+
+
+def animation_frames(
+    t: Any, fps: int, max_frames: int, f_hz: float | None
+) -> tuple[int | None, float | None]:
+    """The sample step between frames and the last time animated: real time when that
+    shows the excitation's frequency ``f_hz`` with at least 12 frames a period (or it has
+    none); else slow motion at 12 frames a period, over the first ``max_frames`` frames.
+    ``(None, None)``: :func:`~pendula.plotting.time.animate`'s real-time default."""
+    if f_hz is None or t.size < 2:
+        return None, None
+    dt = float(t[1] - t[0])
+    if 1.0 / fps <= 1.0 / (_PER_PERIOD * f_hz):
+        return None, None
+    every = max(1, int(1.0 / (_PER_PERIOD * f_hz * dt)))
+    return every, float(t[0]) + every * dt * (max_frames - 1)
 
 
 @command()
@@ -78,8 +112,9 @@ def simulate(
     output: Annotated[
         str,
         typer.Option(
-            help="What the figure shows: angle (rad), offset (m), position (m) or "
-            "acceleration (absolute, m/s^2)."
+            help="What the figure shows: displacement (absolute, from the start, m), angle "
+            "(rad), offset (behind the cart, m), position (m) or acceleration (absolute, "
+            "m/s^2); displacement, position and acceleration beside the cart's own."
         ),
     ] = _API["output"],
     masses: MassesOpt = _API["masses"],
@@ -100,6 +135,7 @@ def simulate(
         ),
     ] = Path("simulation.nc"),
     animate: Annotated[Path | None, typer.Option(help="Write an animation (.gif, .mp4).")] = None,
+    scale: ScaleOpt = "auto",
     force: ForceOpt = False,
 ) -> None:
     """Simulate a chain driven by the cart.
@@ -127,6 +163,7 @@ def simulate(
         if csv is None:
             raise ParameterError("--csv", "a CSV file of (t, cart position) with --excitation csv")
         check_input(csv, "--csv")
+    scale_value = check_scale(scale)
     if output not in SIM_OUTPUTS:
         raise ParameterError("--output", f"one of {', '.join(SIM_OUTPUTS)}", output)
     if max_samples < 0 or max_samples == 1:
@@ -181,7 +218,20 @@ def simulate(
         )
     stored = reduced_dataset(sim, mass_ids, max_samples)
     save_dataset(stored, data)
-    fig = plot_simulation(sim, masses=mass_ids.tolist(), output=output)
+    spectra = isinstance(exc, ex.ToneBurst | ex.Pulse)
+    gaps_hz = None
+    if spectra and chain.n <= 5000:
+        from ..lattice.maps import finite_gaps
+
+        gaps_hz = [(lo / (2 * np.pi), hi / (2 * np.pi)) for lo, hi in finite_gaps(chain).edges]
+    fig = plot_simulation(
+        sim,
+        masses=mass_ids.tolist(),
+        output=output,
+        spectra=spectra,
+        gaps_hz=gaps_hz,
+        mark_hz=hz0 if spectra else None,
+    )
     save_figure(fig, png)
     con = out_console()
     con.print(repr(sim))
@@ -198,5 +248,10 @@ def simulate(
         if isinstance(exc, ex.Rest) and damping.is_zero:
             con.print(f"energy drift {sim.energy_drift():.2e} (relative)")
     if animate is not None:
-        sim.animate(str(animate), fps=25)  # real time, at most 600 frames
-        con.print(f"wrote {animate}")
+        from ..plotting.time import animation_scale
+
+        factor = animation_scale(sim, scale_value)
+        every, t_max = animation_frames(sim.t, _FPS, _FRAMES, _fastest_hz(exc, hz0, hz1))
+        sim.animate(str(animate), fps=_FPS, scale=factor, every=every, t_max=t_max)
+        played = (t_max if t_max is not None else float(sim.t[-1])) - float(sim.t[0])
+        con.print(f"wrote {animate} ({scale_label(factor)}, the first {played:.3g} s)")

@@ -14,7 +14,13 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..motion.move import MoveResult
     from ..motion.shapers import Shaper
 
-__all__ = ["plot_shaper", "plot_payload_sensitivity", "plot_moves", "animate_moves"]
+__all__ = [
+    "plot_shaper",
+    "plot_payload_sensitivity",
+    "plot_moves",
+    "animate_moves",
+    "percent_text",
+]
 
 
 def plot_shaper(
@@ -59,6 +65,16 @@ def plot_payload_sensitivity(res: PayloadSensitivity, ax: Any = None) -> Any:
     return fig
 
 
+def percent_text(value: float) -> str:
+    """A percentage as a legend prints it: three significant digits (100 reads "100", not
+    ".2g"'s "1e+02").
+
+    >>> percent_text(100.0), percent_text(0.01234), percent_text(3.0e-6)
+    ('100 %', '0.0123 %', '3e-06 %')
+    """
+    return f"{value:.3g} %"
+
+
 def plot_moves(res: MoveResult, ax: Any = None) -> Any:
     """Cart position, velocity, acceleration and payload sway of every move."""
     use_headless_backend()
@@ -70,7 +86,7 @@ def plot_moves(res: MoveResult, ax: Any = None) -> Any:
         axs = np.atleast_1d(ax)
         fig = axs[0].figure
     for i, name in enumerate(res.names):
-        lab = f"{name} ({res.durations[i]:.2f} s, {res.percent()[i]:.2g} %)"
+        lab = f"{name} ({res.durations[i]:.2f} s, {percent_text(res.percent()[i])} residual)"
         for a, y in zip(
             axs, (res.position, res.velocity, res.acceleration, res.sway), strict=False
         ):
@@ -83,16 +99,24 @@ def plot_moves(res: MoveResult, ax: Any = None) -> Any:
 
 
 def animate_moves(
-    sims: dict[str, Any], path: str, fps: int = 20, scale: float = 1.0, max_frames: int = 400
+    sims: dict[str, Any],
+    path: str,
+    fps: int = 20,
+    scale: float | str | None = "auto",
+    max_frames: int = 400,
 ) -> Any:
     """A GIF of several simulations of one chain (``{name: Simulation}`` on one time
-    grid), side by side: one row per move, the chain hanging from its cart, horizontal
-    offsets times ``scale``. Written atomically; returns the path."""
+    grid), side by side: one panel per move, the chain hanging from its cart, the sway
+    multiplied by ``scale`` (``"auto"``: a round factor making the largest sway of all the
+    moves a tenth of the chain's length; 1 = true scale; the factor printed on the frame),
+    the masses drawn with areas proportional to their masses. Written atomically; returns
+    the path."""
     use_headless_backend()
     import matplotlib.pyplot as plt
 
     from ..core.atomic import atomic_path
-    from .time import _shape, _write_gif
+    from .exaggeration import marker_areas, resolve_scale, scale_label
+    from .time import _shape, _write_gif, motion_reference
 
     names = list(sims)
     first = sims[names[0]]
@@ -100,33 +124,48 @@ def animate_moves(
     every = max(round(1.0 / (fps * dt)), -(-first.t.size // max_frames), 1)
     frames = range(0, first.t.size, every)
     length = float(np.sum(first.lengths))
-    xs_all = [s.positions for s in sims.values()] + [
-        s.cart_position[:, None] for s in sims.values()
-    ]
-    lo = min(float(x.min()) for x in xs_all) - 0.1 * length
-    hi = max(float(x.max()) for x in xs_all) + 0.1 * length
-    fig, axs = plt.subplots(1, len(names), figsize=(3.2 * len(names), 4.5), sharey=True)
+    about = motion_reference(first)[0]
+    largest = max(
+        motion_reference(s)[1] if motion_reference(s)[0] == about else 0.0 for s in sims.values()
+    )
+    factor = resolve_scale(scale, largest, length)
+    drawn = np.array([[_shape(s, k, factor, about)[0] for k in frames] for s in sims.values()])
+    lo = float(drawn.min()) - 0.1 * length
+    hi = float(drawn.max()) + 0.1 * length
+    fig, axs = plt.subplots(1, len(names), figsize=(3.2 * len(names), 4.8), sharey=True)
     axs = np.atleast_1d(axs)
+    areas = marker_areas(first.point_masses)
     artists = []
     for a, name in zip(axs, names, strict=True):
         a.set_xlim(lo, hi)
         a.set_ylim(-1.1 * length, 0.1 * length)
         a.set_title(name, fontsize="small")
         a.set_xlabel("x (m)")
-        (line,) = a.plot([], [], "o-", ms=4, lw=1.2, animated=True)
+        (line,) = a.plot([], [], "-", lw=1.0, color="0.35", animated=True)
+        bobs = a.scatter(
+            np.zeros(areas.size), np.zeros(areas.size), s=areas, color="C0", zorder=3,
+            animated=True,
+        )  # fmt: skip
         (cart,) = a.plot([], [], "s", ms=9, color="k", animated=True)
-        artists.append((line, cart))
+        artists.append((line, bobs, cart))
     axs[0].set_ylabel("height (m)")
+    what = "sway behind the cart" if about == "cart" else "displacements"
+    fig.suptitle(
+        scale_label(factor) if factor == 1 else f"{what} x {factor:g}",
+        fontsize="medium",
+        color="C3" if factor != 1 else "k",
+    )
     clock = fig.text(0.01, 0.01, "", animated=True)
     fig.tight_layout()
 
     def draw(k: int) -> tuple[Any, ...]:
         out: list[Any] = []
-        for (line, cart), sim in zip(artists, sims.values(), strict=True):
-            xs, ys = _shape(sim, k, scale)
+        for (line, bobs, cart), sim in zip(artists, sims.values(), strict=True):
+            xs, ys = _shape(sim, k, factor, about)
             line.set_data(xs, ys)
+            bobs.set_offsets(np.column_stack((xs[1:], ys[1:])))
             cart.set_data([xs[0]], [0.0])
-            out += [line, cart]
+            out += [line, bobs, cart]
         clock.set_text(f"t = {first.t[k]:.2f} s")
         return (*out, clock)
 

@@ -7,58 +7,66 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..core.errors import ParameterError
-from ._common import MANY, axes, line_colors, place_legend, use_headless_backend
+from ._common import axes, use_headless_backend
+from .history import SIM_OUTPUTS, plot_simulation
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..time.simulate import Simulation
 
-__all__ = ["plot_simulation", "plot_snapshots", "animate", "SIM_OUTPUTS"]
-
-#: What a time history shows (the frequency responses' vocabulary; ``acceleration`` is the
-#: absolute horizontal acceleration, m/s^2).
-SIM_OUTPUTS = ("angle", "offset", "position", "acceleration")
-
-
-def plot_simulation(
-    sim: Simulation,
-    ax: Any = None,
-    masses: Any = "payload",
-    output: str = "angle",
-    quantity: str | None = None,
-) -> Any:
-    """Time histories of ``output`` ("angle", "offset", "position" or "acceleration") of
-    ``masses`` ("payload", "all" or mass numbers, 1 = top). ``quantity`` is the former
-    name of ``output``."""
-    from ..frequency.frf import parse_masses
-
-    output = quantity if quantity is not None else output
-    if output not in SIM_OUTPUTS:
-        raise ParameterError("output", f"one of {', '.join(SIM_OUTPUTS)}", output)
-    ids = parse_masses(masses, sim.angles.shape[1])
-    fig, ax = axes(ax, figsize=(7.5, 3.5) if ids.size > MANY else (6, 3.5))
-    data = {
-        "angle": lambda: sim.angles,
-        "offset": lambda: sim.offsets,
-        "position": lambda: sim.positions,
-        "acceleration": lambda: sim.accelerations,
-    }[output]()
-    unit = {"angle": "rad", "offset": "m", "position": "m", "acceleration": "m/s$^2$"}[output]
-    for color, i in zip(line_colors(ids.size), ids, strict=True):
-        ax.plot(sim.t, data[:, i - 1], lw=1, label=f"mass {i}", color=color)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel(f"{output} ({unit})")
-    place_legend(ax, ids.size)
-    ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    return fig
+__all__ = [
+    "plot_simulation",
+    "plot_snapshots",
+    "animate",
+    "animation_scale",
+    "motion_reference",
+    "SIM_OUTPUTS",
+]
 
 
-def _shape(sim: Simulation, k: int, scale: float) -> tuple[np.ndarray, np.ndarray]:
-    x0 = sim.cart_position[k]
-    xs = np.concatenate(([x0], x0 + scale * (sim.positions[k] - x0)))
+def _shape(
+    sim: Simulation, k: int, scale: float, about: str = "cart"
+) -> tuple[np.ndarray, np.ndarray]:
+    """The cart's and the masses' drawn horizontal positions and heights at sample ``k``.
+
+    ``about="cart"`` multiplies the masses' offsets behind the cart by ``scale`` (the cart
+    at its true place: a move of metres); ``about="rest"`` multiplies every displacement
+    from the hanging chain under the cart's first position, the cart's own included (a
+    millimetre burst)."""
+    x_cart = float(sim.cart_position[k])
+    if about == "rest":
+        ref = float(sim.cart_position[0])
+        xs = ref + scale * (np.concatenate(([x_cart], sim.positions[k])) - ref)
+    else:
+        xs = np.concatenate(([x_cart], x_cart + scale * (sim.positions[k] - x_cart)))
     ys = np.concatenate(([0.0], sim.heights[k]))
     return xs, ys
+
+
+def motion_reference(sim: Simulation) -> tuple[str, float]:
+    """What an animation exaggerates and the largest such displacement, m.
+
+    A cart travelling less than :data:`~pendula.plotting.exaggeration.VISIBLE_FRACTION` of
+    the chain's length (a burst, a harmonic) is exaggerated with the chain, about the hanging
+    chain (``"rest"``); a longer travel (a move) is drawn true and only the sway behind the
+    cart exaggerated (``"cart"``)."""
+    from .exaggeration import VISIBLE_FRACTION
+
+    length = float(np.sum(sim.lengths))
+    c0 = float(sim.cart_position[0])
+    travel = float(np.max(np.abs(sim.cart_position - c0)))
+    if travel < VISIBLE_FRACTION * length:
+        largest = max(travel, float(np.max(np.abs(sim.positions - c0))))
+        return "rest", largest
+    return "cart", float(np.max(np.abs(sim.offsets)))
+
+
+def animation_scale(sim: Simulation, scale: float | str | None = "auto") -> float:
+    """The factor :func:`animate` draws ``sim`` with: ``scale`` itself, or for ``"auto"``
+    the round factor making its largest displacement a tenth of the chain's length."""
+    from .exaggeration import resolve_scale
+
+    _, largest = motion_reference(sim)
+    return resolve_scale(scale, largest, float(np.sum(sim.lengths)))
 
 
 def plot_snapshots(sim: Simulation, times: ArrayLike, ax: Any = None, scale: float = 1.0) -> Any:
@@ -80,28 +88,40 @@ def animate(
     sim: Simulation,
     path: str,
     fps: int = 25,
-    scale: float = 1.0,
+    scale: float | str | None = "auto",
     every: int | None = None,
     max_frames: int = 600,
+    t_max: float | None = None,
 ) -> Any:
     """Write an animation of the chain (GIF through Pillow; MP4 needs ffmpeg), atomically.
 
-    Every ``every``-th sample is a frame; by default the samples ``1/fps`` apart, so that the
-    animation plays in real time (faster when that would take more than ``max_frames``).
-    GIF frames are blitted: the axes are drawn once, then only the chain on each frame."""
+    Every ``every``-th sample up to ``t_max`` (default: the end) is a frame; by default the
+    samples ``1/fps`` apart, so that the animation plays in real time (faster when that would
+    take more than ``max_frames``). A playback slower or faster than real time is printed
+    beside the clock (``1/17 speed``).
+    ``scale`` multiplies the displacements (see :func:`motion_reference`); ``"auto"`` picks a
+    round factor making the largest a tenth of the chain's length, 1 is true scale. The
+    factor is printed on every frame; the masses are drawn with areas proportional to their
+    masses. GIF frames are blitted: the axes are drawn once, then only the chain on each
+    frame."""
     use_headless_backend()
     import matplotlib.pyplot as plt
 
     from ..core.atomic import atomic_path
+    from .exaggeration import marker_areas, scale_label
 
+    length = float(np.sum(sim.lengths))
+    about, _ = motion_reference(sim)
+    factor = animation_scale(sim, scale)
+    last = sim.t.size if t_max is None else int(np.searchsorted(sim.t, t_max, side="right"))
+    last = max(last, 1)
     if every is None:
         dt = float(np.median(np.diff(sim.t))) if sim.t.size > 1 else 1.0
-        every = max(round(1.0 / (fps * dt)), -(-sim.t.size // max_frames), 1)
-    frames = range(0, sim.t.size, max(1, int(every)))
-    length = float(np.sum(sim.lengths))
-    x_all = sim.cart_position[:, None] + scale * (sim.positions - sim.cart_position[:, None])
-    x_lo = min(float(x_all.min()), float(sim.cart_position.min()))
-    x_hi = max(float(x_all.max()), float(sim.cart_position.max()))
+        every = max(round(1.0 / (fps * dt)), -(-last // max_frames), 1)
+    frames = range(0, last, max(1, int(every)))[:max_frames]
+    speed = _speed_text(sim, frames, fps)
+    drawn = np.array([_shape(sim, k, factor, about)[0] for k in frames])
+    x_lo, x_hi = float(drawn.min()), float(drawn.max())
     y_lo = min(float(sim.heights.min()), -length)
     margin = 0.05 * length
     # crop to the chain's reach, but keep the box at least a fifth as wide as it is tall
@@ -112,23 +132,32 @@ def animate(
     ratio = (x1 - x0) / (y1 - y0)
     height_in = 5.0
     width_in = (height_in - 0.9) * ratio + 1.0  # the axes are about 0.9 in shorter
-    fig, ax = plt.subplots(figsize=(min(max(width_in, 3.0), 12.0), height_in))
+    fig, ax = plt.subplots(figsize=(min(max(width_in, 4.0), 12.0), height_in))
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal")
-    ax.set_xlabel("horizontal position (m)" + (f", offsets x{scale:g}" if scale != 1 else ""))
+    what = "displacement" if about == "rest" else "offset behind the cart"
+    ax.set_xlabel("horizontal position (m)" + ("" if factor == 1 else f"\n{what} x {factor:g}"))
     ax.set_ylabel("height (m)")
+    ax.set_title(scale_label(factor), fontsize="medium", color="C3" if factor != 1 else "k")
     fig.tight_layout()
-    (line,) = ax.plot([], [], "o-", ms=4, lw=1.2, color="C0", animated=True)
+    areas = marker_areas(sim.point_masses)
+    (line,) = ax.plot([], [], "-", lw=1.0, color="0.35", animated=True)
+    bobs = ax.scatter(
+        np.zeros(areas.size), np.zeros(areas.size), s=areas, color="C0", zorder=3, animated=True
+    )
     (cart,) = ax.plot([], [], "s", ms=10, color="k", animated=True)
-    clock = ax.text(0.02, 0.02, "", transform=ax.transAxes, ha="left", animated=True)
+    clock = ax.text(
+        0.03, 0.02, "", transform=ax.transAxes, fontsize="small", ha="left", animated=True
+    )
 
     def draw(k: int) -> tuple[Any, ...]:
-        xs, ys = _shape(sim, k, scale)
+        xs, ys = _shape(sim, k, factor, about)
         line.set_data(xs, ys)
+        bobs.set_offsets(np.column_stack((xs[1:], ys[1:])))
         cart.set_data([xs[0]], [0.0])
-        clock.set_text(f"t = {sim.t[k]:.2f} s")
-        return line, cart, clock
+        clock.set_text(f"t = {sim.t[k]:.3g} s{speed}")
+        return line, bobs, cart, clock
 
     try:
         with atomic_path(path) as tmp:
@@ -139,6 +168,17 @@ def animate(
     finally:
         plt.close(fig)
     return path
+
+
+def _speed_text(sim: Simulation, frames: range, fps: int) -> str:
+    """``""`` for real-time playback (within 10 %), else a second line of the clock,
+    ``"1/17 speed"`` or ``"x 3 speed"``."""
+    if len(frames) < 2:
+        return ""
+    rate = float(sim.t[frames[1]] - sim.t[frames[0]]) * fps  # simulated s per played s
+    if 0.9 <= rate <= 1.1:
+        return ""
+    return f"\n1/{1 / rate:.2g} speed" if rate < 1 else f"\nx {rate:.2g} speed"
 
 
 def _write_gif(fig: Any, draw: Any, frames: range, fps: int, tmp: Any) -> None:

@@ -124,11 +124,22 @@ class Simulation(Result):
             attrs={"nonlinear": int(self.nonlinear), "method": self.method},
         )
 
-    def plot(self, ax: Any = None, *, masses: Any = "payload", quantity: str = "angle") -> Any:
-        """Time histories of ``quantity`` ("angle", "offset", "position") of ``masses``."""
-        from ..plotting.time import plot_simulation
+    def plot(
+        self,
+        ax: Any = None,
+        *,
+        masses: Any = "payload",
+        output: str = "displacement",
+        quantity: str | None = None,
+        **kw: Any,
+    ) -> Any:
+        """Time histories of ``output`` ("displacement", "angle", "offset", "position",
+        "acceleration") of ``masses``, the cart's beside in the same unit (see
+        :func:`pendula.plotting.history.plot_simulation`; ``quantity`` is the former name
+        of ``output``)."""
+        from ..plotting.history import plot_simulation
 
-        return plot_simulation(self, ax=ax, masses=masses, quantity=quantity)
+        return plot_simulation(self, ax=ax, masses=masses, output=output, quantity=quantity, **kw)
 
     def snapshots(self, times: ArrayLike, ax: Any = None, scale: float = 1.0) -> Any:
         """The deflected chain at the given times."""
@@ -137,10 +148,16 @@ class Simulation(Result):
         return plot_snapshots(self, times, ax=ax, scale=scale)
 
     def animate(
-        self, path: str, fps: int = 25, scale: float = 1.0, every: int | None = None
+        self,
+        path: str,
+        fps: int = 25,
+        scale: float | str | None = "auto",
+        every: int | None = None,
+        t_max: float | None = None,
     ) -> Any:
         """Write an animated GIF (or MP4 when ffmpeg is available) of the motion; by default
-        in real time (see :func:`pendula.plotting.time.animate`)."""
+        in real time, the displacements exaggerated so that the largest is a tenth of the
+        chain's length (``scale=1``: true scale; see :func:`pendula.plotting.time.animate`)."""
         from ..plotting.time import animate
 
-        return animate(self, path, fps=fps, scale=scale, every=every)
+        return animate(self, path, fps=fps, scale=scale, every=every, t_max=t_max)
