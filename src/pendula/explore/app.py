@@ -26,6 +26,7 @@ from bokeh.events import Tap
 from ..core.errors import PendulaError
 from ..model.chain import Chain
 from ..model.io import load_chain
+from ..plotting.exaggeration import scale_label
 from .compute import Views, compute_views
 from .controls import Page
 from .motion import Animation, burst_animation, deflection
@@ -266,7 +267,8 @@ class Explorer(Page):
         kind = "nonlinear" if anim.nonlinear else "linear"
         self._caption(
             f"{kind} run, burst at {anim.frequency_hz:.4g} Hz, {anim.t.size} frames over "
-            f"{anim.t[-1]:.3g} s; largest payload swing {np.max(np.abs(anim.payload)):.3g} m"
+            f"{anim.t[-1]:.3g} s; largest payload swing {np.max(np.abs(anim.payload)):.3g} m; "
+            f"{scale_label(anim.scale)}"
         )
         self.player.disabled = False
         self.player.end = anim.t.size - 1

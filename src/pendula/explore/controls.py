@@ -30,9 +30,16 @@ from .state import Settings
 __all__ = ["Page"]
 
 
+#: The sidebar's width and its boxes' (px): a box and its margins (5 px a side) fit inside;
+#: two boxes share a row. Panel's default box width (300 px) overflowed the 280 px sidebar.
+SIDEBAR = 280
+_BOX = 250
+_HALF = 120
+
+
 def _editable(name: str, start: float, end: float, value: Any, step: float, css: str) -> Any:
     return pn.widgets.EditableFloatSlider(
-        label=name, start=start, end=end, value=value, step=step, css_classes=[css], width=250
+        label=name, start=start, end=end, value=value, step=step, css_classes=[css], width=_BOX
     )
 
 
@@ -54,29 +61,37 @@ class Page:
             value="file" if chain is not None else "ratios",
             css_classes=["pe-source"],
         )
-        self.n = w.IntInput(label="n (links)", value=s.n, css_classes=["pe-n"], width=250)
+        self.n = w.IntInput(label="n (links)", value=s.n, css_classes=["pe-n"], width=_BOX)
         self.mu = _editable("mu (mass ratio)", 0.05, 1.0, s.mu, 0.01, "pe-mu")
         self.kappa = _editable("kappa (length ratio)", 0.05, 1.0, s.kappa, 0.01, "pe-kappa")
         self.rho = _editable("log10 rho (payload ratio)", -1.0, 6.0, s.log10_rho, 0.1, "pe-rho")
-        self.mass = w.FloatInput(label="mass of link 1 (kg)", value=s.mass, css_classes=["pe-mass"])
-        self.length = w.FloatInput(
-            label="length of link 1 (m)", value=s.length, css_classes=["pe-length"]
+        self.mass = w.FloatInput(
+            label="mass of link 1 (kg)", value=s.mass, css_classes=["pe-mass"], width=_BOX
         )
-        self.cell_masses = w.TextInput(label="cell masses (x mass)", value=s.cell_masses)
-        self.cell_lengths = w.TextInput(label="cell lengths (x length)", value=s.cell_lengths)
-        self.file = w.FileInput(accept=".toml,.json", css_classes=["pe-file"])
-        self.joints = w.FloatInput(label="joint dampers (N m s/rad)", value=s.joints)
-        self.drag = w.FloatInput(label="air drag per mass (N s/m)", value=s.drag)
-        self.zeta = w.FloatInput(label="modal damping ratio", value=s.zeta)
+        self.length = w.FloatInput(
+            label="length of link 1 (m)", value=s.length, css_classes=["pe-length"], width=_BOX
+        )
+        self.cell_masses = w.TextInput(
+            label="cell masses (x mass)", value=s.cell_masses, width=_BOX
+        )
+        self.cell_lengths = w.TextInput(
+            label="cell lengths (x length)", value=s.cell_lengths, width=_BOX
+        )
+        self.file = w.FileInput(accept=".toml,.json", css_classes=["pe-file"], width=_BOX)
+        self.joints = w.FloatInput(label="joint dampers (N m s/rad)", value=s.joints, width=_BOX)
+        self.drag = w.FloatInput(label="air drag per mass (N s/m)", value=s.drag, width=_BOX)
+        self.zeta = w.FloatInput(label="modal damping ratio", value=s.zeta, width=_BOX)
         self.unit = w.RadioButtonGroup(
             label="unit",
             options={"Omega": "Omega", "Hz": "hz"},
             value=s.unit,
             css_classes=["pe-unit"],
         )
-        self.band_lo = w.FloatInput(label="band of interest: low", value=s.band[0], width=120)
-        self.band_hi = w.FloatInput(label="high", value=s.band[1], width=120)
-        self.threshold = w.FloatInput(label="isolation threshold (dB)", value=s.threshold_db)
+        self.band_lo = w.FloatInput(label="band of interest: low", value=s.band[0], width=_HALF)
+        self.band_hi = w.FloatInput(label="high", value=s.band[1], width=_HALF)
+        self.threshold = w.FloatInput(
+            label="isolation threshold (dB)", value=s.threshold_db, width=_BOX
+        )
         self.pick_input = w.FloatInput(label="picked frequency", value=2.0, css_classes=["pe-pick"])
         self.cycles = w.IntInput(label="burst cycles", value=5, width=120)
         self.amplitude = w.FloatInput(label="burst amplitude (m)", value=0.01, width=120)
@@ -130,7 +145,7 @@ class Page:
             "", css_classes=["pe-deflected-caption"], width=300, height=40
         )
         self.anim_caption = pn.pane.HTML(
-            "", css_classes=["pe-animation-caption"], width=300, height=40
+            "", css_classes=["pe-animation-caption"], width=300, height=58
         )
         self._caption("press Simulate for a tone burst at the picked frequency")
         self.fig = Figures()
@@ -169,7 +184,7 @@ class Page:
             self.threshold,
             "### Save",
             *self.downloads,
-            width=280,
+            width=SIDEBAR,
         )
         plots = pn.Row(
             pn.pane.Bokeh(f.bands),

@@ -12,7 +12,13 @@ from typing import Any
 
 import numpy as np
 from bokeh import plotting as _plotting
-from bokeh.models import ColumnDataSource, DataRange1d, Range1d
+from bokeh.models import (
+    BasicTicker,
+    BasicTickFormatter,
+    ColumnDataSource,
+    DataRange1d,
+    Range1d,
+)
 from bokeh.models.annotations import Span
 
 from .compute import Views
@@ -141,7 +147,7 @@ class Figures:
 
         # poles in the s plane (upper half), frequency on the shared vertical range
         self.poles = figure(
-            height=height,
+            height=height + 30,
             width=260,
             y_range=self.freq,
             tools=tools,
@@ -179,8 +185,12 @@ class Figures:
             color="#b2182b",
             legend_label="equivalent",
         )
-        self.poles.legend.location = "top_left"
-        self.poles.legend.background_fill_alpha = 0.6
+        # the legend below the plot: the poles fill the width (range_padding around their
+        # real parts), so any corner inside covered some of them
+        legend = self.poles.legend[0]
+        legend.orientation = "horizontal"
+        legend.location = "center"
+        self.poles.add_layout(legend, "below")
         self.poles.x_range = DataRange1d(renderers=[pr], range_padding=0.3, min_interval=1e-3)
 
         # the deflected chain (steady state at the picked frequency) and the animation
@@ -192,6 +202,10 @@ class Figures:
         self.anim = self._chain_figure("Tone burst", self.frame_src)
         self.anim.xaxis.axis_label = "horizontal position (m)"
         self.anim.x_range = Range1d(start=-1.0, end=1.0)
+        # three ticks, plain numbers: a 300 px axis of -3.000e-2 labels ran them together
+        for chain_fig in (self.shape, self.anim):
+            chain_fig.xaxis.ticker = BasicTicker(desired_num_ticks=3)
+            chain_fig.xaxis.formatter = BasicTickFormatter(precision="auto", power_limit_low=-2)
 
     @staticmethod
     def _chain_figure(title: str, src: ColumnDataSource) -> Any:
@@ -250,10 +264,19 @@ class Figures:
         self.shape_src.data = {"x": shape.x, "y": shape.y, "size": _sizes(shape.x.size)}
 
     def set_animation(self, anim: Animation) -> None:
+        from ..plotting.exaggeration import scale_label
+
         span = float(np.max(np.abs(anim.x))) or 1.0
         self.anim.x_range.start, self.anim.x_range.end = -1.1 * span, 1.1 * span
+        self.anim.title.text = f"Tone burst ({scale_label(anim.scale)})"
+        self.anim.xaxis.axis_label = (
+            "horizontal position (m)"
+            if anim.scale == 1
+            else f"horizontal displacement x {anim.scale:g} (m)"
+        )
         self.show_frame(anim, 0)
 
     def show_frame(self, anim: Animation, k: int) -> None:
         k = int(min(max(k, 0), anim.t.size - 1))
-        self.frame_src.data = {"x": anim.x[k], "y": anim.y[k], "size": _sizes(anim.x.shape[1])}
+        sizes = anim.sizes if anim.sizes is not None else _sizes(anim.x.shape[1])
+        self.frame_src.data = {"x": anim.x[k], "y": anim.y[k], "size": sizes}

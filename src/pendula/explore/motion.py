@@ -18,7 +18,9 @@ from ..core.units import to_rad_s
 from ..frequency.fields import steady_state
 from ..model.chain import Chain
 from ..model.damping import Damping
+from ..plotting.exaggeration import marker_areas, resolve_scale
 from ..time.excitations import ToneBurst
+from ..time.simulation import Simulation
 
 __all__ = ["Deflection", "deflection", "Animation", "burst_animation", "MAX_ANIMATED"]
 
@@ -83,8 +85,12 @@ def deflection(
 class Animation:
     """Precomputed frames of the chain under a tone burst.
 
-    ``x[k]``, ``y[k]`` are the cart's and the drawn masses' absolute positions (m) at time
-    ``t[k]``; ``payload`` is the payload's horizontal position at every frame.
+    ``x[k]``, ``y[k]`` are the cart's and the drawn masses' drawn positions (m) at time
+    ``t[k]``: the horizontal displacements from the hanging chain multiplied by ``scale``
+    (see :func:`pendula.plotting.exaggeration.auto_scale`; 1 = true scale); ``cart`` and
+    ``payload`` are the cart's and the payload's true horizontal positions at every frame.
+    ``sizes`` are the drawn masses' marker sizes (diameters, screen units; the cart's first),
+    their areas proportional to the masses.
     """
 
     t: NDArray[np.float64]
@@ -94,6 +100,20 @@ class Animation:
     payload: NDArray[np.float64]
     frequency_hz: float
     nonlinear: bool
+    scale: float = 1.0
+    sizes: NDArray[np.float64] | None = None
+
+
+def _every(sim: Simulation, step: int) -> Simulation:
+    """The simulation at every ``step``-th sample."""
+    from dataclasses import fields, replace
+
+    cut = {
+        f.name: getattr(sim, f.name)[::step]
+        for f in fields(sim)
+        if f.name in ("t", "angles", "angular_velocities") or f.name.startswith("cart_")
+    }
+    return replace(sim, **cut)
 
 
 def burst_animation(
@@ -106,10 +126,12 @@ def burst_animation(
     nonlinear: bool = False,
     frames: int = 150,
     max_points: int = 400,
+    scale: float | str | None = "auto",
 ) -> Animation:
     """Simulate ``chain`` under a tone burst of ``cycles`` cycles at ``frequency`` and keep
     ``frames`` frames: the burst and then as long again as the slowest mode's period
-    (at most 30 bursts).
+    (at most 30 bursts). ``scale`` multiplies the displacements (``"auto"``: the largest
+    a tenth of the chain's length; 1 = true scale).
 
     >>> from pendula import Chain
     >>> a = burst_animation(Chain.from_ratios(6, mu=0.25, rho=100.0), 2.2, frames=20)
@@ -125,10 +147,22 @@ def burst_animation(
     duration = int(cycles) / f_hz
     slowest = 2 * np.pi / float(chain.modes(k=1).omega[0])
     t_end = min(duration + max(duration, 1.5 * slowest), 30 * duration)
-    t = np.linspace(0.0, t_end, int(frames))
-    sim = chain.simulate(t, burst, nonlinear=nonlinear, damping=damping)
+    # at least 12 frames a period of the burst (fewer alias it into a still chain), so a
+    # fast burst's window is shorter: the burst and as long again at least
+    t_end = min(t_end, max(int(frames) / (12 * f_hz), 2 * duration))
+    # integrated on a grid of at least 24 steps a period, the frames taken from it
+    sub = max(1, int(np.ceil(t_end / (int(frames) - 1) * 24 * f_hz)))
+    fine = np.linspace(0.0, t_end, (int(frames) - 1) * sub + 1)
+    sim = chain.simulate(fine, burst, nonlinear=nonlinear, damping=damping)
+    sim = _every(sim, sub)
+    t = sim.t
     idx = _drawn(chain.n, max_points)
     pos, hgt = sim.positions, sim.heights
     x = np.concatenate((sim.cart_position[:, None], pos[:, idx]), axis=1)
     y = np.concatenate((np.zeros((t.size, 1)), hgt[:, idx]), axis=1)
-    return Animation(t, x, y, sim.cart_position, pos[:, -1], f_hz, bool(nonlinear))
+    factor = resolve_scale(scale, float(np.max(np.abs(x))), float(np.sum(chain.lengths)))
+    areas = marker_areas(np.concatenate(([max(chain.point_masses)], chain.point_masses[idx])))
+    sizes = np.sqrt(areas) * 1.2  # bokeh sizes are diameters in screen units
+    return Animation(
+        t, factor * x, y, sim.cart_position, pos[:, -1], f_hz, bool(nonlinear), factor, sizes
+    )

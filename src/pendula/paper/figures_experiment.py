@@ -92,26 +92,49 @@ def experiment_panel(
     f = np.linspace(1.0, 40.0, points)
     frf = model.frf(f)
     gaps = model.gaps_hz()
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.axvspan(*PAPER_SIMULATED_HZ, color="0.9", lw=0, label="paper: simulated gap")
+    fig, ax = plt.subplots(figsize=(8.2, 4.2))
     fin_gap = gaps["finite_chain"]
-    ax.axvspan(
-        *fin_gap, ymax=0.04, color="C3", alpha=0.5, lw=0, label="this model: finite-chain gap"
-    )
-    ax.axvline(PAPER_MEASURED_HZ[0], color="0.5", ls=":", lw=1, label="paper: measured gap")
-    ax.axvline(PAPER_MEASURED_HZ[1], color="0.5", ls=":", lw=1)
+    # the model's own gap shaded over the whole height; the paper's two ranges (its
+    # simulation, its measurement) as labelled bars above the curves, not over them
+    ax.axvspan(*fin_gap, color="#f4a582", alpha=0.35, lw=0, label="_model gap", zorder=0)
     for j, m in enumerate(frf.masses):
         ax.plot(f, frf.db[:, j], lw=1.1, label=f"mass {m}", color=f"C{j}")
     if measured is not None:
         ax.plot(measured.frequency, measured.db, "k.", ms=2, label=measured.label)
+    db = np.asarray(frf.db, dtype=float)
+    top = float(np.nanmax(db))
+    # focused: down to the deepest level up to just above the model's gap (the curves'
+    # roll-off far above the gap leaves the axes instead of squeezing the region of interest)
+    near = f <= fin_gap[1] + 5.0
+    bottom = float(np.nanmin(db[near])) - 15.0
+    span = top - bottom
+    ax.set_ylim(bottom, top + 0.42 * span)
+    bars = (
+        (fin_gap, "C3", f"this model's gap (finite chain): {fin_gap[0]:.1f}-{fin_gap[1]:.1f} Hz"),
+        (PAPER_SIMULATED_HZ, "0.45", "paper's simulated gap: 13.1-24.5 Hz"),
+        (PAPER_MEASURED_HZ, "0.7", "paper's measured gap: 14.7-26.5 Hz"),
+    )
+    trans = ax.get_xaxis_transform()
+    for k, ((lo, hi), color, text) in enumerate(bars):
+        y = 0.955 - 0.085 * k
+        ax.add_patch(
+            plt.Rectangle(
+                (lo, y - 0.022), hi - lo, 0.044, transform=trans, color=color, lw=0,
+                label=f"_gap bar {k}", clip_on=False,
+            )
+        )  # fmt: skip
+        ax.text(
+            lo - 0.4, y, text, transform=trans, ha="right", va="center", fontsize=7.5,
+            color="0.15", label=f"_gap text {k}",
+        )  # fmt: skip
     ax.set_xlim(0, 40)
     ax.set_xlabel("frequency (Hz)")
-    ax.set_ylabel(r"$|\ddot X_i/\ddot x|$ (dB)")
+    ax.set_ylabel(r"$|\ddot X_i/\ddot x|$ (ratio of the accelerations, dB)")
     ax.set_title(
         f"experiment model: l = {100 * model.length:.2f} cm, {model.damping_label}",
         fontsize=9,
     )
-    ax.legend(ncol=3, fontsize=7, loc="lower left")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, borderaxespad=0.0)
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     lat, fin = gaps["lattice"], gaps["finite_chain"]

@@ -206,8 +206,10 @@ def _client(scheduler: Any, workers: int | None, dashboard: bool) -> tuple[Any, 
             return Client(scheduler, set_as_default=False), None, True
         except (OSError, ValueError, TypeError) as exc:
             raise ParameterError(
-                "scheduler", "the address of a running Dask scheduler (tcp://host:8786)",
-                scheduler, detail=" ".join(str(exc).split()),
+                "scheduler",
+                "the address of a running Dask scheduler (tcp://host:8786)",
+                scheduler,
+                detail=" ".join(str(exc).split()),
             ) from None
     if hasattr(scheduler, "submit") and hasattr(scheduler, "scheduler_info"):
         return scheduler, None, False

@@ -467,8 +467,10 @@ def _header_or_attrs(p: Path, log: Log) -> dict[str, Any]:
                 "block": tuple(int(b) for b in attrs["pendula_sweep_chunks"]),
                 "arrays": names, "separator": _separator(p, names[0])}  # fmt: skip
     except (OSError, ValueError, KeyError, TypeError, IndexError):
-        raise SweepStoreError(f"{p} is damaged: neither its log's header nor its metadata "
-                              "can be read; run the sweep again with --overwrite") from None
+        raise SweepStoreError(
+            f"{p} is damaged: neither its log's header nor its metadata "
+            "can be read; run the sweep again with --overwrite"
+        ) from None
 
 
 def _legacy_ok(p: Path, array: str, key: str, items: int) -> str:
