@@ -66,7 +66,7 @@ def pareto(
     notes += [f"{front.values[i]:.4g} {front.unit}: {r}" for i, r in enumerate(front.reasons) if r]
     if front.dominated.any():
         notes.append("dominated points: a smaller budget did better (the optimiser's miss)")
-    panels = [Panel("front", "worst level against the budget", figure=fig,
+    panels = [Panel("pareto", "worst level against the budget", figure=fig,
                     text="\n".join(front.table()))]  # fmt: skip
     write_report(out, panels, f"pendula pareto: {spec.name or spec_file.name}", notes,
                  notes_title="Summary", notes_first=True)  # fmt: skip

@@ -242,7 +242,7 @@ def frf_html(frf: Any) -> str:
     info = table(
         [
             ("output", f"{frf.output} ({frf.response_unit})"),
-            ("per cart", frf.input),
+            ("per cart", "(either: a ratio)" if frf.output == "acceleration" else frf.input),
             ("frequencies", f.size),
             (f"from ({unit})", f[0] if f.size else ""),
             (f"to ({unit})", f[-1] if f.size else ""),
@@ -269,7 +269,7 @@ def frf_html(frf: Any) -> str:
     blocks = [info, levels]
     if gaps:
         blocks.append(grid([f"gap from ({unit})", f"to ({unit})"], gaps))
-    return _box(f"Frequency response: {frf.output} per cart {frf.input}", *blocks, chart)
+    return _box(f"Frequency response: {frf.description}", *blocks, chart)
 
 
 def band_gaps_html(gaps: Any) -> str:

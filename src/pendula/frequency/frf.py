@@ -304,9 +304,24 @@ class FrequencyResponse(Result):
             self.chain, self.frequencies, self.unit, self.omega0, col, threshold_db, m_, kind
         )
 
+    @property
+    def description(self) -> str:
+        """What the response is, in words: ``"angle per cart displacement"``, or for the
+        ``"acceleration"`` output (the same for either input) ``"acceleration ratio (mass /
+        cart)"``.
+
+        >>> from pendula import Chain
+        >>> c = Chain.uniform(2, mass=1.0, length=1.0)
+        >>> frequency_response(c, [0.5], output="acceleration").description
+        'acceleration ratio (mass / cart)'
+        """
+        if self.output == "acceleration":
+            return "acceleration ratio (mass / cart)"
+        return f"{self.output} per cart {self.input}"
+
     def __repr__(self) -> str:
         return (
-            f"FrequencyResponse({self.output} per cart {self.input}, masses="
+            f"FrequencyResponse({self.description}, masses="
             f"{self.masses.tolist()[:6]}{'...' if self.masses.size > 6 else ''}, "
             f"{self.frequencies.size} frequencies {self.frequencies[0]:.4g}.."
             f"{self.frequencies[-1]:.4g} {self.unit})"

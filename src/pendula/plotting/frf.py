@@ -35,6 +35,22 @@ def masked_db(magnitude: Any, floor: float = FLOOR) -> np.ndarray:
     return out
 
 
+def _on_the_floor(magnitude: Any, db: np.ndarray, floor: float) -> tuple[np.ndarray, float | None]:
+    """``db`` with the finite magnitudes below ``floor`` times the peak set to the floor's
+    level, and that level (None when nothing is below it)."""
+    mag = np.abs(np.asarray(magnitude))
+    finite = mag[np.isfinite(mag)]
+    top = float(finite.max()) if finite.size else 0.0
+    if top <= 0:
+        return db, None
+    below = np.isfinite(mag) & (mag <= floor * top)
+    if not below.any():
+        return db, None
+    level = float(20 * np.log10(floor * top))
+    out = np.where(below, level, db)
+    return out, level
+
+
 def plot_frf(
     frf: FrequencyResponse,
     ax: Any = None,
@@ -53,12 +69,20 @@ def plot_frf(
     unit = check_unit(unit or frf.unit)
     x = frf.in_unit(unit)
     db = masked_db(frf.response, floor)
+    # below the floor the response is round-off: drawn along the floor, which is marked, so
+    # that the line covers the whole axis instead of stopping short of it
+    db, floor_db = _on_the_floor(frf.response, db, floor)
     colors = line_colors(count) if "color" not in line_kw else [line_kw.pop("color")] * count
     for j, mass in enumerate(frf.masses):
         lab = label if label is not None else frf.label
         if count > 1:
             lab = f"{lab} mass {mass}" if lab and count <= MANY else f"mass {mass}"
         ax.plot(x, db[:, j], label=lab, color=colors[j], **line_kw)
+    if floor_db is not None:
+        ax.axhline(floor_db, color="0.45", ls=":", lw=1.0, label="_display floor")
+        ax.text(0.99, floor_db, f"display floor: {-20 * np.log10(floor):.0f} dB below the peak "
+                "(round-off) ", transform=ax.get_yaxis_transform(), ha="right", va="bottom",
+                fontsize="x-small", color="0.35", gid="display floor")  # fmt: skip
     gap_list = gaps if gaps is not None else frf.gaps
     if gap_list:
         shade_gaps(
@@ -74,7 +98,7 @@ def plot_frf(
         "acceleration": r"$\ddot X/\ddot x$",
     }[frf.output]
     if frf.output == "acceleration":
-        ax.set_ylabel(f"|{what}| (dB)")
+        ax.set_ylabel(f"|{what}|, ratio of the accelerations (dB)")
     else:
         ax.set_ylabel(f"|{what}| per cart {frf.input} (dB re {frf.response_unit})")
     ax.set_xlim(x[0], x[-1])

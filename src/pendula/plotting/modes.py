@@ -7,12 +7,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..core.units import from_rad_s
-from ._common import axes, freq_label
+from ._common import axes, freq_label, shade_gaps
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..spectrum.modes import Modes
 
-__all__ = ["plot_modes", "plot_pole_chart"]
+__all__ = ["plot_modes", "plot_pole_chart", "plot_mode_stems"]
 
 
 def plot_pole_chart(
@@ -53,5 +53,36 @@ def plot_modes(modes: Modes, ax: Any = None, unit: str = "Omega", shapes: int = 
         shape_ax.set_xlabel("horizontal offset (normalised)")
         shape_ax.set_ylabel("mass index (1 = top)")
         shape_ax.legend(title=freq_label(unit), fontsize="small")
+    fig.tight_layout()
+    return fig
+
+
+def plot_mode_stems(modes: Modes, ax: Any = None, unit: str = "hz", gaps: Any = None) -> Any:
+    """The natural frequencies in ``unit`` ("hz", "rad/s", "Omega") as stems against the mode
+    number, with ``gaps`` ((low, high) pairs, rad/s) shaded across: a band gap shows as the
+    jump between two consecutive modes. (An undamped chain's poles all lie on Re s = 0, so
+    a pole chart shows one vertical line of crosses.) Returns the figure."""
+    fig, ax = axes(ax, figsize=(6, 3.8))
+    f = np.asarray(from_rad_s(modes.omega, unit, modes.omega0), dtype=float)
+    number = np.arange(1, f.size + 1)
+    if f.size <= 200:
+        ax.stem(number, f, basefmt=" ", label="natural frequency")
+    else:
+        ax.plot(number, f, ".", ms=2, label="natural frequency")
+    if gaps:
+        shade_gaps(
+            ax,
+            [tuple(from_rad_s(np.asarray(g), unit, modes.omega0)) for g in gaps],
+            vertical=False,
+            color="#f4a582",
+            label="band gap (lattice)",
+        )
+        ax.legend(fontsize="small", loc="upper left")
+    ax.set_xlabel("mode number")
+    ax.set_ylabel(freq_label(unit))
+    ax.set_xlim(0.3, f.size + 0.7)
+    ax.set_ylim(0.0, 1.08 * float(f.max()) if f.size else 1.0)
+    ax.set_title(f"{f.size} natural frequencies", fontsize="medium")
+    ax.grid(True, alpha=0.3)
     fig.tight_layout()
     return fig

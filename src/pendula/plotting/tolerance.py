@@ -18,6 +18,8 @@ __all__ = ["plot_tolerance", "plot_lyapunov", "plot_disorder_gap_map"]
 
 
 def _worst_hist(res: ToleranceAnalysis, ax: Any) -> None:
+    from matplotlib.ticker import MaxNLocator
+
     w = res.worst_db[np.isfinite(res.worst_db)]
     if w.size:
         ax.hist(w, bins=min(60, max(10, w.size // 20)), color="C0", alpha=0.8)
@@ -31,8 +33,45 @@ def _worst_hist(res: ToleranceAnalysis, ax: Any) -> None:
         title += f" ({bad} samples with a mode in the band)"
     ax.set_title(title, fontsize="small")
     ax.set_xlabel("worst payload acceleration / cart acceleration (dB)")
+    ax.xaxis.set_major_locator(MaxNLocator(6))
     ax.set_ylabel("samples")
     ax.legend(fontsize="small")
+
+
+def _edges_panel(res: ToleranceAnalysis, a: Any) -> None:
+    """One row per gap: the gap between the median edges as a bar, each edge's samples as a
+    strip of dots with its 5-95 % range as a whisker, the band shaded behind. (Histograms of
+    both edges on one axis were one-pixel spikes far apart, and the upper edge of one gap
+    fell left of the lower edge of the next.)"""
+    rng = np.random.default_rng(0)  # the dots' vertical jitter only, not data
+    ngaps = res.gap_lower.shape[1]
+    shade_gaps(a, [res.band], color="0.9", label="band")
+    for j in range(ngaps):
+        lo, hi = res.gap_lower[:, j], res.gap_upper[:, j]
+        ok = np.isfinite(lo) & np.isfinite(hi)
+        if not ok.any():
+            continue
+        lo, hi = lo[ok], hi[ok]
+        y = float(j)
+        mlo, mhi = float(np.median(lo)), float(np.median(hi))
+        a.barh(y, mhi - mlo, left=mlo, height=0.36, color="#f4a582", alpha=0.9, lw=0,
+               label="gap between the median edges" if j == 0 else None)  # fmt: skip
+        for edge, color, name in ((lo, "C0", "lower"), (hi, "C3", "upper")):
+            jitter = y + 0.3 * (rng.random(edge.size) - 0.5)
+            a.plot(edge, jitter, ".", ms=2, color=color, alpha=0.35,
+                   label=f"{name} edge, each sample" if j == 0 else None)  # fmt: skip
+            p5, p95 = np.percentile(edge, [5, 95])
+            a.errorbar(float(np.median(edge)), y, xerr=[[np.median(edge) - p5], [p95 - np.median(edge)]],
+                       fmt="|", color=color, ms=14, capsize=4, lw=1.4,
+                       label="median and 5-95 %" if (j == 0 and name == "upper") else None)  # fmt: skip
+            a.annotate(f"{np.median(edge):.4g}", (float(np.median(edge)), y + 0.2),
+                       ha="center", va="bottom", fontsize="x-small", color=color)  # fmt: skip
+    a.set_yticks(range(ngaps), [f"gap {j + 1}" for j in range(ngaps)])
+    a.set_ylim(-0.6, ngaps - 0.4)
+    a.set_xlabel(freq_label(res.unit))
+    a.set_title("gap edges (poles around each gap) over the samples", fontsize="small")
+    # below the axes: inside, any place covered a gap row or the band
+    a.legend(fontsize="x-small", loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
 
 
 def plot_tolerance(res: ToleranceAnalysis, ax: Any = None) -> Any:
@@ -49,17 +88,7 @@ def plot_tolerance(res: ToleranceAnalysis, ax: Any = None) -> Any:
     fig, axs = plt.subplots(1, 2 if ngaps else 1, figsize=(10 if ngaps else 5, 3.8), squeeze=False)
     _worst_hist(res, axs[0, 0])
     if ngaps:
-        a = axs[0, 1]
-        for j in range(ngaps):
-            a.hist(res.gap_lower[:, j], bins=40, color="C0", alpha=0.7,
-                   label="lower edge" if j == 0 else None)  # fmt: skip
-            a.hist(res.gap_upper[:, j], bins=40, color="C3", alpha=0.7,
-                   label="upper edge" if j == 0 else None)  # fmt: skip
-        shade_gaps(a, [res.band], color="0.9", label="band")
-        a.set_xlabel(freq_label(res.unit))
-        a.set_ylabel("samples")
-        a.set_title("gap edges (poles around each gap)", fontsize="small")
-        a.legend(fontsize="small")
+        _edges_panel(res, axs[0, 1])
     fig.suptitle(
         f"{res.samples} samples, {res.distribution}: masses \u00b1{100 * res.mass_tol:.3g} %, "
         f"lengths \u00b1{100 * res.length_tol:.3g} %",

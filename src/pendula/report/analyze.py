@@ -46,12 +46,11 @@ def analyze(
         f"omega0 = {chain.omega0:.6g} rad/s ({chain.omega0 / (2 * np.pi):.6g} Hz)",
     ]
     modes = chain.modes(k=min(chain.n, 2000))
-    fig = modes.plot()
     panels.append(
         Panel(
             "modes",
             f"natural frequencies ({len(modes)} lowest)",
-            fig,
+            None,  # drawn below, with the gaps
             modes.to_xarray(),
             text="\n".join(
                 f"mode {i + 1}: {w:.6g} rad/s, {h:.6g} Hz, Omega {o:.5g}"
@@ -114,6 +113,7 @@ def analyze(
                 ),
             )
         )
+    panels[0].figure = modes.plot(unit="hz", kind="stem", gaps=gaps_rad)
     freqs = np.linspace(top / 2000, top, 2000)
     frf = chain.frequency_response(freqs, output=output, masses=masses, input=input)
     fig = frf.plot(unit="hz")
@@ -127,7 +127,7 @@ def analyze(
     panels.append(
         Panel(
             "frf",
-            f"{frf.output} per cart {frf.input}, mass{'es' * (frf.masses.size > 1)} "
+            f"{frf.description}, mass{'es' * (frf.masses.size > 1)} "
             + ", ".join(map(str, frf.masses)),
             fig,
             frf.to_xarray(),

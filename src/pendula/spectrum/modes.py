@@ -102,11 +102,26 @@ class Modes(Result):
             data["angle_shape"] = (("mode", "mass"), self.angles, {"units": "rad kg^-1/2 / m"})
         return xr.Dataset(data, coords=coords, attrs={"omega0": self.omega0})
 
-    def plot(self, ax: Any = None, *, unit: str = "Omega", shapes: int = 0) -> Any:
-        """Pole chart (the paper's pole-distribution panels) and, optionally, the first
-        ``shapes`` mode shapes. Returns the matplotlib figure."""
-        from ..plotting.modes import plot_modes
+    def plot(
+        self,
+        ax: Any = None,
+        *,
+        unit: str = "Omega",
+        shapes: int = 0,
+        kind: str = "poles",
+        gaps: Any = None,
+    ) -> Any:
+        """Pole chart (``kind="poles"``, the paper's pole-distribution panels) and,
+        optionally, the first ``shapes`` mode shapes; or (``kind="stem"``) the natural
+        frequencies as stems against the mode number with ``gaps`` (rad/s pairs) shaded.
+        Returns the matplotlib figure."""
+        from ..core.errors import ParameterError
+        from ..plotting.modes import plot_mode_stems, plot_modes
 
+        if kind == "stem":
+            return plot_mode_stems(self, ax=ax, unit=unit, gaps=gaps)
+        if kind != "poles":
+            raise ParameterError("kind", "'poles' or 'stem'", kind)
         return plot_modes(self, ax=ax, unit=unit, shapes=shapes)
 
 
