@@ -60,12 +60,14 @@ def _edges_panel(res: ToleranceAnalysis, a: Any) -> None:
             jitter = y + 0.3 * (rng.random(edge.size) - 0.5)
             a.plot(edge, jitter, ".", ms=2, color=color, alpha=0.35,
                    label=f"{name} edge, each sample" if j == 0 else None)  # fmt: skip
-            p5, p95 = np.percentile(edge, [5, 95])
-            a.errorbar(float(np.median(edge)), y, xerr=[[np.median(edge) - p5], [p95 - np.median(edge)]],
-                       fmt="|", color=color, ms=14, capsize=4, lw=1.4,
-                       label="median and 5-95 %" if (j == 0 and name == "upper") else None)  # fmt: skip
-            a.annotate(f"{np.median(edge):.4g}", (float(np.median(edge)), y + 0.2),
-                       ha="center", va="bottom", fontsize="x-small", color=color)  # fmt: skip
+            p5, med, p95 = np.percentile(edge, [5, 50, 95])
+            is_last = j == 0 and name == "upper"
+            a.errorbar(
+                float(med), y, xerr=[[med - p5], [p95 - med]], fmt="|", color=color, ms=14,
+                capsize=4, lw=1.4, label="median and 5-95 %" if is_last else None,
+            )  # fmt: skip
+            a.annotate(f"{med:.4g}", (float(med), y + 0.2), ha="center", va="bottom",
+                       fontsize="x-small", color=color)  # fmt: skip
     a.set_yticks(range(ngaps), [f"gap {j + 1}" for j in range(ngaps)])
     a.set_ylim(-0.6, ngaps - 0.4)
     a.set_xlabel(freq_label(res.unit))
