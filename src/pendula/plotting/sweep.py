@@ -9,7 +9,7 @@ import numpy as np
 from ..core.errors import ParameterError
 from ._common import axes
 
-__all__ = ["plot_sweep", "REDUCTIONS"]
+__all__ = ["plot_sweep", "REDUCTIONS", "colour_limits", "INFINITE_COLOR", "NAN_COLOR"]
 
 REDUCTIONS = ("mean", "min", "max", "median")
 _LABELS = {"mu": r"$\mu$", "kappa": r"$\kappa$", "rho": r"$\rho$", "n": "n (links)"}
@@ -23,6 +23,66 @@ def _geometric(values: Any) -> bool:
     return bool(np.allclose(r, r[0], rtol=1e-6) and not np.allclose(np.diff(v), np.diff(v)[0]))
 
 
+#: The colour of an infinite value (for ``band_level_db``: a natural frequency inside the
+#: band, the undamped level unbounded) and of NaN (no value: no gap, for the gap edges).
+INFINITE_COLOR = "#d62728"
+NAN_COLOR = "0.8"
+
+
+def colour_limits(values: Any) -> tuple[float | None, float | None, str]:
+    """``(vmin, vmax, extend)`` of a map's colour scale: the finite values' 2nd and 98th
+    percentiles when the extremes lie beyond 1.5 times that range (a few cells at -240 dB
+    squeezed the rest into one colour), else their extremes; ``extend`` marks a clipped end.
+
+    >>> colour_limits([0.0, 1.0, 2.0])
+    (0.0, 2.0, 'neither')
+    """
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return None, None, "neither"
+    lo, hi = float(v.min()), float(v.max())
+    p2, p98 = (float(q) for q in np.percentile(v, [2, 98]))
+    if p98 > p2 and hi - lo > 1.5 * (p98 - p2):
+        extend = {(True, True): "both", (True, False): "min", (False, True): "max"}.get(
+            (lo < p2, hi > p98), "neither"
+        )
+        return p2, p98, extend
+    return lo, hi, "neither"
+
+
+def _mark_infinite(ax: Any, xs: Any, ys: Any, values: np.ndarray, sampled: bool) -> None:
+    """Draw the infinite cells (or points) in :data:`INFINITE_COLOR` over the map."""
+    inf = np.isinf(values)
+    if not inf.any():
+        return
+    from matplotlib.colors import ListedColormap
+
+    if sampled:
+        ax.scatter(np.asarray(xs)[inf], np.asarray(ys)[inf], s=12, color=INFINITE_COLOR)
+        return
+    layer = np.ma.masked_where(~inf, np.ones_like(values))
+    ax.pcolormesh(xs, ys, layer, shading="nearest", cmap=ListedColormap([INFINITE_COLOR]))
+
+
+def _legend_of_missing(ax: Any, values: np.ndarray, var: str) -> None:
+    """A legend below the map naming what the red (infinite) and grey (NaN) cells mean."""
+    from matplotlib.patches import Patch
+
+    n_inf = int(np.sum(np.isinf(values)))
+    n_nan = int(np.sum(np.isnan(values)))
+    handles = []
+    if n_inf:
+        why = "a mode inside the band" if "level" in var else "infinite"
+        handles.append(Patch(color=INFINITE_COLOR, label=f"{n_inf} infinite: {why}"))
+    if n_nan:
+        why = "no gap" if var.startswith("gap") else "no value (NaN)"
+        handles.append(Patch(color=NAN_COLOR, label=f"{n_nan} {why}"))
+    if handles:
+        ax.legend(handles=handles, fontsize="small", loc="upper center",
+                  bbox_to_anchor=(0.5, -0.13), ncol=len(handles))  # fmt: skip
+
+
 def plot_sweep(
     ds: Any, x: str, y: str | None, var: str, ax: Any = None, reduce: str = "mean", **sel: float
 ) -> Any:
@@ -32,7 +92,9 @@ def plot_sweep(
     Other dimensions are selected with ``sel`` (``seed=0``, nearest value) or reduced by
     ``reduce`` (over seeds: the mean map, the worst case ...). Sampled sweeps (a ``sample``
     dimension) are drawn as coloured points. Cells with an infinite value (a mode inside the
-    band for ``band_level_db``) or NaN (no gap) are grey. Axes of geometric coordinates are
+    band for ``band_level_db``) are red, NaN (no gap) grey, both counted in a legend below the
+    map; the colour scale spans the 2-98 % percentiles when a few extremes would squeeze
+    the rest (the clipped end marked). Axes of geometric coordinates are
     logarithmic. Returns the figure.
     """
     if var not in ds.data_vars:
@@ -60,7 +122,7 @@ def plot_sweep(
     fig, ax = axes(ax, figsize=(6.4, 4.8))
     from matplotlib import colormaps
 
-    cmap = colormaps["viridis"].with_extremes(bad="0.8")
+    cmap = colormaps["viridis"].with_extremes(bad=NAN_COLOR)
     values = np.asarray(da.values, dtype=float)
     masked = np.ma.masked_invalid(values)
     if y is None:
@@ -68,26 +130,31 @@ def plot_sweep(
     if sampled:
         xs = np.asarray(ds[x].values, dtype=float)
         ys = np.asarray(ds[y].values, dtype=float)
-        art = ax.scatter(xs, ys, c=masked, cmap=cmap, s=12, plotnonfinite=True)
     else:
         da = da.transpose(y, x)
-        masked = np.ma.masked_invalid(np.asarray(da.values, dtype=float))
+        values = np.asarray(da.values, dtype=float)
         xs = np.asarray(ds[x].values, dtype=float)
         ys = np.asarray(ds[y].values, dtype=float)
-        art = ax.pcolormesh(xs, ys, masked, cmap=cmap, shading="nearest")
+    masked = np.ma.masked_invalid(values)
+    vmin, vmax, extend = colour_limits(values)
+    kw = {"cmap": cmap, "vmin": vmin, "vmax": vmax}
+    if sampled:
+        art = ax.scatter(xs, ys, c=masked, s=12, plotnonfinite=True, **kw)
+    else:
+        art = ax.pcolormesh(xs, ys, masked, shading="nearest", **kw)
+    _mark_infinite(ax, xs, ys, values, sampled)
     for vals, setter in ((xs, ax.set_xscale), (ys, ax.set_yscale)):
         if _geometric(np.unique(vals)):
             setter("log")
     ax.set_xlabel(_LABELS.get(x, x))
     ax.set_ylabel(_LABELS.get(y, y))
-    fig.colorbar(art, ax=ax, label=f"{var} ({units})" if units else var)
-    bad = int(np.sum(~np.isfinite(values)))
+    fig.colorbar(art, ax=ax, label=f"{var} ({units})" if units else var, extend=extend)
     title = ds.attrs.get("title", "pendula sweep")
     if rest:
         title += f"; {reduce} over {', '.join(rest)}"
-    if bad:
-        title += f"\n{bad} grey: no value (NaN) or infinite"
     ax.set_title(title, fontsize="small")
+    _legend_of_missing(ax, values, var)
+    fig.tight_layout()  # room for the legend below the axes
     return fig
 
 
@@ -111,9 +178,16 @@ def _curve(
     xs, vals, ok = xs[order], vals[order], ok[order]
     style = "." if "sample" in da.dims else "o-"
     ax.plot(xs[ok], vals[ok], style, color="C0", ms=4)
+    base = np.nanmin(vals[ok]) if ok.any() else 0.0
+    for bad, color, label in (
+        (np.isinf(vals), INFINITE_COLOR, "infinite: a mode inside the band" if "level" in var
+         else "infinite"),
+        (np.isnan(vals), "0.45", "no gap (NaN)" if var.startswith("gap") else "no value (NaN)"),
+    ):  # fmt: skip
+        if bad.any():
+            ax.plot(xs[bad], np.full(int(bad.sum()), base), "x", color=color,
+                    label=f"{int(bad.sum())} {label}")  # fmt: skip
     if np.any(~ok):
-        ax.plot(xs[~ok], np.full(int((~ok).sum()), np.nanmin(vals) if ok.any() else 0.0), "x",
-                color="C3", label="no value (NaN) or infinite")  # fmt: skip
         ax.legend(fontsize="small")
     if _geometric(np.unique(xs)):
         ax.set_xscale("log")
