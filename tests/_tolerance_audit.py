@@ -87,8 +87,14 @@ def _record(kind: str, where: str, observed: float, allowed: float, result: Any 
     rec = _records.get(key)
     if rec is None:
         rec = _records[key] = {
-            "nodeid": key[0], "where": where, "kind": kind, "count": 0, "ratio": -1.0,
-            "observed": None, "allowed": None, "results": [],
+            "nodeid": key[0],
+            "where": where,
+            "kind": kind,
+            "count": 0,
+            "ratio": -1.0,
+            "observed": None,
+            "allowed": None,
+            "results": [],
         }
     rec["count"] += 1
     if not ratio <= rec["ratio"]:  # nan counts as worse
@@ -139,8 +145,9 @@ def _wrap_close(module: Any, name: str, kind: str) -> None:
                     bound.apply_defaults()
                     p = bound.arguments
                     first, second = list(p)[:2]
-                    measured = where, _worst(
-                        p[first], p[second], p["rtol"], p["atol"], bool(p["equal_nan"])
+                    measured = (
+                        where,
+                        _worst(p[first], p[second], p["rtol"], p["atol"], bool(p["equal_nan"])),
                     )
             except Exception:
                 measured = None
@@ -174,8 +181,10 @@ def _wrap_approx() -> None:
     def __eq__(self: Any, actual: Any) -> bool:  # noqa: N807
         result = original(self, actual)
         try:
-            if not hasattr(actual, "__len__") and not hasattr(actual, "shape") or (
-                getattr(actual, "shape", None) == ()
+            if (
+                not hasattr(actual, "__len__")
+                and not hasattr(actual, "shape")
+                or (getattr(actual, "shape", None) == ())
             ):
                 expected = self.expected
                 if isinstance(expected, bool) or isinstance(actual, bool):
@@ -307,7 +316,7 @@ def pytest_sessionfinish(session: Any) -> None:
         path, _, line = rec["where"].rpartition(":")
         source = linecache.getline(str(ROOT / path), int(line)).strip() if line.isdigit() else ""
         rows.append({**rec, "source": source})
-    rows.sort(key=lambda r: (-(r["ratio"] if r["ratio"] == r["ratio"] else math.inf)))
+    rows.sort(key=lambda r: -(r["ratio"] if r["ratio"] == r["ratio"] else math.inf))
     Path(out).write_text(json.dumps(rows, indent=1, default=str) + "\n")
 
 

@@ -129,6 +129,9 @@ def test_pareto_command(tmp_path: Path) -> None:
     for name in PARETO_FILES:
         assert (tmp_path / "out" / name).stat().st_size > 0
     assert "| total_length (m) |" in (tmp_path / "out" / "report.md").read_text()
+    from _figure_checks import report_images
+
+    assert report_images(tmp_path / "out") == ["pareto.png", "pareto.png"]  # md, html
     bad = subprocess.run(run[:5] + ["--over", "height", "--out", "o2"], capture_output=True,
                          text=True, cwd=tmp_path)  # fmt: skip
     assert bad.returncode == 2 and bad.stderr.startswith("pendula: error: --over must be")

@@ -19,16 +19,16 @@ def _close_figures():  # type: ignore[no-untyped-def]
     plt.close("all")
 
 
-def test_frf_plot_masks_the_floor(case2: Chain) -> None:
+def test_frf_plot_draws_the_floor(case2: Chain) -> None:
     Om = np.linspace(0.05, 3.5, 400)
     r = case2.frequency_response(Om, unit="Omega", output="offset")
     fig = r.plot()
     y = fig.axes[0].lines[0].get_ydata()
     mag = np.abs(r.response[:, 0])
-    hidden = mag <= FLOOR * mag.max()
-    np.testing.assert_array_equal(np.isnan(y), hidden | (mag == 0))
-    np.testing.assert_allclose(y[~np.isnan(y)], 20 * np.log10(mag[~np.isnan(y)]))
-    # a synthetic response with a floor at 1e-17 of the peak: that part is not drawn
+    below = mag <= FLOOR * mag.max()  # round-off: drawn along the marked floor
+    np.testing.assert_allclose(y[below], 20 * np.log10(FLOOR * mag.max()))
+    np.testing.assert_allclose(y[~below], 20 * np.log10(mag[~below]))
+    # masked_db itself still leaves the floor out (NaN): the plot puts it on the floor
     h = np.array([1.0, 1e-3, 1e-17, 0.0, 1e-14])
     assert np.isnan(masked_db(h)).tolist() == [False, False, True, True, False]
 
@@ -70,9 +70,16 @@ def test_simulation_plot_vocabulary() -> None:
         ("acceleration", sim.accelerations),
     ):
         fig = sim.plot(masses=[1, 3], quantity=output)
-        lines = fig.axes[0].lines
+        lines = fig.axes[-1].lines  # the masses' axes (below the cart's, when it has one)
         np.testing.assert_allclose(lines[1].get_ydata(), data[:, 2])
-        assert fig.axes[0].get_ylabel().startswith(output)
+        assert fig.axes[-1].get_ylabel().startswith(output)
+    # the cart's own series in the same unit above, for the outputs that have one
+    fig = sim.plot(masses="payload", output="acceleration")
+    np.testing.assert_allclose(fig.axes[0].lines[0].get_ydata(), sim.cart_acceleration)
+    fig = sim.plot(masses="payload")  # the default: displacement from the start
+    np.testing.assert_allclose(
+        fig.axes[-1].lines[0].get_ydata(), sim.positions[:, 2] - sim.positions[0, 2]
+    )
 
 
 def test_animation_is_cropped_with_units(tmp_path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
@@ -92,7 +99,7 @@ def test_animation_is_cropped_with_units(tmp_path, monkeypatch) -> None:  # type
         close(fig)
 
     monkeypatch.setattr(plt, "close", keep)
-    sim.animate(str(tmp_path / "a.gif"))
+    sim.animate(str(tmp_path / "a.gif"), scale=1)  # true scale: the crop is of the true motion
     assert seen["labels"] == ("horizontal position (m)", "height (m)")
     x_all = np.concatenate((sim.positions.ravel(), sim.cart_position))
     (x0, x1), (y0, y1) = seen["x"], seen["y"]

@@ -148,8 +148,9 @@ def burst_animation(
     slowest = 2 * np.pi / float(chain.modes(k=1).omega[0])
     t_end = min(duration + max(duration, 1.5 * slowest), 30 * duration)
     # at least 12 frames a period of the burst (fewer alias it into a still chain), so a
-    # fast burst's window is shorter: the burst and as long again at least
-    t_end = min(t_end, max(int(frames) / (12 * f_hz), 2 * duration))
+    # fast burst's window is shorter, but the burst and as long again at least (fewer
+    # frames a period when ``frames`` cannot cover that)
+    t_end = min(t_end, max((int(frames) - 1) / (12 * f_hz), 2 * duration))
     # integrated on a grid of at least 24 steps a period, the frames taken from it
     sub = max(1, int(np.ceil(t_end / (int(frames) - 1) * 24 * f_hz)))
     fine = np.linspace(0.0, t_end, (int(frames) - 1) * sub + 1)

@@ -95,6 +95,8 @@ def plot_moves(res: MoveResult, ax: Any = None) -> Any:
         a.set_ylabel(lab)
     axs[-1].set_xlabel("t (s)")
     axs[0].legend(fontsize="small", loc="lower right")
+    if ax is None:
+        fig.tight_layout()
     return fig
 
 

@@ -30,25 +30,29 @@ NAN_COLOR = "0.8"
 
 
 def colour_limits(values: Any) -> tuple[float | None, float | None, str]:
-    """``(vmin, vmax, extend)`` of a map's colour scale: the finite values' 2nd and 98th
-    percentiles when the extremes lie beyond 1.5 times that range (a few cells at -240 dB
-    squeezed the rest into one colour), else their extremes; ``extend`` marks a clipped end.
+    """``(vmin, vmax, extend)`` of a map's colour scale: the extremes of the finite values
+    within Tukey's fences (1.5 interquartile ranges beyond the quartiles, a box plot's
+    whiskers), so that a few outlying cells (one at -240 dB) do not squeeze the rest into
+    one colour; ``extend`` marks the end beyond which cells are drawn in its end colour.
 
     >>> colour_limits([0.0, 1.0, 2.0])
     (0.0, 2.0, 'neither')
+    >>> colour_limits([-60.0, -61.0, -62.0, -63.0, -240.0])
+    (-63.0, -60.0, 'min')
     """
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
     if v.size == 0:
         return None, None, "neither"
-    lo, hi = float(v.min()), float(v.max())
-    p2, p98 = (float(q) for q in np.percentile(v, [2, 98]))
-    if p98 > p2 and hi - lo > 1.5 * (p98 - p2):
-        extend = {(True, True): "both", (True, False): "min", (False, True): "max"}.get(
-            (lo < p2, hi > p98), "neither"
-        )
-        return p2, p98, extend
-    return lo, hi, "neither"
+    q1, q3 = (float(q) for q in np.percentile(v, [25, 75]))
+    fence_lo, fence_hi = q1 - 1.5 * (q3 - q1), q3 + 1.5 * (q3 - q1)
+    inside = v[(v >= fence_lo) & (v <= fence_hi)]
+    lo, hi = float(inside.min()), float(inside.max())
+    below, above = bool(np.any(v < lo)), bool(np.any(v > hi))
+    extend = {(True, True): "both", (True, False): "min", (False, True): "max"}.get(
+        (below, above), "neither"
+    )
+    return lo, hi, extend
 
 
 def _mark_infinite(ax: Any, xs: Any, ys: Any, values: np.ndarray, sampled: bool) -> None:
@@ -93,8 +97,8 @@ def plot_sweep(
     ``reduce`` (over seeds: the mean map, the worst case ...). Sampled sweeps (a ``sample``
     dimension) are drawn as coloured points. Cells with an infinite value (a mode inside the
     band for ``band_level_db``) are red, NaN (no gap) grey, both counted in a legend below the
-    map; the colour scale spans the 2-98 % percentiles when a few extremes would squeeze
-    the rest (the clipped end marked). Axes of geometric coordinates are
+    map; the colour scale ends at Tukey's fences when a few outlying cells would squeeze the
+    rest (the clipped end marked). Axes of geometric coordinates are
     logarithmic. Returns the figure.
     """
     if var not in ds.data_vars:
