@@ -164,7 +164,9 @@ def test_frequency_response(masses: str) -> None:
     kv = p.pairs()
     assert int(kv["frequencies"]) == om.size
     assert close(kv["from (Omega)"], om[0]) and close(kv["to (Omega)"], om[-1])
-    assert kv["per cart"] == "displacement" and kv["output"].startswith("acceleration")
+    # the acceleration output is the ratio of the accelerations, for either input
+    assert kv["per cart"] == "either (a ratio of accelerations)"
+    assert kv["output"].startswith("acceleration")
     db = 20 * np.log10(np.abs(frf.response))
     levels = [r for r in p.table_with("max dB")[1:] if len(r) == 4]
     for r in levels:

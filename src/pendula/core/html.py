@@ -242,7 +242,10 @@ def frf_html(frf: Any) -> str:
     info = table(
         [
             ("output", f"{frf.output} ({frf.response_unit})"),
-            ("per cart", "(either: a ratio)" if frf.output == "acceleration" else frf.input),
+            (
+                "per cart",
+                "either (a ratio of accelerations)" if frf.output == "acceleration" else frf.input,
+            ),
             ("frequencies", f.size),
             (f"from ({unit})", f[0] if f.size else ""),
             (f"to ({unit})", f[-1] if f.size else ""),
