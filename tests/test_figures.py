@@ -399,3 +399,21 @@ def test_explorer_burst_is_exaggerated_sized_and_sampled_finely() -> None:
     fig.set_animation(anim)
     assert f"x {anim.scale:g}" in fig.anim.title.text
     assert fig.anim.xaxis[0].ticker.desired_num_ticks == 3
+
+
+def test_explorer_scale_option_is_checked_and_passed() -> None:
+    pytest.importorskip("panel")
+    from typer.testing import CliRunner
+
+    from pendula.cli.app import _register, app
+    from pendula.explore.app import Explorer
+    from pendula.explore.motion import burst_animation
+
+    _register()
+    r = CliRunner().invoke(app, ["explore", "--no-browser", "--scale", "-2"])
+    assert r.exit_code == 2 and "--scale must be" in r.output
+    assert Explorer(None, scale=1).scale == 1
+    chain = Chain.from_ratios(6, mu=0.25, rho=100.0)
+    anim = burst_animation(chain, 2.2, frames=40, scale=1)
+    assert anim.scale == 1.0
+    np.testing.assert_allclose(anim.x[:, 0], anim.cart)  # true scale: the cart's own motion

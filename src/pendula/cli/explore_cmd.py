@@ -9,7 +9,8 @@ from typing import Annotated
 import typer
 
 from ..core.errors import ParameterError
-from ._util import handles_errors, load
+from ._options import ScaleOpt
+from ._util import check_scale, handles_errors, load
 from .app import command
 
 __all__ = ["explore"]
@@ -25,6 +26,7 @@ def explore(
     no_browser: Annotated[
         bool, typer.Option("--no-browser", help="Do not open the page in a browser.")
     ] = False,
+    scale: ScaleOpt = "auto",
 ) -> None:
     r"""Explore a chain in the browser: live band diagram, frequency response, poles, the
     deflected chain and a tone-burst animation, with controls for the chain, the damping and
@@ -32,6 +34,7 @@ def explore(
     interrupted (Ctrl-C). Needs the explore extra: pip install "pendula\[explore]"."""
     if not 0 <= port <= 65535:
         raise ParameterError("--port", "a port number from 0 to 65535", port)
+    scale_value = check_scale(scale)
     chain = load(chain_file) if chain_file is not None else None
     if chain is not None:
         from ..explore.state import require_point_chain
@@ -42,5 +45,5 @@ def explore(
     def announce(url: str) -> None:
         print(f"pendula explore: serving {url} (Ctrl-C to stop)", flush=True)
 
-    serve(chain, port=port, show=not no_browser, announce=announce)
+    serve(chain, port=port, show=not no_browser, announce=announce, scale=scale_value)
     sys.stdout.flush()

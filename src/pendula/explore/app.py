@@ -46,10 +46,13 @@ class Explorer(Page):
     ----------
     chain : Chain, optional
         A chain to start from (as a loaded chain file); otherwise the paper's case II.
+    scale : float or "auto"
+        The tone-burst animation's exaggeration (1 = true scale).
     """
 
-    def __init__(self, chain: Chain | None = None) -> None:
+    def __init__(self, chain: Chain | None = None, scale: float | str = "auto") -> None:
         super().__init__(chain)
+        self.scale = scale
         self.fig.frf.on_event(Tap, self._tapped)
         self.redraws = 0
         self._busy = False
@@ -251,7 +254,9 @@ class Explorer(Page):
     async def _simulate_async(self, args: tuple[Any, ...]) -> None:
         loop = asyncio.get_running_loop()
         try:
-            anim = await loop.run_in_executor(None, lambda: burst_animation(*args))
+            anim = await loop.run_in_executor(
+                None, lambda: burst_animation(*args, scale=self.scale)
+            )
         except (PendulaError, TypeError, ValueError) as exc:
             with pn.io.unlocked():
                 self.burst.loading = False

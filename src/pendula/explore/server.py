@@ -37,9 +37,13 @@ def warm_up() -> None:
 
 
 def make_server(
-    chain: Chain | None = None, port: int = 0, address: str = "127.0.0.1"
+    chain: Chain | None = None,
+    port: int = 0,
+    address: str = "127.0.0.1",
+    scale: float | str = "auto",
 ) -> tuple[Any, str]:
-    """A Bokeh server (not started) showing the explorer at ``/``, and its address."""
+    """A Bokeh server (not started) showing the explorer at ``/``, and its address;
+    ``scale`` is the tone-burst animation's exaggeration ("auto" or a number, 1 = true)."""
     require_extra("explore", "pendula explore")
     import panel as pn
 
@@ -48,7 +52,7 @@ def make_server(
     port = free_port(address) if port == 0 else port
 
     def page() -> Any:
-        return Explorer(chain).servable()
+        return Explorer(chain, scale=scale).servable()
 
     try:
         server = pn.serve(
@@ -74,9 +78,12 @@ def serve(
     show: bool = True,
     address: str = "127.0.0.1",
     announce: Callable[[str], None] = print,
+    scale: float | str = "auto",
 ) -> None:
     """Serve the explorer until interrupted (Ctrl-C); ``announce`` gets the page's address
-    once the server listens; ``show`` opens it in the default browser.
+    once the server listens; ``show`` opens it in the default browser; ``scale`` is the
+    tone-burst animation's exaggeration ("auto": the largest displacement a tenth of the
+    chain's length; 1 = true scale).
 
     The compiled kernels run on one thread (``NUMBA_NUM_THREADS=1`` unless set): a redraw
     is many small O(n) calls, for which starting parallel threads costs more than it
@@ -87,7 +94,7 @@ def serve(
     if "numba" not in sys.modules:
         os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     warm_up()
-    server, url = make_server(chain, port, address)
+    server, url = make_server(chain, port, address, scale)
     server.start()
     announce(url)
     if show:
