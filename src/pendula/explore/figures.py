@@ -261,7 +261,8 @@ class Figures:
 
     def update_shape(self, shape: Deflection) -> None:
         self.pick.location = shape.frequency
-        self.shape_src.data = {"x": shape.x, "y": shape.y, "size": _sizes(shape.x.size)}
+        sizes = shape.sizes if shape.sizes is not None else _sizes(shape.x.size)
+        self.shape_src.data = {"x": shape.x, "y": shape.y, "size": sizes}
 
     def set_animation(self, anim: Animation) -> None:
         from ..plotting.exaggeration import scale_label

@@ -35,6 +35,14 @@ def _drawn(n: int, max_points: int) -> NDArray[np.int64]:
     return np.unique(np.linspace(0, n - 1, max_points).round().astype(np.int64))
 
 
+def _marker_sizes(chain: Chain, idx: NDArray[np.int64]) -> NDArray[np.float64]:
+    """Bokeh marker sizes (diameters, screen units) of the cart (as large as the heaviest
+    mass) and the drawn masses, their areas proportional to the masses."""
+    m = np.asarray(chain.point_masses, dtype=float)
+    areas = marker_areas(np.concatenate(([m.max()], m[idx])))
+    return np.asarray(np.sqrt(areas) * 1.2, dtype=float)
+
+
 @dataclass(frozen=True)
 class Deflection:
     """The steady-state deflected chain at ``frequency`` (in ``unit``), drawn at phase 0.
@@ -51,6 +59,7 @@ class Deflection:
     y: NDArray[np.float64]
     scale: float
     payload_db: float
+    sizes: NDArray[np.float64] | None = None
 
 
 def deflection(
@@ -78,7 +87,7 @@ def deflection(
     y = np.concatenate(([0.0], heights[idx]))
     with np.errstate(divide="ignore"):
         payload_db = float(20 * np.log10(abs(pos[-1])))
-    return Deflection(float(frequency), unit, x, y, scale, payload_db)
+    return Deflection(float(frequency), unit, x, y, scale, payload_db, _marker_sizes(chain, idx))
 
 
 @dataclass(frozen=True)
@@ -162,8 +171,7 @@ def burst_animation(
     x = np.concatenate((sim.cart_position[:, None], pos[:, idx]), axis=1)
     y = np.concatenate((np.zeros((t.size, 1)), hgt[:, idx]), axis=1)
     factor = resolve_scale(scale, float(np.max(np.abs(x))), float(np.sum(chain.lengths)))
-    areas = marker_areas(np.concatenate(([max(chain.point_masses)], chain.point_masses[idx])))
-    sizes = np.sqrt(areas) * 1.2  # bokeh sizes are diameters in screen units
+    sizes = _marker_sizes(chain, idx)
     return Animation(
         t, factor * x, y, sim.cart_position, pos[:, -1], f_hz, bool(nonlinear), factor, sizes
     )
