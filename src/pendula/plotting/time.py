@@ -140,16 +140,16 @@ def animate(
     ax.set_xlabel("horizontal position (m)" + ("" if factor == 1 else f"\n{what} x {factor:g}"))
     ax.set_ylabel("height (m)")
     ax.set_title(scale_label(factor), fontsize="medium", color="C3" if factor != 1 else "k")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 0.95))
     areas = marker_areas(sim.point_masses)
     (line,) = ax.plot([], [], "-", lw=1.0, color="0.35", animated=True)
     bobs = ax.scatter(
         np.zeros(areas.size), np.zeros(areas.size), s=areas, color="C0", zorder=3, animated=True
     )
     (cart,) = ax.plot([], [], "s", ms=10, color="k", animated=True)
-    clock = ax.text(
-        0.03, 0.02, "", transform=ax.transAxes, fontsize="small", ha="left", animated=True
-    )
+    # the clock in the figure's top right corner, outside the axes: inside, it covered the
+    # payload of a narrow chain
+    clock = fig.text(0.99, 0.995, "", fontsize="small", ha="right", va="top", animated=True)
 
     def draw(k: int) -> tuple[Any, ...]:
         xs, ys = _shape(sim, k, factor, about)
