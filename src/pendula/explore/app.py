@@ -236,27 +236,26 @@ class Explorer(Page):
             return
         self._caption("simulating...")
         self.burst.loading = True
-        args = (
-            v.chain,
-            float(self.pick_input.value),
-            v.unit,
-            v.damping,
-            self.cycles.value,
-            self.amplitude.value,
-            self.nonlinear.value,
-        )
+        args: dict[str, Any] = {
+            "chain": v.chain,
+            "frequency": float(self.pick_input.value),
+            "unit": v.unit,
+            "damping": v.damping,
+            "cycles": self.cycles.value,
+            "amplitude": self.amplitude.value,
+            "nonlinear": self.nonlinear.value,
+            "scale": self.scale,
+        }
 
         async def run() -> None:
             await self._simulate_async(args)
 
         pn.state.execute(run)
 
-    async def _simulate_async(self, args: tuple[Any, ...]) -> None:
+    async def _simulate_async(self, args: dict[str, Any]) -> None:
         loop = asyncio.get_running_loop()
         try:
-            anim = await loop.run_in_executor(
-                None, lambda: burst_animation(*args, scale=self.scale)
-            )
+            anim = await loop.run_in_executor(None, lambda: burst_animation(**args))
         except (PendulaError, TypeError, ValueError) as exc:
             with pn.io.unlocked():
                 self.burst.loading = False
