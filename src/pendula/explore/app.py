@@ -26,6 +26,7 @@ from bokeh.events import Tap
 from ..core.errors import PendulaError
 from ..model.chain import Chain
 from ..model.io import load_chain
+from ..plotting.exaggeration import scale_label
 from .compute import Views, compute_views
 from .controls import Page
 from .motion import Animation, burst_animation, deflection
@@ -45,10 +46,13 @@ class Explorer(Page):
     ----------
     chain : Chain, optional
         A chain to start from (as a loaded chain file); otherwise the paper's case II.
+    scale : float or "auto"
+        The tone-burst animation's exaggeration (1 = true scale).
     """
 
-    def __init__(self, chain: Chain | None = None) -> None:
+    def __init__(self, chain: Chain | None = None, scale: float | str = "auto") -> None:
         super().__init__(chain)
+        self.scale = scale
         self.fig.frf.on_event(Tap, self._tapped)
         self.redraws = 0
         self._busy = False
@@ -232,25 +236,26 @@ class Explorer(Page):
             return
         self._caption("simulating...")
         self.burst.loading = True
-        args = (
-            v.chain,
-            float(self.pick_input.value),
-            v.unit,
-            v.damping,
-            self.cycles.value,
-            self.amplitude.value,
-            self.nonlinear.value,
-        )
+        args: dict[str, Any] = {
+            "chain": v.chain,
+            "frequency": float(self.pick_input.value),
+            "unit": v.unit,
+            "damping": v.damping,
+            "cycles": self.cycles.value,
+            "amplitude": self.amplitude.value,
+            "nonlinear": self.nonlinear.value,
+            "scale": self.scale,
+        }
 
         async def run() -> None:
             await self._simulate_async(args)
 
         pn.state.execute(run)
 
-    async def _simulate_async(self, args: tuple[Any, ...]) -> None:
+    async def _simulate_async(self, args: dict[str, Any]) -> None:
         loop = asyncio.get_running_loop()
         try:
-            anim = await loop.run_in_executor(None, lambda: burst_animation(*args))
+            anim = await loop.run_in_executor(None, lambda: burst_animation(**args))
         except (PendulaError, TypeError, ValueError) as exc:
             with pn.io.unlocked():
                 self.burst.loading = False
@@ -266,7 +271,8 @@ class Explorer(Page):
         kind = "nonlinear" if anim.nonlinear else "linear"
         self._caption(
             f"{kind} run, burst at {anim.frequency_hz:.4g} Hz, {anim.t.size} frames over "
-            f"{anim.t[-1]:.3g} s; largest payload swing {np.max(np.abs(anim.payload)):.3g} m"
+            f"{anim.t[-1]:.3g} s; largest payload swing {np.max(np.abs(anim.payload)):.3g} m; "
+            f"{scale_label(anim.scale)}"
         )
         self.player.disabled = False
         self.player.end = anim.t.size - 1
