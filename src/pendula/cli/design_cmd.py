@@ -71,6 +71,9 @@ def design(
     """
     from ..core.atomic import save_figure
     from ..core.results import save_dataset
+    from ..core import validate as v
+    from ..core.units import MEMORY_LIMIT_BYTES
+    from ..design.analysis.tolerance import MAX_WORK as TOLERANCE_WORK
     from ..design.analysis.tolerance import check_tolerance, tolerance_analysis
     from ..design.optimize import design as run
     from ..design.spec import DesignSpec
@@ -91,6 +94,18 @@ def design(
     check_tolerance("--length-tol", lt, dist)
     if isinstance(samples, bool) or samples < 1:
         raise ParameterError("--samples", "an integer >= 1", samples)
+    seed = v.seed("--seed", seed)
+    # the report's Monte Carlo, at the most links the spec allows (tolerance_analysis's bounds)
+    n_top, points = spec.links[1], 200
+    most = min(MEMORY_LIMIT_BYTES // (8 * (4 * n_top + 3 * points)),
+               int(TOLERANCE_WORK // (n_top * points)))  # fmt: skip
+    if samples > most:
+        raise ParameterError(
+            "--samples", f"at most {most} for up to {n_top} links (the report's Monte Carlo "
+            f"keeps samples x (4 links + 3 x {points} frequencies) numbers, within "
+            f"{MEMORY_LIMIT_BYTES / 1024**3:g} GiB, and computes samples x links x {points} "
+            f"<= {TOLERANCE_WORK:.0e})", samples,
+        )  # fmt: skip
     if budget is not None and not budget > 0:
         raise ParameterError("--budget", "a number of seconds > 0", budget)
     defaults = r is None and mass_tol is None and length_tol is None
@@ -99,11 +114,7 @@ def design(
     use_headless_backend()
     import matplotlib.pyplot as plt
 
-    out.mkdir(parents=True, exist_ok=True)
-    d.save(out / "design.toml")
-    fig = d.plot()
-    save_figure(fig, out / "frf.png")
-    plt.close(fig)
+    # every result is computed before the first file is written (a refusal writes nothing)
     tol = tolerance_analysis(
         d.chain, mt, lt, distribution=dist, samples=samples,
         band=spec.band if spec.unit != "Omega" else spec.band_rad_s,
@@ -111,6 +122,11 @@ def design(
         damping=spec.damping_for(d.chain.n),
         threshold_db=spec.required_db,
     )  # fmt: skip
+    out.mkdir(parents=True, exist_ok=True)
+    d.save(out / "design.toml")
+    fig = d.plot()
+    save_figure(fig, out / "frf.png")
+    plt.close(fig)
     tfig = tol.plot()
     save_figure(tfig, out / "tolerance.png")
     plt.close(tfig)

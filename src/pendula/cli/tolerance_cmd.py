@@ -8,6 +8,7 @@ from typing import Annotated
 
 import typer
 
+from ..core import validate
 from ..core.errors import ParameterError
 from ._options import FIGURE_SUFFIXES, DragOpt, JointOpt, check_outputs, make_damping, out_console
 from ._util import ForceOpt, finite, frequency_option, handles_errors, load, print_json
@@ -103,6 +104,7 @@ def tolerance(
     if png is None and not as_json:
         png = Path("tolerance.png")
     check_outputs([("--png", png, FIGURE_SUFFIXES)], inputs=[chain_file], force=force)
+    seed = validate.seed("--seed", seed)
     mt = parse_fraction("--mass-tol", mass_tol)
     lt = parse_fraction("--length-tol", length_tol)
     if not band:

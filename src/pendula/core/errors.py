@@ -30,6 +30,8 @@ class ParameterError(PendulaError):
     def __init__(self, name: str, allowed: str, got: object = None, detail: str = "") -> None:
         self.name = name
         self.allowed = allowed
+        self.got = got
+        self.detail = detail
         msg = f"{name} must be {allowed}"
         if got is not None:
             text = repr(got)
@@ -37,6 +39,11 @@ class ParameterError(PendulaError):
         if detail:
             msg += f"; {detail}"
         super().__init__(msg)
+
+    def renamed(self, name: str) -> ParameterError:
+        """The same refusal naming the parameter ``name`` (e.g. ``"robust.seed"`` for a
+        table's key)."""
+        return ParameterError(name, self.allowed, self.got, self.detail)
 
 
 class ChainFileError(PendulaError):

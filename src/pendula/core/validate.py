@@ -31,6 +31,7 @@ __all__ = [
     "finite_scalar",
     "real_scalar",
     "positive_int",
+    "seed",
     "frequencies",
     "finite_array",
     "decode_text",
@@ -143,6 +144,26 @@ def positive_int(name: str, value: Any, *, minimum: int = 1) -> int:
             raise ParameterError(name, f"an integer >= {minimum}", value)
     if value < minimum:
         raise ParameterError(name, f"an integer >= {minimum}", value)
+    return int(value)
+
+
+def seed(name: str, value: Any) -> int:
+    """Return a random seed: an integer from 0 to 2**63 - 1 (what
+    :func:`numpy.random.default_rng` takes; negative, fractional, NaN and text are refused).
+
+    >>> seed("seed", 3)
+    3
+    """
+    allowed = "an integer from 0 to 2**63 - 1"
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
+        if isinstance(value, float | np.floating) and float(value).is_integer():
+            value = int(value)
+        else:
+            raise ParameterError(name, allowed, value)
+    if not 0 <= int(value) < 2**63:
+        raise ParameterError(name, allowed, value)
     return int(value)
 
 

@@ -125,6 +125,7 @@ def design(
     if search not in SEARCHES:
         raise ParameterError("search", "'global' or 'local'", search)
     starts = v.positive_int("starts", starts)
+    seed = v.seed("seed", seed)
     if budget is not None:
         budget = v.positive_scalar("budget", budget)
     if evaluations is not None:

@@ -16,6 +16,9 @@ from .analysis._samples import DISTRIBUTIONS, draw_samples
 __all__ = ["Robustness"]
 
 Arr = NDArray[Any]
+#: Most robust passes: a bound on the work (each pass is one more SLSQP solve over the
+#: tail's samples, seconds to minutes), ten times the default of 2.
+MAX_PASSES = 20
 
 
 @dataclass(frozen=True)
@@ -56,8 +59,12 @@ class Robustness:
         if not 8 <= smp <= 4096:
             raise ParameterError("samples", "an integer from 8 to 4096", smp)
         s(self, "samples", smp)
-        s(self, "seed", int(self.seed))
-        s(self, "passes", v.positive_int("passes", self.passes))
+        s(self, "seed", v.seed("seed", self.seed))
+        passes = v.positive_int("passes", self.passes)
+        if passes > MAX_PASSES:
+            # each pass is one SLSQP solve over the tail's samples: seconds each
+            raise ParameterError("passes", f"an integer from 1 to {MAX_PASSES}", passes)
+        s(self, "passes", passes)
 
     def perturb(self, masses: Arr, lengths: Arr) -> tuple[Arr, Arr]:
         """The ``samples`` perturbed chains ``(masses, lengths)`` (samples, n) of one chain."""

@@ -313,6 +313,17 @@ class DesignSpec:
                 )  # fmt: skip
             s(self, "length_catalogue", tuple(float(x) for x in inside))
         s(self, "g", v.positive_scalar("g", self.g))
+        from ..model.chain import SCALE_LIMIT
+
+        with np.errstate(all="ignore"):  # the stiffest and the softest chain allowed
+            top = self.g * (self.payload + hi_n * mb[1]) / (lb[0] * mb[0])
+            bottom = self.g * self.payload / (lb[1] * mb[1])
+        if not top <= SCALE_LIMIT or (self.payload > 0 and not bottom >= 1 / SCALE_LIMIT):
+            raise ParameterError(
+                "payload", "a mass whose chains' squared frequencies g S_k / (l_k m_k) lie "
+                "within 1e-150..1e150 rad^2/s^2 (the eigenvalue solvers square them)",
+                self.payload,
+            )  # fmt: skip
         pts = v.positive_int("points", self.points)
         if not 8 <= pts <= 4096:
             raise ParameterError("points", "an integer from 8 to 4096", pts)
@@ -333,7 +344,10 @@ class DesignSpec:
                 raise ParameterError("objective", "'worst' for a robust design", self.objective)
 
             if isinstance(self.robust, dict):
-                s(self, "robust", Robustness(**self.robust))
+                try:
+                    s(self, "robust", Robustness(**self.robust))
+                except ParameterError as exc:
+                    raise exc.renamed(f"robust.{exc.name}") from None
             elif not isinstance(self.robust, Robustness):
                 raise ParameterError("robust", "a Robustness or a table of its fields", self.robust)
         if self.resolution is not None:

@@ -49,6 +49,33 @@ __all__ = ["Chain"]
 MAX_LINKS = 20_000_000
 
 
+#: The squared frequency scales ``g S_k / (l_k m_j)`` of a chain must lie within
+#: ``[1 / SCALE_LIMIT, SCALE_LIMIT]`` rad^2/s^2: the eigenvalue solvers square them (LAPACK's
+#: bisection pivots and :mod:`pendula.spectrum.eigvals` use ``e^2``), and a square of a number
+#: above 1e154 overflows a float.
+SCALE_LIMIT = 1e150
+
+
+def _check_scale(m: NDArray[np.float64], ell: NDArray[np.float64], payload: float, g: float) -> None:
+    """Refuse masses, lengths, payload and g whose squared frequencies overflow."""
+    with np.errstate(all="ignore"):
+        pm = m.copy()
+        pm[-1] += payload
+        hang = np.cumsum(pm[::-1])[::-1]
+        k = g * hang / ell
+        for worst in (k / m, k[1:] / m[:-1]):
+            out = ~((worst <= SCALE_LIMIT) & (worst >= 1 / SCALE_LIMIT))
+            if out.any():
+                break
+    if out.any():
+        bad = float(worst[out][0])
+        raise ParameterError(
+            "masses, lengths, payload, g",
+            f"values whose squared frequencies g S_k / (l_k m_k) lie within "
+            f"1e-150..1e150 rad^2/s^2 (got {bad:.3g}; the eigenvalue solvers square them)",
+        )
+
+
 def _frozen(a: NDArray[np.float64]) -> NDArray[np.float64]:
     a = np.array(a, dtype=float, copy=True)
     a.setflags(write=False)
@@ -126,8 +153,7 @@ class Chain:
         m = v.positive_array("masses", masses)
         if m.size > MAX_LINKS:
             raise ParameterError("n (number of links)", f"<= {MAX_LINKS}", m.size)
-        ell = np.atleast_1d(np.asarray(lengths, dtype=float)) if np.ndim(lengths) == 0 else None
-        if ell is not None:
+        if np.ndim(lengths) == 0:
             ell = np.full(m.size, v.positive_scalar("lengths", lengths))
         else:
             ell = v.positive_array("lengths", lengths)
@@ -142,6 +168,7 @@ class Chain:
         object.__setattr__(self, "payload", v.nonnegative_scalar("payload", payload))
         object.__setattr__(self, "g", v.positive_scalar("g", g))
         object.__setattr__(self, "name", str(name))
+        _check_scale(m, ell, self.payload, self.g)
         given = {
             "link_masses": link_masses,
             "link_centers": link_centers,

@@ -152,6 +152,10 @@ only; rigid-body links are supported by modes, sturm_count, frequency_response a
 steady_state (every damping), band_gaps, dispersion, complex_bands, finite_gaps, analyze) \
 (got 0.1)
     """
+    from .chain import Chain
+
+    if not isinstance(chain, Chain):
+        raise ParameterError("chain", f"a pendula Chain for {analysis}", chain)
     if chain.is_rigid:
         key, val = _first_rigid_field(chain)
         raise ParameterError(

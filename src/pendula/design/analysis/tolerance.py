@@ -123,7 +123,7 @@ def tolerance_analysis(
         raise ParameterError("band", "finite (low, high) with 0 < low < high", band)
     if threshold_db is not None:
         threshold_db = v.finite_scalar("threshold_db", threshold_db)
-    seed = int(seed)
+    seed = v.seed("seed", seed)
     d = as_damping(damping)
     n = chain.n
     check_memory(8.0 * samples * (4 * n + 3 * points), f"{samples} samples of {n} links")
