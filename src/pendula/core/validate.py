@@ -32,6 +32,7 @@ __all__ = [
     "real_scalar",
     "positive_int",
     "seed",
+    "pair",
     "frequencies",
     "finite_array",
     "decode_text",
@@ -165,6 +166,21 @@ def seed(name: str, value: Any) -> int:
     if not 0 <= int(value) < 2**63:
         raise ParameterError(name, allowed, value)
     return int(value)
+
+
+def pair(name: str, value: Any, allowed: str = "a pair (low, high) of numbers") -> tuple[float, float]:
+    """Return ``value`` as a pair of floats (text, one number, three numbers are refused;
+    the range is the caller's to check).
+
+    >>> pair("band", (1, 2))
+    (1.0, 2.0)
+    """
+    if isinstance(value, str | bytes) or not hasattr(value, "__len__") or len(value) != 2:
+        raise ParameterError(name, allowed, value)
+    try:
+        return (real_scalar(name, value[0], allowed), real_scalar(name, value[1], allowed))
+    except ParameterError:
+        raise ParameterError(name, allowed, value) from None
 
 
 def frequencies(name: str, value: Any) -> NDArray[np.float64]:

@@ -298,7 +298,8 @@ class FrequencyResponse(Result):
         >>> len(r.isolation_bands(-120, kind="all"))   # and the roll-off above the top mode
         2
         """
-        m_ = int(self.masses[-1]) if mass is None else int(mass)
+        threshold_db = v.finite_scalar("threshold_db", threshold_db)
+        m_ = int(self.masses[-1]) if mass is None else v.positive_int("mass", mass, minimum=0)
         col = 20 * np.log10(np.abs(self.column(m_)))
         return isolation_bands(
             self.chain, self.frequencies, self.unit, self.omega0, col, threshold_db, m_, kind

@@ -53,6 +53,7 @@ def _rigid(obj: Any) -> Any:
     from ..model.chain import Chain
 
     if isinstance(obj, Chain) and obj.is_rigid:
+        obj.linear()  # refuses numbers that overflow the solvers (Chain.linear)
         return rigid_cell(obj)
     return None
 

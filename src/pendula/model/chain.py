@@ -76,6 +76,26 @@ def _check_scale(m: NDArray[np.float64], ell: NDArray[np.float64], payload: floa
         )
 
 
+def _check_rigid_scale(c: Chain) -> None:
+    """Refuse rigid-body fields whose bodies' squared frequencies ``g m s / I`` (or
+    inertias, which the generalised eigenproblem's Cholesky factor squares) overflow."""
+    with np.errstate(all="ignore"):
+        hang = c.hanging_masses
+        r, cc, ell = c.link_masses, c.link_centers, c.lengths
+        inertia = c.link_inertias + c.bob_inertias + (r * cc * cc + hang) * ell * ell
+        w2 = c.g * (r * cc + hang) * ell / inertia
+        out = ~((w2 <= SCALE_LIMIT) & (w2 >= 1 / SCALE_LIMIT) & (inertia <= SCALE_LIMIT))
+    if out.any():
+        i = int(np.flatnonzero(out)[0])
+        raise ParameterError(
+            "link_masses, link_inertias, bob_inertias",
+            "values whose bodies' inertias about their joints stay <= 1e150 kg m^2 and whose "
+            "squared frequencies g (m s)_k / I_k lie within 1e-150..1e150 rad^2/s^2 "
+            f"(link {i + 1}: I = {float(inertia[i]):.3g} kg m^2, {float(w2[i]):.3g} rad^2/s^2; "
+            "the eigenvalue solvers square them)",
+        )
+
+
 def _frozen(a: NDArray[np.float64]) -> NDArray[np.float64]:
     a = np.array(a, dtype=float, copy=True)
     a.setflags(write=False)
@@ -168,7 +188,6 @@ class Chain:
         object.__setattr__(self, "payload", v.nonnegative_scalar("payload", payload))
         object.__setattr__(self, "g", v.positive_scalar("g", g))
         object.__setattr__(self, "name", str(name))
-        _check_scale(m, ell, self.payload, self.g)
         given = {
             "link_masses": link_masses,
             "link_centers": link_centers,
@@ -422,6 +441,11 @@ class Chain:
         model = self.__dict__.get("_linear")
         if model is None:
             from .linear import LinearModel
+
+            # every analysis starts here: refuse a chain whose numbers overflow them
+            _check_scale(self.masses, self.lengths, self.payload, self.g)
+            if self.is_rigid:
+                _check_rigid_scale(self)
 
             model = LinearModel(self)
             object.__setattr__(self, "_linear", model)

@@ -76,6 +76,14 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["Damping", "as_damping"]
 
 
+def _numbers(name: str, value: Any, allowed: str) -> NDArray[np.float64]:
+    """``value`` as a float array (text, booleans, complex refused with ``allowed``)."""
+    try:
+        return v.finite_array(name, value)
+    except ParameterError:
+        raise ParameterError(name, allowed, value) from None
+
+
 @dataclass(frozen=True)
 class Damping:
     """A damping model (immutable). Combine joint and Rayleigh terms freely; modal damping
@@ -95,11 +103,11 @@ class Damping:
         object.__setattr__(self, "zeta", v.nonnegative_scalar("zeta", self.zeta))
         if self.zeta >= 1:
             raise ParameterError("zeta", "in [0, 1) (underdamped modes)", self.zeta)
-        j = np.atleast_1d(np.asarray(self.joints, dtype=float))
+        j = np.atleast_1d(_numbers("joints", self.joints, "finite and >= 0 (N m s/rad)"))
         if not np.isfinite(j).all() or (j < 0).any():
             raise ParameterError("joints", "finite and >= 0 (N m s/rad)", self.joints)
         object.__setattr__(self, "_joint_array", j)
-        c = np.atleast_1d(np.asarray(self.drag, dtype=float))
+        c = np.atleast_1d(_numbers("drag", self.drag, "finite and >= 0 (N s/m per mass)"))
         if c.ndim != 1 or not np.isfinite(c).all() or (c < 0).any():
             raise ParameterError("drag", "finite and >= 0 (N s/m per mass)", self.drag)
         object.__setattr__(self, "_drag_array", c)

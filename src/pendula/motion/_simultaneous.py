@@ -57,8 +57,13 @@ def simultaneous_design(
             break
         lo, hi = hi, 1.5 * hi
         best = _feasible(hi, omegas, zetas, derivatives, grid)
-    if best is None:  # pragma: no cover - the convolved shaper's duration suffices
-        raise RuntimeError("no simultaneous shaper found")
+    if best is None:  # the convolved shaper's duration suffices on a fine enough grid
+        from ..core.errors import ParameterError
+
+        raise ParameterError(
+            "grid", f"a finer grid: no positive shaper on {grid} steps cancels these "
+            f"{omegas.size} modes within {hi:.3g} s", grid,
+        )  # fmt: skip
     while hi - lo > rtol * hi:
         mid = (lo + hi) / 2
         a = _feasible(mid, omegas, zetas, derivatives, grid)

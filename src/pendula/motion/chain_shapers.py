@@ -61,6 +61,19 @@ def mode_poles(
     return wn, -pp.real / wn
 
 
+def _not_indices(value: Any) -> bool:
+    """Anything but integers (no bools, text, fractions) as mode indices."""
+    try:
+        a = np.asarray(value)
+    except (TypeError, ValueError):
+        return True
+    if a.dtype.kind in "iu":
+        return a.ndim > 1
+    if a.dtype.kind == "O" and a.ndim <= 1:
+        return not all(isinstance(x, int | np.integer) and not isinstance(x, bool) for x in a.ravel())
+    return True
+
+
 def select_modes(
     chain: Chain, modes: Any, threshold: float, excitation: Excitation | None = None
 ) -> NDArray[np.int64]:
@@ -68,7 +81,14 @@ def select_modes(
     the payload's residual sway after a step (or after ``excitation``)."""
     thr = v.positive_scalar("threshold", threshold)
     if modes is not None:
-        return np.unique(np.atleast_1d(np.asarray(modes, dtype=int)))
+        allowed = f"mode indices 0..{chain.n - 1} (integers)"
+        raw = list(modes) if isinstance(modes, range) else modes
+        if isinstance(raw, str | bytes) or _not_indices(raw):
+            raise ParameterError("modes", allowed, modes)
+        idx = np.unique(np.atleast_1d(np.asarray(raw, dtype=np.int64)))
+        if idx.size == 0 or idx.min() < 0 or idx.max() >= chain.n:
+            raise ParameterError("modes", allowed, modes)
+        return idx
     if excitation is None:
         return participation(chain).selected(thr)
     amp = residual_sway(chain, excitation, "payload").amplitudes[:, 0]
@@ -93,9 +113,13 @@ def shaper_for_chain(
         if kind not in ("zv", "zvd", "zvdd"):
             raise ParameterError("kind", "zv, zvd or zvdd (with simultaneous=True)", kind)
         return cls.simultaneous(wn, zeta, derivatives=len(kind) - 2)
+    from .shapers import check_impulses
+
+    singles = [cls.single(kind, float(w), float(z), tolerance) for w, z in zip(wn, zeta, strict=True)]
+    # coincident impulses merge, so the product of the sizes bounds the convolution's
+    check_impulses(float(np.prod([float(s.times.size) for s in singles])), "modes")
     out = None
-    for w, z in zip(wn, zeta, strict=True):
-        s = cls.single(kind, float(w), float(z), tolerance)
+    for s in singles:
         out = s if out is None else out.convolve(s)
     assert out is not None
     if idx.size > 1:

@@ -14,7 +14,7 @@ from ..core.errors import ParameterError
 from ..core.results import Result
 from ..time._excitation import Excitation
 from ..time.excitations import PointToPoint
-from .optimal import minimum_time_move
+from .optimal import check_steps, minimum_time_move
 from .residual import residual_sway
 from .shaped import support
 from .shapers import Shaper
@@ -221,6 +221,8 @@ def plan_moves(
     :meth:`Shaper.for_chain`; default: each mode with more than ``threshold`` of the
     unshaped move's residual payload sway) applied to it and, if ``optimal``, the minimum-time move
     cancelling the same modes, compared by :func:`compare_moves`."""
+    if optimal:
+        check_steps(steps)
     base = PointToPoint(distance, v_max, a_max)
     moves: dict[str, Excitation] = {"unshaped": base}
     for kind in shapers:

@@ -37,9 +37,25 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..model.chain import Chain
     from ..model.damping import Damping
 
-__all__ = ["minimum_time_move", "feasible_move"]
+__all__ = ["minimum_time_move", "feasible_move", "check_steps", "MAX_STEPS"]
 
 Array = NDArray[np.float64]
+#: Most acceleration steps of a minimum-time move. Each linear program holds dense
+#: (4 steps) x (2 steps) constraints (about 72 steps^2 bytes, 290 MB at 2000) and its solve
+#: grows about as steps^2.7 (measured: 2 s at 200 steps, 21 s at 1000, 140 s at 2000, for
+#: the whole bisection), so 2000 steps is minutes and 10^4 would be hours.
+MAX_STEPS = 2000
+
+
+def check_steps(steps: Any) -> int:
+    """``steps`` as an int from 4 to :data:`MAX_STEPS`, or a ParameterError."""
+    ns = v.positive_int("steps", steps, minimum=4)
+    if ns > MAX_STEPS:
+        raise ParameterError(
+            "steps", f"an integer from 4 to {MAX_STEPS} (the move's linear programs are dense, "
+            "about 72 x steps^2 bytes, and their solve time grows as steps^2.7)", ns,
+        )  # fmt: skip
+    return ns
 
 
 def feasible_move(
@@ -114,7 +130,7 @@ def minimum_time_move(
     d = v.positive_scalar("distance", distance)
     vm = v.positive_scalar("v_max", v_max)
     am = v.positive_scalar("a_max", a_max)
-    ns = v.positive_int("steps", steps, minimum=4)
+    ns = check_steps(steps)
     tol = v.positive_scalar("rtol", rtol)
     idx = select_modes(chain, modes, threshold, PointToPoint(d, vm, am))
     wn, zeta = mode_poles(chain, idx, damping)

@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..core import validate as v
-from ..core.errors import ParameterError
+from ..core.errors import ParameterError, TooLargeError
 from ..core.results import Result
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -35,9 +35,11 @@ if TYPE_CHECKING:  # pragma: no cover
     from ..time._excitation import Excitation
     from .shaped import ShapedExcitation
 
-__all__ = ["Shaper", "damping_ratio"]
+__all__ = ["Shaper", "damping_ratio", "check_impulses", "MAX_IMPULSES", "PERIODS"]
 
 Array = NDArray[np.float64]
+#: Most entries of a simultaneous shaper's linear program (rows x impulses; 80 MB dense).
+MAX_LP_ENTRIES = 1e7
 
 
 def damping_ratio(zeta: Any) -> float:
@@ -50,10 +52,33 @@ def damping_ratio(zeta: Any) -> float:
     return z
 
 
-def _omega(omega: Any) -> float:
+#: Shortest and longest period of a designed shaper's mode, s: impulses closer than 1e-12 s
+#: merge (:class:`Shaper`), and a period above 1e9 s (32 years) is no move's.
+PERIODS = (1e-9, 1e9)
+#: Most impulses of a shaper built by convolution (each convolved mode multiplies the count):
+#: 2**16 impulses keep a shaped move's evaluation (impulses x samples) within seconds.
+MAX_IMPULSES = 2**16
+
+
+def _omega(omega: Any, name: str = "omega") -> float:
+    lo, hi = 2 * np.pi / PERIODS[1], 2 * np.pi / PERIODS[0]
+    allowed = f"a frequency from {lo:.3g} to {hi:.3g} rad/s (periods of 1 ns to 1e9 s)"
     if isinstance(omega, bool):
-        raise ParameterError("omega", "a finite number > 0 (rad/s)", omega)
-    return v.positive_scalar("omega", omega)
+        raise ParameterError(name, allowed, omega)
+    w = v.positive_scalar(name, omega)
+    if not lo <= w <= hi:
+        raise ParameterError(name, allowed, omega)
+    return w
+
+
+def check_impulses(count: float, name: str) -> None:
+    """Refuse a convolution of more than :data:`MAX_IMPULSES` impulses, naming ``name``."""
+    if count > MAX_IMPULSES:
+        raise TooLargeError(
+            f"{name}: the convolved shaper would have up to {count:.3g} impulses, above "
+            f"{MAX_IMPULSES} (each convolved mode multiplies them); cancel fewer modes, or "
+            "use simultaneous=True (one shaper for all modes)"
+        )
 
 
 def _k(zeta: float) -> float:
@@ -189,7 +214,9 @@ class Shaper(Result):
         """
         from .chain_shapers import shaper_for_chain
 
-        return shaper_for_chain(cls, chain, kind, modes, damping, threshold, tolerance, excitation)
+        return shaper_for_chain(
+            cls, chain, kind, modes, damping, threshold, tolerance, excitation, simultaneous
+        )
 
     @classmethod
     def single(cls, kind: str, omega: float, zeta: float = 0.0, tolerance: float = 0.05) -> Shaper:
@@ -216,20 +243,35 @@ class Shaper(Result):
         grid), often much shorter for well-separated modes."""
         from ._simultaneous import simultaneous_design
 
-        w = v.positive_array("omegas", np.atleast_1d(np.asarray(omegas, dtype=float)))
-        zz = np.broadcast_to(np.asarray(zetas, dtype=float), w.shape)
+        w = v.positive_array("omegas", np.atleast_1d(omegas))
+        w = np.array([_omega(x, f"omegas[{i}]") for i, x in enumerate(w)])
+        try:
+            zz = np.broadcast_to(np.asarray(zetas, dtype=float), w.shape)
+        except (TypeError, ValueError):
+            raise ParameterError("zetas", f"a ratio or {w.size} ratios in [0, 1)", zetas) from None
         z = np.array([damping_ratio(x) for x in zz])
         d = v.positive_int("derivatives", derivatives, minimum=0)
-        kind = "zv" if d == 0 else "zv" + "d" * d
-        conv = cls.zvd(float(w[0]), float(z[0]), d) if d else cls.zv(float(w[0]), float(z[0]))
-        for wi, zi in zip(w[1:], z[1:], strict=True):
-            conv = conv.convolve(cls.zvd(wi, zi, d) if d else cls.zv(wi, zi))
         g = v.positive_int("grid", grid, minimum=8)
-        t, a = simultaneous_design(w, z, d, 1.001 * conv.duration, g)
+        kind = "zv" if d == 0 else "zv" + "d" * d
+        rows = 1 + 2 * w.size * (d + 1)  # the linear program's equality constraints
+        if g + 1 < rows:
+            raise ParameterError(
+                "grid", f">= {rows - 1} for {w.size} modes (a positive shaper needs at least "
+                f"as many impulses as conditions, 1 + 2 x modes x (derivatives + 1))", g,
+            )  # fmt: skip
+        if rows * (g + 1) > MAX_LP_ENTRIES:
+            raise TooLargeError(
+                f"omegas, grid: the linear program would have {rows} x {g + 1} entries, above "
+                f"{MAX_LP_ENTRIES:.0e}; cancel fewer modes or use a coarser grid"
+            )
+        # the convolved shaper's duration (the sum of its factors'): long enough
+        one = [cls.zvd(wi, zi, d) if d else cls.zv(wi, zi) for wi, zi in zip(w, z, strict=True)]
+        t, a = simultaneous_design(w, z, d, 1.001 * sum(s.duration for s in one), g)
         return cls(t, a, f"simultaneous {kind}", w, z)
 
     def convolve(self, other: Shaper) -> Shaper:
         """The convolution of two shapers (cancels the modes of both)."""
+        check_impulses(float(self.times.size) * other.times.size, "convolve")
         t = (self.times[:, None] + other.times[None, :]).ravel()
         a = (self.amplitudes[:, None] * other.amplitudes[None, :]).ravel()
         return Shaper(

@@ -116,6 +116,10 @@ class Modes(Result):
         frequencies as stems against the mode number with ``gaps`` (rad/s pairs) shaded.
         Returns the matplotlib figure."""
         from ..core.errors import ParameterError
+        from ..core.units import check_unit
+
+        unit = check_unit(unit)
+        shapes = v.positive_int("shapes", shapes, minimum=0)
         from ..plotting.modes import plot_mode_stems, plot_modes
 
         if kind == "stem":
@@ -178,7 +182,7 @@ def compute_modes(
         if k < n:
             select["index_range"] = (0, k)
     elif band is not None:
-        lo, hi = (float(x) for x in band)
+        lo, hi = v.pair("band", band, "(low, high) with 0 <= low <= high, finite")
         if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo <= hi):
             raise ParameterError("band", "(low, high) with 0 <= low <= high, finite", band)
         wl, wh = to_rad_s([lo, hi], unit, chain.omega0)

@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..core import validate as v
 from ..core.errors import ParameterError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -97,8 +98,9 @@ class RigidBodies:
         bob_inertias: ArrayLike | None = None,
     ) -> RigidBodies:
         """From explicit values (a number is broadcast to every link; ``None``: default)."""
+        n = v.positive_int("n", n)
         vals = (link_masses, link_centers, link_inertias, bob_inertias)
-        arrays = [_field(name, val, int(n)) for name, val in zip(_FIELDS, vals, strict=True)]
+        arrays = [_field(name, val, n) for name, val in zip(_FIELDS, vals, strict=True)]
         return cls(*arrays)
 
     @classmethod

@@ -37,6 +37,27 @@ Array = NDArray[np.float64]
 
 #: Smallest ``|cos beta|`` an adaptive run accepts (the angles' singularity).
 SINGULAR = 1e-6
+#: Most link-revolutions (links x the revolutions the fastest initial rate makes over the
+#: run) an adaptive run takes on. DOP853 at rtol 1e-9 takes about 30 (one link) to 400
+#: (six coupled links) evaluations per revolution (measured), each O(n): at this bound a
+#: run is about 1e6 evaluations, a minute or two.
+MAX_REVOLUTIONS = 2e4
+
+
+def check_rates(n: int, span: float, dalpha: Array, dbeta: Array) -> None:
+    """Refuse initial rates that would keep the adaptive integrator busy for hours."""
+    top_a = float(np.abs(dalpha).max(initial=0.0))
+    top_b = float(np.abs(dbeta).max(initial=0.0))
+    rate = max(top_a, top_b)
+    work = n * rate * span / (2 * np.pi)
+    if work > MAX_REVOLUTIONS:
+        name = "dalpha0" if top_a >= top_b else "dbeta0"
+        raise ParameterError(
+            name, f"rates whose revolutions over the run, times the links, stay <= "
+            f"{MAX_REVOLUTIONS:.0e} (got {rate:.3g} rad/s over {span:.3g} s, "
+            f"{work:.3g} link-revolutions; the adaptive integrator takes hundreds of steps "
+            "per revolution); give smaller rates or a shorter run",
+        )  # fmt: skip
 
 
 def spherical_kernels() -> Any:
@@ -109,6 +130,7 @@ def simulate_spherical(
     ell, g = chain.lengths, chain.g
     info: dict[str, Any] = {}
     if method == "dop853":
+        check_rates(n, float(tt[-1] - tt[0]), v0[:n], v0[n:])
 
         def f(time: float, y: Array) -> Array:
             tv = np.array([time])

@@ -115,10 +115,7 @@ def tolerance_analysis(
     samples = v.positive_int("samples", samples)
     points = v.positive_int("points", points, minimum=2)
     unit = check_unit(unit)
-    try:
-        lo, hi = (float(x) for x in band)
-    except (TypeError, ValueError):
-        raise ParameterError("band", "a pair (low, high)", band) from None
+    lo, hi = v.pair("band", band, "finite (low, high) with 0 < low < high")
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
         raise ParameterError("band", "finite (low, high) with 0 < low < high", band)
     if threshold_db is not None:
