@@ -9,7 +9,7 @@ import numpy as np
 import typer
 
 from ..core.atomic import save_figure
-from ..core.errors import ParameterError
+from ..core.errors import ParameterError, PendulaError
 from ._options import FIGURE_SUFFIXES, ScaleOpt, check_outputs, out_console
 from ._util import ForceOpt, check_scale, handles_errors, load, positive, print_json
 from .app import ChainArg, command
@@ -34,6 +34,16 @@ def parse_range(text: str | None) -> tuple[float, float] | None:
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 <= lo < hi):
         raise ParameterError("--payload-range", allowed, text)
     return lo, hi
+
+
+def _remedy(core: str) -> str:
+    """What the command's options can do about a refusal (the API's remedies name its
+    arguments, which ``pendula move`` does not have)."""
+    if core.startswith("simulate:"):
+        return "shorten the move (a smaller --distance, or a larger --v-max / --a-max)"
+    if "impulses" in core:
+        return "use --shaper zv (the fewest impulses per mode) or --shaper none"
+    return "use --no-optimal, or shorten the move (a smaller --distance, a larger --v-max)"
 
 
 @command()
@@ -93,7 +103,12 @@ def move(
     )
     chain = load(chain_file)
     kinds = () if shaper == "none" else (shaper,)
-    res = plan_moves(chain, d, vm, am, shapers=kinds, optimal=optimal, nonlinear=nonlinear)
+    try:
+        res = plan_moves(chain, d, vm, am, shapers=kinds, optimal=optimal, nonlinear=nonlinear)
+    except PendulaError as exc:
+        if exc.core is None:
+            raise
+        raise PendulaError(f"{exc.core}; {_remedy(exc.core)}") from None
     rows = res.rows()
     sens = None
     if prange is not None:

@@ -11,7 +11,12 @@ __all__ = ["PendulaError", "ParameterError", "ChainFileError", "TooLargeError"]
 
 
 class PendulaError(ValueError):
-    """Base class of every error pendula raises on bad input."""
+    """Base class of every error pendula raises on bad input.
+
+    ``core``: when set, the message without its remedies (which name API arguments), so
+    that a command can append remedies in its own options."""
+
+    core: str | None = None
 
 
 class ParameterError(PendulaError):

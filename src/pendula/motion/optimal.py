@@ -145,12 +145,17 @@ def minimum_time_move(
         best = feasible_move(hi, d, vm, am, poles, ns)
     if best is None:
         periods = PointToPoint(d, vm, am).duration * float(wn.max()) / (2 * np.pi)
-        raise ParameterError(
+        err = ParameterError(
             "steps",
             f"enough acceleration steps to shape the move (it lasts {periods:.3g} periods of "
             "the fastest mode cancelled; give a few steps per period, or a shorter move)",
             ns,
         )
+        err.core = (
+            f"the minimum-time move found none within {ns} acceleration steps (the move lasts "
+            f"{periods:.3g} periods of the fastest mode cancelled)"
+        )
+        raise err
     while hi - lo > tol * hi:
         mid = (lo + hi) / 2
         a = feasible_move(mid, d, vm, am, poles, ns)

@@ -74,11 +74,15 @@ def _omega(omega: Any, name: str = "omega") -> float:
 def check_impulses(count: float, name: str) -> None:
     """Refuse a convolution of more than :data:`MAX_IMPULSES` impulses, naming ``name``."""
     if count > MAX_IMPULSES:
-        raise TooLargeError(
+        core = (
             f"{name}: the convolved shaper would have up to {count:.3g} impulses, above "
-            f"{MAX_IMPULSES} (each convolved mode multiplies them); cancel fewer modes, or "
-            "use simultaneous=True (one shaper for all modes)"
+            f"{MAX_IMPULSES} (each convolved mode multiplies them)"
         )
+        err = TooLargeError(
+            f"{core}; cancel fewer modes, or use simultaneous=True (one shaper for all modes)"
+        )
+        err.core = core
+        raise err
 
 
 def _k(zeta: float) -> float:

@@ -114,13 +114,17 @@ def newmark_substeps(
     work = float(sub) * (nt - 1) * chain.n
     if work > MAX_WORK:
         need = sub * (nt - 1)
-        raise TooLargeError(
+        core = (
             f"simulate: a phase error below {phase_error:g} rad at {w_mode:.4g} rad/s over "
             f"{span:.4g} s needs Newmark steps of {dt / sub:.3g} s, {need:.3g} steps for "
-            f"{chain.n} links ({work:.3g} link-steps, above {MAX_WORK:.0e}); allow a larger "
-            "phase_error, give substeps explicitly, shorten the run, excite a narrower band, "
-            'or use method="dop853"'
+            f"{chain.n} links ({work:.3g} link-steps, above {MAX_WORK:.0e})"
         )
+        err = TooLargeError(
+            f"{core}; allow a larger phase_error, give substeps explicitly, shorten the run, "
+            'excite a narrower band, or use method="dop853"'
+        )
+        err.core = core
+        raise err
     h = dt / sub
     info = {
         "substeps": sub,
