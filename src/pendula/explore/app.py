@@ -27,10 +27,10 @@ from ..core.errors import PendulaError
 from ..model.chain import Chain
 from ..model.io import load_chain
 from ..plotting.exaggeration import scale_label
-from .compute import Views, compute_views
+from .compute import Views, cached_views
 from .controls import Page
 from .motion import Animation, burst_animation, deflection
-from .state import Settings
+from .state import MAX_LINKS, MAX_UPLOAD_BYTES, Settings
 from .tables import gap_edges_html, summary_html
 
 __all__ = ["Explorer", "LIVE_LINKS"]
@@ -82,7 +82,9 @@ class Explorer(Page):
         self.pick_input.param.watch(self._picked, "value")
         self.burst.on_click(self._simulate)
         self.player.param.watch(self._frame, "value")
-        self._changed()
+        self.cached = False
+        # computed when the page is shown (at once outside a server), not when it is served
+        pn.state.onload(self._changed)
 
     def _show_error(self, exc: BaseException | str | None) -> None:
         if exc is None:
@@ -124,7 +126,7 @@ class Explorer(Page):
         loop = asyncio.get_running_loop()
         while True:
             try:
-                views: Views | BaseException = await loop.run_in_executor(None, compute_views, s)
+                views: Views | BaseException = await loop.run_in_executor(None, self._views, s)
             except (PendulaError, TypeError, ValueError) as exc:
                 views = exc
             if self._pending is None:
@@ -138,9 +140,13 @@ class Explorer(Page):
             else:
                 self._apply(views)
 
+    def _views(self, s: Settings) -> Views:
+        views, self.cached = cached_views(s)
+        return views
+
     def _redraw(self, s: Settings) -> None:
         try:
-            views = compute_views(s)
+            views = self._views(s)
         except (PendulaError, TypeError, ValueError) as exc:
             self._show_error(exc)
             return
@@ -162,10 +168,11 @@ class Explorer(Page):
         self.edges.object = gap_edges_html(views)
         self.table.object = summary_html(views)
         self.redraws += 1
-        ms = 1e3 * (views.seconds + time.perf_counter() - t0)
+        ms = 1e3 * ((0.0 if self.cached else views.seconds) + time.perf_counter() - t0)
+        how = "drawn from the server's cache" if self.cached else "computed"
         self.status.object = (
             f'<span class="pe-status-text"><span class="pe-redraws" data-count="{self.redraws}">'
-            f"redraw {self.redraws}</span>: {views.chain.n} links, computed in {ms:.0f} ms on "
+            f"redraw {self.redraws}</span>: {views.chain.n} links, {how} in {ms:.0f} ms on "
             "the server</span>"
         )
 
@@ -216,6 +223,12 @@ class Explorer(Page):
         if not event.new:
             return
         name = Path(self.file.filename or "chain.toml").name
+        if len(event.new) > MAX_UPLOAD_BYTES:
+            self._show_error(
+                f"{name}: too large for the explorer ({len(event.new)} bytes, over "
+                f"{MAX_UPLOAD_BYTES}; it shows chains of up to {MAX_LINKS} links)"
+            )
+            return
         suffix = ".json" if name.lower().endswith(".json") else ".toml"
         with tempfile.TemporaryDirectory(prefix="pendula-explore-") as tmp:
             path = Path(tmp) / f"uploaded{suffix}"

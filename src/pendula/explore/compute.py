@@ -12,7 +12,9 @@ done only up to the sizes in :data:`LIMITS` and otherwise replaced by a note.
 
 from __future__ import annotations
 
+import threading
 import time
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -29,7 +31,7 @@ from ..model.chain import Chain
 from ..model.damping import Damping
 from .state import Settings
 
-__all__ = ["Views", "compute_views", "LIMITS", "gap_edges_text", "FRF_POINTS"]
+__all__ = ["Views", "compute_views", "cached_views", "LIMITS", "gap_edges_text", "FRF_POINTS"]
 
 #: Number of frequencies of the payload's response.
 FRF_POINTS = 801
@@ -225,3 +227,28 @@ def gap_edges_text(views: Views, digits: int = 4) -> str:
     if not views.gaps:
         return "none"
     return "; ".join(f"{lo:.{digits}f} - {hi:.{digits}f}" for lo, hi in views.gaps)
+
+
+#: Views kept for reuse, by settings: every new page starts from the default settings, so
+#: its first view is computed once per server, not once per session.
+CACHE_SIZE = 8
+_cache: OrderedDict[Settings, Views] = OrderedDict()
+_cache_lock = threading.Lock()
+
+
+def cached_views(settings: Settings) -> tuple[Views, bool]:
+    """:func:`compute_views` through a small cache shared by the sessions of one server:
+    ``(views, True)`` when ``settings`` were computed before. Views are never changed
+    after they are computed, so sessions may share them. A chain from a file is keyed by
+    the chain object itself (its session's)."""
+    with _cache_lock:
+        hit = _cache.get(settings)
+        if hit is not None:
+            _cache.move_to_end(settings)
+            return hit, True
+    views = compute_views(settings)
+    with _cache_lock:
+        _cache[settings] = views
+        while len(_cache) > CACHE_SIZE:
+            _cache.popitem(last=False)
+    return views, False

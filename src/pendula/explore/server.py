@@ -27,12 +27,13 @@ def free_port(address: str = "127.0.0.1") -> int:
 
 
 def warm_up() -> None:
-    """Compile the compiled kernels once (numba), so that the first page is quick."""
-    from .compute import compute_views
+    """Compile the compiled kernels once (numba) and cache the default page's views, so
+    that every new page is quick."""
+    from .compute import cached_views
     from .motion import deflection
     from .state import Settings
 
-    v = compute_views(Settings())
+    v, _ = cached_views(Settings())  # and the default page's views, for every session
     deflection(v.chain, 2.0)
 
 

@@ -18,12 +18,27 @@ from ..core.errors import ParameterError
 from ..model.chain import Chain
 from ..model.damping import Damping
 
-__all__ = ["require_point_chain", "Settings", "parse_list", "SOURCES", "UNITS"]
+__all__ = [
+    "require_point_chain",
+    "Settings",
+    "parse_list",
+    "SOURCES",
+    "UNITS",
+    "MAX_LINKS",
+    "MAX_UPLOAD_BYTES",
+]
 
 #: Where the chain comes from: the paper's ratios, a repeating cell, or a chain file.
 SOURCES = ("ratios", "pattern", "file")
 #: Frequency units of the page's views and band of interest.
 UNITS = ("Omega", "hz")
+#: Longest chain the explorer shows. Its views cost about 25 us per link (measured: 0.28 s
+#: at 1e4 links, 2.6 s at 1e5, 7.5 s at 3e5, in a worker thread), so 2e5 links keep a
+#: redraw within seconds; the library and the commands take longer chains.
+MAX_LINKS = 200_000
+#: Largest chain file the page accepts: an explicit chain of MAX_LINKS links with
+#: 17 significant digits per mass and length is about 8 MB of TOML.
+MAX_UPLOAD_BYTES = 10_000_000
 
 
 def parse_list(name: str, text: str | None) -> list[float]:
@@ -147,10 +162,12 @@ class Settings:
             if self.file_chain is None:
                 raise ParameterError("chain file", "loaded first (choose a .toml or .json file)")
             require_point_chain(self.file_chain)
+            check_size(self.file_chain.n, "chain file")
             return self.file_chain
         n = self.n
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
             raise ParameterError("n", "a whole number of links >= 1", n)
+        check_size(int(n), "n")
         if self.source == "ratios":
             return Chain.from_ratios(
                 int(n),
@@ -189,6 +206,16 @@ class Settings:
     def threshold(self) -> float:
         """The isolation threshold in dB, checked (< 0)."""
         return _number("isolation threshold", self.threshold_db, "a level < 0 dB", lambda v: v < 0)
+
+
+def check_size(n: int, name: str) -> None:
+    """Refuse a chain longer than :data:`MAX_LINKS` links (the page's message)."""
+    if n > MAX_LINKS:
+        raise ParameterError(
+            name, f"a chain of at most {MAX_LINKS} links in the explorer (its views take "
+            "about 25 us per link; pendula modes, frf and bands take longer chains)",
+            detail=f"got {n} links",
+        )  # fmt: skip
 
 
 def require_point_chain(chain: Chain) -> None:

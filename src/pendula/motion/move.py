@@ -155,10 +155,16 @@ def compare_moves(
     """Simulate each of ``moves`` (finite moves; the first is the reference, usually the
     unshaped one) on a common grid until ``settle`` s (default two lowest periods) after
     the longest ends; residual sway from the exact modal sum (undamped: with ``damping``
-    it is an upper bound) and from the simulations (which use ``damping``). The linear
-    simulation samples the cart's acceleration on the grid, so a move with jumps in its
-    acceleration between grid points (the optimal moves) is simulated to about 1e-4 of
-    the unshaped residual; the modal sum is exact."""
+    it is an upper bound) and from the simulations (which use ``damping``). The modal sum
+    is exact; its peak is sought on 4000 points over the window. The linear simulation is
+    :func:`pendula.simulate`'s Newmark scheme, which takes the cart's acceleration as its
+    mean over each inner step (a jump between steps, as in the shaped and minimum-time
+    moves, is then an exact impulse), so its sway is within ``phase_error`` (1e-3) of its
+    peak during the move (simulate's bound; measured against the modal sum on the same
+    samples: 1e-8 to 3e-6 of the unshaped residual, undamped). Its residual is the
+    largest ``|u|`` on the output grid ``t`` after the move: below the modal sum's by up to
+    the sampling loss ``1 - cos(omega dt / 2)`` of a mode's amplitude (``dt`` the grid's
+    spacing)."""
     if not moves:
         raise ParameterError("moves", "at least one named move")
     names = tuple(moves)

@@ -58,6 +58,9 @@ PERIODS = (1e-9, 1e9)
 #: Most impulses of a shaper built by convolution (each convolved mode multiplies the count):
 #: 2**16 impulses keep a shaped move's evaluation (impulses x samples) within seconds.
 MAX_IMPULSES = 2**16
+#: Most derivative conditions of a ZV-D^k shaper: its binomial amplitudes C(k+1, i) / 2^(k+1)
+#: overflow a float past k ~ 1000, and k = 20 is already insensitive over about +-90 %.
+MAX_DERIVATIVES = 20
 
 
 def _omega(omega: Any, name: str = "omega") -> float:
@@ -160,6 +163,8 @@ class Shaper(Result):
         ``C(d+1, i) K^i`` at ``i pi / omega_d`` (``derivatives = d``; 1 is ZVD, 2 ZVDD)."""
         w, z = _omega(omega), damping_ratio(zeta)
         d = v.positive_int("derivatives", derivatives)
+        if d > MAX_DERIVATIVES:
+            raise ParameterError("derivatives", f"an integer from 1 to {MAX_DERIVATIVES}", d)
         k = _k(z)
         from math import comb
 
@@ -255,6 +260,8 @@ class Shaper(Result):
             raise ParameterError("zetas", f"a ratio or {w.size} ratios in [0, 1)", zetas) from None
         z = np.array([damping_ratio(x) for x in zz])
         d = v.positive_int("derivatives", derivatives, minimum=0)
+        if d > MAX_DERIVATIVES:
+            raise ParameterError("derivatives", f"an integer from 0 to {MAX_DERIVATIVES}", d)
         g = v.positive_int("grid", grid, minimum=8)
         kind = "zv" if d == 0 else "zv" + "d" * d
         rows = 1 + 2 * w.size * (d + 1)  # the linear program's equality constraints
