@@ -23,14 +23,14 @@ import numpy as np
 import panel as pn
 from bokeh.events import Tap
 
-from ..core.errors import PendulaError
+from ..core.errors import ChainFileError, PendulaError
 from ..model.chain import Chain
-from ..model.io import load_chain
+from ..model.io import chain_from_dict, read_table
 from ..plotting.exaggeration import scale_label
 from .compute import Views, cached_views
 from .controls import Page
 from .motion import Animation, burst_animation, deflection
-from .state import MAX_LINKS, MAX_UPLOAD_BYTES, Settings
+from .state import MAX_LINKS, MAX_UPLOAD_BYTES, Settings, check_size, declared_links
 from .tables import gap_edges_html, summary_html
 
 __all__ = ["Explorer", "LIVE_LINKS"]
@@ -234,7 +234,11 @@ class Explorer(Page):
             path = Path(tmp) / f"uploaded{suffix}"
             path.write_bytes(event.new)
             try:
-                self.file_chain = load_chain(path)
+                data = read_table(path, "chain file", ChainFileError)
+                n = declared_links(data)
+                if n is not None:
+                    check_size(n, "chain file")  # before the chain's arrays are built
+                self.file_chain = chain_from_dict(data, source=str(path))
             except PendulaError as exc:
                 self._show_error(str(exc).replace(str(path), name))
                 return

@@ -149,7 +149,6 @@ class Page:
         )
         self._caption("press Simulate for a tone burst at the picked frequency")
         self.fig = Figures()
-        self.fig = Figures()
         self.file_chain = chain
         self.views: Views | None = None
         self.shape: Deflection | None = None

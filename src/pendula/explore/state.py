@@ -26,6 +26,8 @@ __all__ = [
     "UNITS",
     "MAX_LINKS",
     "MAX_UPLOAD_BYTES",
+    "check_size",
+    "declared_links",
 ]
 
 #: Where the chain comes from: the paper's ratios, a repeating cell, or a chain file.
@@ -206,6 +208,19 @@ class Settings:
     def threshold(self) -> float:
         """The isolation threshold in dB, checked (< 0)."""
         return _number("isolation threshold", self.threshold_db, "a level < 0 dB", lambda v: v < 0)
+
+
+def declared_links(data: Any) -> int | None:
+    """The number of links a parsed chain file declares (``[pattern] n``, ``[ratios] n``
+    or the length of ``masses``), read before any chain is built; None if it says none."""
+    if not isinstance(data, dict):
+        return None
+    for table in ("pattern", "ratios"):
+        t = data.get(table)
+        if isinstance(t, dict) and isinstance(t.get("n"), int) and not isinstance(t["n"], bool):
+            return int(t["n"])
+    masses = data.get("masses")
+    return len(masses) if isinstance(masses, list) else None
 
 
 def check_size(n: int, name: str) -> None:
