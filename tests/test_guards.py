@@ -31,31 +31,47 @@ def _tol(**kw: Any) -> Callable[[], object]:
 
 GUARDS: list[Any] = [
     # runaway work and memory: refused before it starts
-    pytest.param(lambda: p.Robustness(0.01, 0.01, passes=10**9), ParameterError, "passes", id="passes"),
     pytest.param(
-        lambda: Shaper.for_chain(Chain.uniform(24), "zv", modes=range(24)), TooLargeError,
-        "modes: the convolved shaper would have up to 1.68e+07 impulses", id="for_chain-24",
+        lambda: p.Robustness(0.01, 0.01, passes=10**9), ParameterError, "passes", id="passes"
+    ),
+    pytest.param(
+        lambda: Shaper.for_chain(Chain.uniform(24), "zv", modes=range(24)),
+        TooLargeError,
+        "modes: the convolved shaper would have up to 1.68e+07 impulses",
+        id="for_chain-24",
     ),  # fmt: skip
     pytest.param(
-        lambda: Shaper.zvd(1.0, derivatives=20).convolve(Shaper.zvd(1.37, derivatives=20))
-        .convolve(Shaper.zvd(1.91, derivatives=20)).convolve(Shaper.zvd(2.73, derivatives=20)),
-        TooLargeError, "convolve", id="convolve",
+        lambda: (
+            Shaper.zvd(1.0, derivatives=20)
+            .convolve(Shaper.zvd(1.37, derivatives=20))
+            .convolve(Shaper.zvd(1.91, derivatives=20))
+            .convolve(Shaper.zvd(2.73, derivatives=20))
+        ),
+        TooLargeError,
+        "convolve",
+        id="convolve",
     ),  # fmt: skip
     pytest.param(
-        lambda: Shaper.simultaneous(np.arange(1.0, 101.0), grid=100), ParameterError, "grid",
+        lambda: Shaper.simultaneous(np.arange(1.0, 101.0), grid=100),
+        ParameterError,
+        "grid",
         id="simultaneous-grid",
     ),  # fmt: skip
     pytest.param(
-        lambda: Shaper.simultaneous(np.arange(1.0, 2001.0), grid=5000), TooLargeError,
-        "omegas, grid", id="simultaneous-lp",
+        lambda: Shaper.simultaneous(np.arange(1.0, 2001.0), grid=5000),
+        TooLargeError,
+        "omegas, grid",
+        id="simultaneous-lp",
     ),  # fmt: skip
     pytest.param(lambda: plan_moves(C6, 1.0, 0.5, 0.5, steps=10**7), ParameterError, "steps"),
     pytest.param(
         lambda: p.simulate_spherical(C6, T11, dalpha0=1e6), ParameterError, "dalpha0", id="sph-a"
     ),
     pytest.param(
-        lambda: p.simulate_spherical(C6, np.linspace(0, 10, 11), dbeta0=1e4), ParameterError,
-        "dbeta0", id="sph-b",
+        lambda: p.simulate_spherical(C6, np.linspace(0, 10, 11), dbeta0=1e4),
+        ParameterError,
+        "dbeta0",
+        id="sph-b",
     ),  # fmt: skip
     # tracebacks where one line is due
     pytest.param(_tol(seed=-1), ParameterError, "seed", id="tol-seed-neg"),
@@ -72,7 +88,9 @@ GUARDS: list[Any] = [
     pytest.param(lambda: Damping(drag="x"), ParameterError, "drag", id="drag-text"),
     pytest.param(lambda: C6.modes().plot(unit="kHz"), ParameterError, "unit", id="plot-unit"),
     pytest.param(
-        lambda: Chain([1e308, 1e308], 1).modes(), ParameterError, "masses, lengths, payload, g",
+        lambda: Chain([1e308, 1e308], 1).modes(),
+        ParameterError,
+        "masses, lengths, payload, g",
         id="chain-1e308",
     ),  # fmt: skip
     pytest.param(lambda: Shaper.for_chain(C6, modes="a"), ParameterError, "modes", id="modes-a"),
@@ -80,17 +98,24 @@ GUARDS: list[Any] = [
     pytest.param(lambda: Shaper.for_chain(C6, modes=[9]), ParameterError, "modes", id="modes-9"),
     pytest.param(lambda: p.RigidBodies.of(-1), ParameterError, "n", id="bodies-neg"),
     pytest.param(
-        lambda: p.tolerance_analysis("crane", 0.01, 0.01, band=(1, 2)), ParameterError, "chain",
+        lambda: p.tolerance_analysis("crane", 0.01, 0.01, band=(1, 2)),
+        ParameterError,
+        "chain",
         id="tolerance-text",
     ),  # fmt: skip
     pytest.param(
         lambda: Chain([1.0, 1.0], 1.0, payload=1.0, bob_inertias=1e300).frequency_response(
-            np.linspace(0.1, 5, 20)),
-        ParameterError, "bob_inertias", id="frf-bob-1e300",
+            np.linspace(0.1, 5, 20)
+        ),
+        ParameterError,
+        "bob_inertias",
+        id="frf-bob-1e300",
     ),  # fmt: skip
     pytest.param(
         lambda: Chain([1.0, 1.0], 1.0, payload=1.0, bob_inertias=1e300).band_gaps(),
-        ParameterError, "bob_inertias", id="gaps-bob-1e300",
+        ParameterError,
+        "bob_inertias",
+        id="gaps-bob-1e300",
     ),  # fmt: skip
     # accepted silently before
     pytest.param(lambda: p.RigidBodies.of(0), ParameterError, "n", id="bodies-0"),
@@ -100,7 +125,9 @@ GUARDS: list[Any] = [
     pytest.param(lambda: Shaper.zvd(1.0, derivatives=3000), ParameterError, "derivatives"),
     pytest.param(
         lambda: C6.frequency_response(np.linspace(0.1, 5, 50)).isolation_bands(np.nan),
-        ParameterError, "threshold_db", id="isolation-nan",
+        ParameterError,
+        "threshold_db",
+        id="isolation-nan",
     ),  # fmt: skip
 ]
 
@@ -217,7 +244,12 @@ def _payload_exact_all(chain: Chain, mv: Any, t: np.ndarray) -> np.ndarray:
         e0, e1 = edges[j], edges[j + 1]
         lo = np.clip(t - e0, 0.0, None)
         hi = np.clip(t - e1, 0.0, None)
-        q += gam[:, None] * aj * (np.cos(np.outer(w, hi)) - np.cos(np.outer(w, lo))) / w[:, None] ** 2
+        q += (
+            gam[:, None]
+            * aj
+            * (np.cos(np.outer(w, hi)) - np.cos(np.outer(w, lo)))
+            / w[:, None] ** 2
+        )
     return np.asarray(md.offsets[:, -1] @ q)
 
 
@@ -285,3 +317,46 @@ def test_an_empty_folder_is_a_good_output_folder(tmp_path: Path) -> None:
 
     (tmp_path / "empty").mkdir()
     assert output_folder(tmp_path / "empty", "--out", False, ["design.toml"]) == tmp_path / "empty"
+
+
+def test_errors_inside_a_temporary_name_the_users_path(tmp_path: Path) -> None:
+    import subprocess
+
+    from pendula.core.atomic import write_with
+
+    target = tmp_path / "movie.mp4"
+
+    def ffmpeg_failed(tmp: Path) -> None:  # a command line naming the temporary file
+        raise subprocess.CalledProcessError(1, ["ffmpeg", "-f", "mp4", str(tmp)])
+
+    with pytest.raises(subprocess.CalledProcessError) as info:
+        write_with(target, ffmpeg_failed)
+    assert str(target) in str(info.value) and ".part" not in str(info.value)
+
+    def inside(tmp: Path) -> None:  # a path inside a temporary folder
+        raise OSError(28, "No space left on device", str(tmp / "gap" / "0.0"))
+
+    with pytest.raises(OSError) as info2:
+        write_with(target, inside)
+    assert info2.value.filename == str(target / "gap" / "0.0")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_store_that_cannot_be_created_names_the_users_path(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from pendula.sweep import store
+    from pendula.sweep.spec import SweepSpec
+
+    spec = SweepSpec(base={"ratios": {"n": 4, "mu": 0.25, "rho": 10.0}},
+                     vary={"mu": [0.1, 0.2]}, metrics={"names": ["gap_upper"]})  # fmt: skip
+
+    def refuse(root: Path, *a: Any, **k: Any) -> str:
+        raise ValueError(f"cannot read {root / 'gap_upper'}")
+
+    monkeypatch.setattr(store, "_separator", refuse)
+    target = tmp_path / "s.zarr"
+    with pytest.raises(ValueError) as info:
+        store.create_store(target, spec, 1)
+    assert str(target / "gap_upper") in str(info.value) and ".part" not in str(info.value)
+    assert list(tmp_path.iterdir()) == []

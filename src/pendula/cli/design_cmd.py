@@ -69,9 +69,9 @@ def design(
     infeasible spec (no chain within the bounds has a gap over the band) is an error naming
     the nearest achievable band.
     """
+    from ..core import validate as v
     from ..core.atomic import save_figure
     from ..core.results import save_dataset
-    from ..core import validate as v
     from ..core.units import MEMORY_LIMIT_BYTES
     from ..design.analysis.tolerance import MAX_WORK as TOLERANCE_WORK
     from ..design.analysis.tolerance import check_tolerance, tolerance_analysis

@@ -25,6 +25,7 @@ __all__ = [
     "figure_formats",
     "figure_format",
     "stale_parts",
+    "renamed_error",
 ]
 
 #: A temporary file older than this (seconds) is stale even if its process id is in use.
@@ -98,25 +99,46 @@ def _new_part(target: Path) -> Path:
     raise FileExistsError(f"could not create a temporary file beside {target}")  # pragma: no cover
 
 
-def _renamed(exc: BaseException, tmp: Path, target: Path) -> BaseException:
-    """``exc`` with every mention of ``tmp`` replaced by ``target`` (same type), if possible."""
+def renamed_error(exc: BaseException, tmp: Path, target: Path) -> BaseException:
+    """``exc`` with every mention of the temporary ``tmp`` (a file or a folder, and the paths
+    inside it) replaced by the user's ``target`` (same type), if possible: in an OSError's
+    file names, and in the text of the arguments of any other error (nested in lists and
+    tuples too, as a command line in :class:`subprocess.CalledProcessError`)."""
+    full, name = str(tmp), tmp.name
+
+    def swap(text: str) -> str:
+        return text.replace(full, str(target)).replace(name, target.name)
+
+    def mapped(a: object) -> object:
+        if isinstance(a, str):
+            return swap(a)
+        if isinstance(a, os.PathLike):
+            return Path(swap(str(os.fspath(a))))
+        if isinstance(a, list | tuple):
+            return type(a)(mapped(x) for x in a)
+        return a
+
     if isinstance(exc, OSError):
-        fname = exc.filename
-        if fname is not None and Path(os.fsdecode(fname)).name == tmp.name:
-            new = type(exc)(exc.errno, exc.strerror, str(target))
-            return new
-        return exc
-    text = str(tmp)
-    if any(isinstance(a, str) and (text in a or tmp.name in a) for a in exc.args):
-        args = tuple(
-            a.replace(text, str(target)).replace(tmp.name, target.name) if isinstance(a, str) else a
-            for a in exc.args
-        )
-        try:
-            return type(exc)(*args)
-        except Exception:  # noqa: BLE001 - an exception type with another signature
+        names = [None if f is None else os.fsdecode(f) for f in (exc.filename, exc.filename2)]
+        if not any(f is not None and (full in f or name in f) for f in names):
             return exc
-    return exc
+        f1, f2 = (None if f is None else swap(f) for f in names)
+        try:
+            if f2 is None:
+                return type(exc)(exc.errno, exc.strerror, f1)
+            return type(exc)(exc.errno, exc.strerror, f1, None, f2)
+        except Exception:  # noqa: BLE001 - an OSError subclass with another signature
+            return OSError(exc.errno, exc.strerror, f1)
+    args = tuple(mapped(a) for a in exc.args)
+    if args == exc.args:
+        return exc
+    try:
+        return type(exc)(*args)
+    except Exception:  # noqa: BLE001 - an exception type with another signature
+        return exc
+
+
+_renamed = renamed_error
 
 
 @contextlib.contextmanager

@@ -168,7 +168,9 @@ def seed(name: str, value: Any) -> int:
     return int(value)
 
 
-def pair(name: str, value: Any, allowed: str = "a pair (low, high) of numbers") -> tuple[float, float]:
+def pair(
+    name: str, value: Any, allowed: str = "a pair (low, high) of numbers"
+) -> tuple[float, float]:
     """Return ``value`` as a pair of floats (text, one number, three numbers are refused;
     the range is the caller's to check).
 

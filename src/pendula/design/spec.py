@@ -321,7 +321,9 @@ class DesignSpec:
         with np.errstate(all="ignore"):
             w_lo, w_hi = self.band_rad_s
         if not (w_hi * w_hi <= SCALE_LIMIT and w_lo * w_lo >= 1 / SCALE_LIMIT):
-            lo_u, hi_u = from_rad_s(np.sqrt([1 / SCALE_LIMIT, SCALE_LIMIT]), self.unit, self.omega_ref)
+            lo_u, hi_u = from_rad_s(
+                np.sqrt([1 / SCALE_LIMIT, SCALE_LIMIT]), self.unit, self.omega_ref
+            )
             raise ParameterError(
                 "band", f"within {lo_u:.3g}..{hi_u:.3g} {unit_name(self.unit)} (squared "
                 "frequencies within 1e-150..1e150 rad^2/s^2: the solvers square them)", band,

@@ -56,7 +56,9 @@ MAX_LINKS = 20_000_000
 SCALE_LIMIT = 1e150
 
 
-def _check_scale(m: NDArray[np.float64], ell: NDArray[np.float64], payload: float, g: float) -> None:
+def _check_scale(
+    m: NDArray[np.float64], ell: NDArray[np.float64], payload: float, g: float
+) -> None:
     """Refuse masses, lengths, payload and g whose squared frequencies overflow."""
     with np.errstate(all="ignore"):
         pm = m.copy()

@@ -70,7 +70,9 @@ def _not_indices(value: Any) -> bool:
     if a.dtype.kind in "iu":
         return a.ndim > 1
     if a.dtype.kind == "O" and a.ndim <= 1:
-        return not all(isinstance(x, int | np.integer) and not isinstance(x, bool) for x in a.ravel())
+        return not all(
+            isinstance(x, int | np.integer) and not isinstance(x, bool) for x in a.ravel()
+        )
     return True
 
 
@@ -115,7 +117,9 @@ def shaper_for_chain(
         return cls.simultaneous(wn, zeta, derivatives=len(kind) - 2)
     from .shapers import check_impulses
 
-    singles = [cls.single(kind, float(w), float(z), tolerance) for w, z in zip(wn, zeta, strict=True)]
+    singles = [
+        cls.single(kind, float(w), float(z), tolerance) for w, z in zip(wn, zeta, strict=True)
+    ]
     # coincident impulses merge, so the product of the sizes bounds the convolution's
     check_impulses(float(np.prod([float(s.times.size) for s in singles])), "modes")
     out = None

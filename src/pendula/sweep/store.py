@@ -48,6 +48,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..core.atomic import renamed_error
 from ..core.errors import PendulaError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -256,14 +257,12 @@ def create_store(path: str | Path, spec: SweepSpec, chunk_size: int,
                     f"{target} was created by another driver meanwhile; run again to use it"
                 ) from None
             raise
-    except OSError as exc:  # named by the user's path, not the temporary one
+    except BaseException as exc:  # named by the user's path, not the temporary one
         shutil.rmtree(tmp, ignore_errors=True)
-        if exc.filename is not None and str(tmp) in os.fsdecode(exc.filename):
-            raise OSError(exc.errno, exc.strerror, str(target)) from None
-        raise
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+        new = renamed_error(exc, tmp, target)
+        if new is exc:
+            raise
+        raise new.with_traceback(exc.__traceback__) from None
     with contextlib.suppress(OSError):
         _fsync(target.parent)
     if lock is not None:
