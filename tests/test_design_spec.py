@@ -106,8 +106,8 @@ def test_margin_widens_the_band(tmp_path: Path) -> None:
         ({"objective": "best"}, "objective"),
         ({"objective": "margin"}, "required_db"),
         ({"required_db": float("nan")}, "required_db"),
-        ({"robust": {"mass_tol": 0.0, "length_tol": 0.0}}, "mass_tol, length_tol"),
-        ({"robust": {"mass_tol": 0.02, "length_tol": 0.01, "percentile": 20}}, "percentile"),
+        ({"robust": {"mass_tol": 0.0, "length_tol": 0.0}}, "robust.mass_tol, robust.length_tol"),
+        ({"robust": {"mass_tol": 0.02, "length_tol": 0.01, "percentile": 20}}, "robust.percentile"),
         ({"robust": "yes"}, "robust"),
         (
             {

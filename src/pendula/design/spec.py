@@ -357,7 +357,8 @@ class DesignSpec:
                 try:
                     s(self, "robust", Robustness(**self.robust))
                 except ParameterError as exc:
-                    raise exc.renamed(f"robust.{exc.name}") from None
+                    keys = ", ".join(f"robust.{k.strip()}" for k in exc.name.split(","))
+                    raise exc.renamed(keys) from None
             elif not isinstance(self.robust, Robustness):
                 raise ParameterError("robust", "a Robustness or a table of its fields", self.robust)
         if self.resolution is not None:
