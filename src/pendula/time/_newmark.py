@@ -19,7 +19,9 @@ highest frequency that matters:
 
 ``h = min(sqrt(12 phase_error / (w_m^3 T)), sqrt(12 phase_error) / min(w_e, w_top))``, and
 the output spacing is split into ``ceil(dt / h)`` substeps. A run that would take more than
-:data:`MAX_WORK` link-steps is refused with the numbers and the remedies.
+:data:`MAX_WORK` link-steps is refused with the numbers and the remedies. The cart's
+acceleration at each inner node is its mean over the step around it
+(:func:`step_mean_acceleration`), so that jumps between nodes keep the scheme second order.
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ __all__ = [
     "newmark_substeps",
     "newmark",
     "string_damping",
+    "step_mean_acceleration",
 ]
 
 Array = NDArray[np.float64]

@@ -176,6 +176,9 @@ def simulate(
         frequencies and the predicted phase error; a run needing more than
         :data:`pendula.time._newmark.MAX_WORK` link-steps is refused (TooLargeError). The
         scheme is solved for the accelerations, so it stays second order down to ~1e-10.
+        The cart's acceleration enters each inner step as its mean over the step (from the
+        cart's velocity), so a jump of the acceleration between steps (a trapezoidal,
+        shaped or minimum-time move) is an exact impulse and the scheme stays second order.
     progress : callable, optional
         Called as ``progress(done, total)`` (linear Newmark runs).
 
