@@ -72,7 +72,7 @@ def test_a_new_page_reuses_the_servers_views() -> None:
     # the cached views are those computed afresh (independently) for the same settings
     fresh = compute.compute_views(Settings())
     assert fresh.gaps == second.views.gaps
-    assert "from the server's cache" in second.status.object
+    assert "(views from the server's cache)" in second.status.object
 
 
 def test_the_cache_is_bounded() -> None:

@@ -169,11 +169,11 @@ class Explorer(Page):
         self.table.object = summary_html(views)
         self.redraws += 1
         ms = 1e3 * ((0.0 if self.cached else views.seconds) + time.perf_counter() - t0)
-        how = "drawn from the server's cache" if self.cached else "computed"
+        how = " (views from the server's cache)" if self.cached else ""
         self.status.object = (
             f'<span class="pe-status-text"><span class="pe-redraws" data-count="{self.redraws}">'
-            f"redraw {self.redraws}</span>: {views.chain.n} links, {how} in {ms:.0f} ms on "
-            "the server</span>"
+            f"redraw {self.redraws}</span>: {views.chain.n} links, computed in {ms:.0f} ms on "
+            f"the server{how}</span>"
         )
 
     # ------------------------------------------------------------------ picking
