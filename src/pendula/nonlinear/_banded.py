@@ -1,0 +1,91 @@
+"""Block-banded linear algebra of the harmonic balance (internal).
+
+The Jacobian couples link ``i`` to links ``i - w .. i + w`` (``w = 1``, or 2 with joint
+dampers), each coupling a dense block of ``B = 3 (2H + 1)`` unknowns. It is stored in
+LAPACK's band format and factorised with partial pivoting (``dgbtrf``): half-bandwidth
+``(w + 1) B - 1``, so a factorisation costs ``O(n B ((w + 1) B)^2) = O(n H^3)`` and a solve
+``O(n H^2)`` — linear in the number of links, never a dense matrix of size ``n B``.
+Extra unknowns (frequency, amplitude, an unfolding parameter) and their equations border
+the banded matrix and are eliminated through a few extra right-hand sides.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import lapack
+
+__all__ = ["BandedLU", "assemble", "bordered_solve", "band_matvec"]
+
+Array = NDArray[np.float64]
+
+
+def assemble(blocks: Array, width: int) -> tuple[Array, int]:
+    """LAPACK band storage (with the ``kl`` extra rows ``dgbtrf`` needs) of the block-banded
+    matrix whose block ``(i, i + o)`` is ``blocks[i, o + width]`` (n, 2 width + 1, B, B);
+    returns ``(ab, kl)`` with ``kl = ku``."""
+    n, nb, B, _ = blocks.shape
+    kl = (width + 1) * B - 1
+    P = n * B
+    ab = np.zeros((3 * kl + 1, P))
+    a = np.arange(B)[:, None]
+    b = np.arange(B)[None, :]
+    for oi in range(nb):
+        o = oi - width
+        lo, hi = max(0, -o), min(n, n - o)
+        if lo >= hi:
+            continue
+        i = np.arange(lo, hi)[:, None, None]
+        rows = i * B + a
+        cols = (i + o) * B + b
+        ab[2 * kl + rows - cols, cols] = blocks[lo:hi, oi]
+    return ab, kl
+
+
+def band_matvec(ab: Array, kl: int, x: Array) -> Array:
+    """``A @ x`` from the band storage of :func:`assemble` (before factorisation)."""
+    P = ab.shape[1]
+    y = np.zeros(P)
+    for d in range(-kl, kl + 1):  # diagonal d: A[r, r + d] = ab[2 kl - d, r + d]
+        row = 2 * kl - d
+        if d >= 0:
+            y[: P - d] += ab[row, d:] * x[d:]
+        else:
+            y[-d:] += ab[row, : P + d] * x[: P + d]
+    return y
+
+
+@dataclass
+class BandedLU:
+    """An LU factorisation of a banded matrix (``dgbtrf``), reusable for many solves."""
+
+    lu: Array
+    piv: NDArray[np.int32]
+    kl: int
+    singular: bool
+
+    @classmethod
+    def factor(cls, ab: Array, kl: int) -> BandedLU:
+        lu, piv, info = lapack.dgbtrf(ab, kl, kl, overwrite_ab=False)
+        return cls(lu, piv, kl, info > 0)
+
+    def solve(self, rhs: Array) -> Array:
+        x, info = lapack.dgbtrs(self.lu, self.kl, self.kl, rhs, self.piv)
+        return np.asarray(x)
+
+
+def bordered_solve(
+    lu: BandedLU, C: Array, Bt: Array, D: Array, f: Array, g: Array
+) -> tuple[Array, Array]:
+    """Solve ``[[A, C], [Bt, D]] [x, y] = [f, g]`` by block elimination with ``A``
+    factorised in ``lu`` (``C`` is (P, k), ``Bt`` (k, P), ``D`` (k, k))."""
+    k = D.shape[0]
+    if k == 0:
+        return lu.solve(f), np.zeros(0)
+    sol = lu.solve(np.column_stack((f, C)))
+    x0, Y = sol[:, 0], sol[:, 1:]
+    schur = D - Bt @ Y
+    y = np.linalg.solve(schur, g - Bt @ x0)
+    return x0 - Y @ y, y

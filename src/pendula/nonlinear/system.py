@@ -1,0 +1,213 @@
+"""The harmonic-balance equations of a chain under a harmonic cart motion (internal core).
+
+The cart moves as ``x(t) = A cos(omega t)``. Every unknown of :mod:`._residual` (angle,
+dynamic tension, horizontal position of each mass) is a truncated Fourier series of ``H``
+harmonics; the residuals are evaluated at ``M`` samples per period and projected back on
+the same harmonics (alternating frequency-time). The unknowns are scaled to be of like
+size: ``phi`` in rad, ``tau / (g S_i)``, ``X / l_ref``; so are the equations (the force
+rows by ``1 / (g S_i (1/m_i + 1/m_{i-1}))``, the kinematic rows by ``1 / l_ref``).
+
+The Jacobian is exact to rounding: the pointwise derivatives of the time-domain residuals
+come from complex steps, all links at once, perturbing every ``(2w + 1)``-th link together
+(a colouring: row ``i`` depends on links ``i - w .. i + w`` only, so the perturbed links
+never share a row). Each block is then ``E_plus diag(dr/dq) E G`` with ``G`` the identity,
+``omega D`` or ``(omega D)^2`` for a value, a rate, an acceleration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..model.damping import Damping
+from ._banded import BandedLU, assemble
+from ._fourier import FourierBasis
+from ._residual import ChainParameters, time_residual
+
+__all__ = ["HBSystem"]
+
+Array = NDArray[np.float64]
+
+_H = 1e-30  # complex step: exact first derivatives (no subtraction), any size above 1e-300
+
+
+@dataclass
+class HBSystem:
+    """The scaled harmonic-balance residual and its block-banded Jacobian for one chain."""
+
+    params: ChainParameters
+    basis: FourierBasis
+    l_ref: float
+    row_scale: Array = field(init=False)
+
+    def __post_init__(self) -> None:
+        p = self.params
+        inv_above = np.concatenate(([0.0], 1.0 / p.m[:-1]))
+        self.row_scale = 1.0 / (p.g * p.S * (1.0 / p.m + inv_above))
+
+    @classmethod
+    def from_chain(cls, chain: Any, damping: Damping, harmonics: int, samples: int | None = None
+                   ) -> HBSystem:  # fmt: skip
+        n = chain.n
+        m = chain.point_masses
+        params = ChainParameters(
+            l=np.asarray(chain.lengths, dtype=float),
+            m=m,
+            S=chain.hanging_masses,
+            g=float(chain.g),
+            joints=damping.joint_coefficients(n) if damping.has_joints else np.zeros(n),
+            drag=damping.drag_coefficients(n) if damping.has_drag else np.zeros(n),
+        )
+        return cls(params, FourierBasis.make(harmonics, samples), float(np.mean(chain.lengths)))
+
+    # ------------------------------------------------------------------ sizes
+    @property
+    def n(self) -> int:
+        return self.params.n
+
+    @property
+    def N(self) -> int:  # noqa: N802 - the harmonic-balance symbol
+        return self.basis.size
+
+    @property
+    def size(self) -> int:
+        """Unknowns (and equations): ``3 n (2H + 1)``."""
+        return 3 * self.n * self.N
+
+    @property
+    def width(self) -> int:
+        """Neighbours each link's equations reach: 2 with joint dampers, else 1."""
+        return 2 if self.params.has_joints else 1
+
+    # ------------------------------------------------------------------ conversions
+    def split(self, z: Any) -> tuple[Any, Any, Any]:
+        """Physical coefficients ``(phi, tau, X)``, each (n, N), of the scaled vector ``z``."""
+        Z = z.reshape(self.n, 3, self.N)
+        gS = (self.params.g * self.params.S)[:, None]
+        return Z[:, 0], Z[:, 1] * gS, Z[:, 2] * self.l_ref
+
+    def join(self, phi: Array, tau: Array, X: Array) -> Array:
+        """The scaled vector of the physical coefficients."""
+        gS = (self.params.g * self.params.S)[:, None]
+        return np.stack((phi, tau / gS, X / self.l_ref), axis=1).reshape(-1)
+
+    def cart(self, amplitude: Any) -> Any:
+        """Coefficients of ``x = A cos theta``."""
+        x = np.zeros(self.N, dtype=np.result_type(amplitude, float))
+        x[1] = amplitude
+        return x
+
+    # ------------------------------------------------------------------ residual
+    def _samples(self, z: Any, omega: Any) -> tuple[Any, ...]:
+        b = self.basis
+        phi, tau, X = self.split(z)
+        Dw = omega * b.D
+        dphi_c = phi @ Dw.T
+        return (
+            phi @ b.E.T,
+            dphi_c @ b.E.T,
+            (dphi_c @ Dw.T) @ b.E.T,
+            tau @ b.E.T,
+            (X @ Dw.T) @ b.E.T,
+            X,
+        )
+
+    def residual(self, z: Any, omega: Any, amplitude: Any, kappa: Any = 0.0) -> Any:
+        """The scaled residual (size :attr:`size`); complex-safe in every argument."""
+        b = self.basis
+        phi_t, dphi_t, ddphi_t, tau_t, V_t, X = self._samples(z, omega)
+        xdd = -(omega**2) * amplitude * b.E[:, 1]
+        Rn, Rd, Rs, fx = time_residual(
+            self.params, phi_t, dphi_t, ddphi_t, tau_t, V_t, xdd, kappa
+        )
+        w = self.row_scale[:, None]
+        Dw = omega * b.D
+        RX = (X @ (Dw @ Dw).T - fx @ b.E_plus.T) * w
+        xc = self.cart(amplitude)
+        RX[:, 0] = (X[:, 0] - np.concatenate(([xc[0]], X[:-1, 0])) + Rs @ b.E_plus[0]) / self.l_ref
+        R = np.stack(((Rn @ b.E_plus.T) * w, (Rd @ b.E_plus.T) * w, RX), axis=1)
+        return R.reshape(-1)
+
+    def parameter_derivative(self, z: Array, omega: float, amplitude: float, kappa: float,
+                             which: str) -> Array:  # fmt: skip
+        """``dR / d(which)`` for ``which`` in omega, amplitude, kappa (complex step)."""
+        args: list[Any] = [omega, amplitude, kappa]
+        k = ("omega", "amplitude", "kappa").index(which)
+        h = _H * max(abs(args[k]), 1.0)
+        args[k] = args[k] + 1j * h
+        return np.asarray(self.residual(z.astype(complex), *args).imag / h)
+
+    # ------------------------------------------------------------------ Jacobian
+    def jacobian_blocks(self, z: Array, omega: float, amplitude: float, kappa: float = 0.0
+                        ) -> Array:  # fmt: skip
+        """Blocks ``(n, 2w + 1, 3N, 3N)``: block ``[i, o + w]`` is ``dR_i / dz_{i+o}``."""
+        b = self.basis
+        n, N, w = self.n, self.N, self.width
+        nc = 2 * w + 1
+        samples = self._samples(z, omega)
+        base = [np.asarray(s, dtype=complex) for s in samples[:5]]
+        xdd = -(omega**2) * amplitude * b.E[:, 1]
+        p = self.params
+        gS = p.g * p.S
+        Dw = omega * b.D
+        G = {"phi": np.eye(N), "dphi": Dw, "ddphi": Dw @ Dw, "tau": np.eye(N), "V": Dw}
+        unknown = {"phi": 0, "dphi": 0, "ddphi": 0, "tau": 1, "V": 2}
+        blocks = np.zeros((n, nc, 3 * N, 3 * N))
+        links = np.arange(n)
+        rs = self.row_scale
+        for vi, name in enumerate(("phi", "dphi", "ddphi", "tau", "V")):
+            if name == "V" and not (np.any(p.drag) or kappa):
+                continue
+            for colour in range(nc):
+                pert = [s.copy() for s in base]
+                sel = links % nc == colour
+                pert[vi][sel] += 1j * _H
+                Rn, Rd, Rs, fx = time_residual(p, *pert, xdd, kappa)
+                # row i's derivative is with respect to the perturbed link j = i + o
+                parts = ((0, Rn, rs), (1, Rd, rs), (2, Rs, None), (2, fx, -rs))
+                for r, Rt, scale in parts:
+                    d = Rt.imag / _H  # (n, M)
+                    if not np.any(d):
+                        continue
+                    for oi in range(nc):
+                        o = oi - w
+                        j = links + o
+                        rows = (j >= 0) & (j < n) & (j % nc == colour)
+                        if not np.any(rows) or not np.any(d[rows]):
+                            continue
+                        blk = np.einsum("am,km,mb->kab", b.E_plus, d[rows], b.E) @ G[name]
+                        u = unknown[name]
+                        jj = j[rows]
+                        if u == 1:
+                            blk = blk * gS[jj][:, None, None]
+                        elif u == 2:
+                            blk = blk * self.l_ref
+                        if scale is not None:
+                            blk = blk * scale[rows][:, None, None]
+                        else:
+                            blk = blk / self.l_ref
+                        if r == 2:  # the mean from the kinematics, the harmonics from f^x
+                            keep = slice(0, 1) if scale is None else slice(1, N)
+                            sub = np.zeros_like(blk)
+                            sub[:, keep] = blk[:, keep]
+                            blk = sub
+                        blocks[rows, oi, r * N : (r + 1) * N, u * N : (u + 1) * N] += blk
+        # the X rows' linear parts: X_i'' for the harmonics, X_i - X_{i-1} for the mean
+        acc = (Dw @ Dw) * self.l_ref
+        acc[0] = 0.0
+        blocks[:, w, 2 * N :, 2 * N :] += rs[:, None, None] * acc
+        blocks[:, w, 2 * N, 2 * N] += 1.0
+        blocks[1:, w - 1, 2 * N, 2 * N] -= 1.0
+        return blocks
+
+    def factor(self, z: Array, omega: float, amplitude: float, kappa: float = 0.0,
+               pin: int | None = None, sigma: float = 1.0) -> tuple[BandedLU, Array, int]:  # fmt: skip
+        """The factorised Jacobian (``sigma`` added on the diagonal at index ``pin``: see
+        :mod:`.backbone`), with its band storage and half-bandwidth."""
+        ab, kl = assemble(self.jacobian_blocks(z, omega, amplitude, kappa), self.width)
+        if pin is not None:
+            ab[2 * kl, pin] += sigma
+        return BandedLU.factor(ab, kl), ab, kl
