@@ -26,6 +26,7 @@ LAYERS = [
     "lattice",
     "frequency",
     "time",
+    "nonlinear",
     "motion",
     "design",
     "sweep",

@@ -4,7 +4,8 @@ A cart carries a chain of links and masses ending in a payload: point masses on 
 links, as in the paper, or rigid links with mass and inertia. pendula builds the exact linear
 model (tridiagonal structure, O(n) analyses), natural frequencies, frequency responses, the
 paper's equivalent lattice and its band gaps, linear and nonlinear simulations (planar and
-3D), chains designed for a band, parameter sweeps on Dask, and a browser explorer.
+3D), nonlinear steady states by harmonic balance, chains designed for a band, parameter
+sweeps on Dask, and a browser explorer.
 
 The package is layered; each layer imports only from the layers above it in this list:
 
@@ -15,6 +16,7 @@ The package is layered; each layer imports only from the layers above it in this
 ``pendula.lattice``       the equivalent lattice, Bloch bands, gaps of finite chains
 ``pendula.frequency``     frequency responses, poles and zeros, fields, closed forms
 ``pendula.time``          excitations, simulation (rigid-body, 3D spherical), 2D FFT
+``pendula.nonlinear``     nonlinear steady states: harmonic balance, continuation
 ``pendula.motion``        command shapers and sway-free moves of the cart
 ``pendula.design``        chains designed for a band, tolerances, disorder
 ``pendula.sweep``         parameter studies on Dask, resumable, results in Zarr
@@ -106,6 +108,13 @@ _LAZY: dict[str, tuple[str, str | None]] = {
     "Pulse": ("time.excitations", "Pulse"),
     "PointToPoint": ("time.excitations", "PointToPoint"),
     "Sampled": ("time.excitations", "Sampled"),
+    # nonlinear steady states (harmonic balance)
+    "NonlinearResponse": ("nonlinear.response", "NonlinearResponse"),
+    "nonlinear_frequency_response": ("nonlinear.response", "nonlinear_frequency_response"),
+    "IsolationLimit": ("nonlinear.isolation", "IsolationLimit"),
+    "isolation_limit": ("nonlinear.isolation", "isolation_limit"),
+    "Backbone": ("nonlinear.backbone", "Backbone"),
+    "backbone": ("nonlinear.backbone", "backbone"),
     # design
     "design": ("design", None),
     "design_chain": ("design.optimize", "design"),

@@ -1,4 +1,37 @@
 """Periodic steady states of the full nonlinear chain by harmonic balance.
 
-Placeholder docstring; completed below.
+The chain's exact equations (large swings, rod tensions that vary with the motion, joint
+dampers and drag as in :func:`pendula.simulate` with ``nonlinear=True``) are written in a
+local form, with the rod tensions and the masses' horizontal positions as unknowns beside
+the angles (:mod:`._residual`): each link's equations involve its neighbours only. Under
+a harmonic cart motion ``x = A cos(omega t)`` every unknown is a Fourier series of ``H``
+harmonics, the residual is evaluated at ``8 (H + 1)`` instants per period (alternating
+frequency-time) and Newton's method solves the balance with a block-banded Jacobian
+(:mod:`.system`, :mod:`._banded`): ``O(n H^3)`` per Newton step, never a dense matrix of
+size ``3 n (2H + 1)``.
+
+- :func:`nonlinear_frequency_response`: branches of steady states against frequency at
+  several amplitudes, by pseudo-arclength continuation through folds, with the payload's
+  fundamental and total levels and the Floquet stability of each point;
+- :func:`isolation_limit`: the largest cart amplitude with the payload below a level over
+  a band;
+- :func:`backbone`: free oscillations of a mode against amplitude.
+
+Checks (``tests/test_nonlinear_hb.py``): the linear FRF at small amplitude, the exact
+period of a pendulum (complete elliptic integral), long nonlinear simulations (levels and
+stability), and a dense harmonic balance of the angle equations.
 """
+
+from .backbone import Backbone, backbone
+from .isolation import IsolationLimit, isolation_limit
+from .response import NonlinearBranch, NonlinearResponse, nonlinear_frequency_response
+
+__all__ = [
+    "Backbone",
+    "IsolationLimit",
+    "NonlinearBranch",
+    "NonlinearResponse",
+    "backbone",
+    "isolation_limit",
+    "nonlinear_frequency_response",
+]

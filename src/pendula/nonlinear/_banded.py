@@ -2,7 +2,8 @@
 
 The Jacobian couples link ``i`` to links ``i - w .. i + w`` (``w = 1``, or 2 with joint
 dampers), each coupling a dense block of ``B = 3 (2H + 1)`` unknowns. It is stored in
-LAPACK's band format and factorised with partial pivoting (``dgbtrf``): half-bandwidth
+LAPACK's band format and factorised with partial pivoting (``dgbtrf``'s algorithm, in
+:mod:`._band_jit`): half-bandwidth
 ``(w + 1) B - 1``, so a factorisation costs ``O(n B ((w + 1) B)^2) = O(n H^3)`` and a solve
 ``O(n H^2)`` — linear in the number of links, never a dense matrix of size ``n B``.
 Extra unknowns (frequency, amplitude, an unfolding parameter) and their equations border
@@ -15,7 +16,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg import lapack
 
 __all__ = ["BandedLU", "assemble", "bordered_solve", "band_matvec"]
 
@@ -62,18 +62,26 @@ class BandedLU:
     """An LU factorisation of a banded matrix (``dgbtrf``), reusable for many solves."""
 
     lu: Array
-    piv: NDArray[np.int32]
+    piv: NDArray[np.int64]
     kl: int
     singular: bool
 
     @classmethod
     def factor(cls, ab: Array, kl: int) -> BandedLU:
-        lu, piv, info = lapack.dgbtrf(ab, kl, kl, overwrite_ab=False)
-        return cls(lu, piv, kl, info > 0)
+        from ._band_jit import gbtrf
+
+        lu = np.asfortranarray(ab, dtype=float).copy(order="F")
+        piv, singular = gbtrf(lu, kl)
+        return cls(lu, piv, kl, bool(singular))
 
     def solve(self, rhs: Array) -> Array:
-        x, info = lapack.dgbtrs(self.lu, self.kl, self.kl, rhs, self.piv)
-        return np.asarray(x)
+        from ._band_jit import gbtrs
+
+        b = np.array(rhs, dtype=float, order="C", copy=True)
+        one = b.ndim == 1
+        b2 = b.reshape(b.shape[0], -1).copy()
+        gbtrs(self.lu, self.kl, self.piv, b2)
+        return b2[:, 0] if one else b2
 
 
 def bordered_solve(

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from ..model.damping import Damping
 from ._banded import BandedLU, assemble
-from ._fourier import FourierBasis
+from ._fourier import FourierBasis, product_matrices
 from ._residual import ChainParameters, time_residual
 
 __all__ = ["HBSystem"]
@@ -145,63 +145,54 @@ class HBSystem:
                         ) -> Array:  # fmt: skip
         """Blocks ``(n, 2w + 1, 3N, 3N)``: block ``[i, o + w]`` is ``dR_i / dz_{i+o}``."""
         b = self.basis
-        n, N, w = self.n, self.N, self.width
+        n, N, w, M = self.n, self.N, self.width, self.basis.samples
         nc = 2 * w + 1
-        samples = self._samples(z, omega)
-        base = [np.asarray(s, dtype=complex) for s in samples[:5]]
-        xdd = -(omega**2) * amplitude * b.E[:, 1]
+        colours = min(nc, n)  # fewer links than colours: each link its own
         p = self.params
-        gS = p.g * p.S
+        base = [np.asarray(s, dtype=complex) for s in self._samples(z, omega)[:5]]
+        xdd = -(omega**2) * amplitude * b.E[:, 1]
+        names = ["phi", "dphi", "ddphi", "tau"]
+        if np.any(p.drag) or kappa:
+            names.append("V")
+        # pointwise derivatives d[i, part, var, o + w, t] of row i's four time residuals
+        # (Rn, Rd, l sin phi, f^x) with respect to variable var of link i + o
+        d = np.zeros((n, 4, len(names), nc, M))
+        links = np.arange(n)
+        for vi in range(len(names)):
+            for colour in range(colours):
+                pert = [s.copy() for s in base]
+                pert[vi][links % nc == colour] += 1j * _H
+                parts = np.stack(time_residual(p, *pert, xdd, kappa), axis=1).imag / _H
+                for oi in range(nc):
+                    rows = (links + oi - w) % nc == colour
+                    d[rows, :, vi, oi] = parts[rows]
+        # E_plus diag(d) E for every (row, part, variable, offset)
+        B = product_matrices(d, b.harmonics)  # (n, 4, nv, nc, N, N)
         Dw = omega * b.D
         G = {"phi": np.eye(N), "dphi": Dw, "ddphi": Dw @ Dw, "tau": np.eye(N), "V": Dw}
-        unknown = {"phi": 0, "dphi": 0, "ddphi": 0, "tau": 1, "V": 2}
-        blocks = np.zeros((n, nc, 3 * N, 3 * N))
-        links = np.arange(n)
-        rs = self.row_scale
-        for vi, name in enumerate(("phi", "dphi", "ddphi", "tau", "V")):
-            if name == "V" and not (np.any(p.drag) or kappa):
-                continue
-            for colour in range(nc):
-                pert = [s.copy() for s in base]
-                sel = links % nc == colour
-                pert[vi][sel] += 1j * _H
-                Rn, Rd, Rs, fx = time_residual(p, *pert, xdd, kappa)
-                # row i's derivative is with respect to the perturbed link j = i + o
-                parts = ((0, Rn, rs), (1, Rd, rs), (2, Rs, None), (2, fx, -rs))
-                for r, Rt, scale in parts:
-                    d = Rt.imag / _H  # (n, M)
-                    if not np.any(d):
-                        continue
-                    for oi in range(nc):
-                        o = oi - w
-                        j = links + o
-                        rows = (j >= 0) & (j < n) & (j % nc == colour)
-                        if not np.any(rows) or not np.any(d[rows]):
-                            continue
-                        blk = np.einsum("am,km,mb->kab", b.E_plus, d[rows], b.E) @ G[name]
-                        u = unknown[name]
-                        jj = j[rows]
-                        if u == 1:
-                            blk = blk * gS[jj][:, None, None]
-                        elif u == 2:
-                            blk = blk * self.l_ref
-                        if scale is not None:
-                            blk = blk * scale[rows][:, None, None]
-                        else:
-                            blk = blk / self.l_ref
-                        if r == 2:  # the mean from the kinematics, the harmonics from f^x
-                            keep = slice(0, 1) if scale is None else slice(1, N)
-                            sub = np.zeros_like(blk)
-                            sub[:, keep] = blk[:, keep]
-                            blk = sub
-                        blocks[rows, oi, r * N : (r + 1) * N, u * N : (u + 1) * N] += blk
+        gS = p.g * p.S
+        rs = self.row_scale[:, None, None, None]
+        blocks = np.zeros((n, nc, 3, N, 3, N))
+        for vi, name in enumerate(names):
+            blk = B[:, :, vi] @ G[name]  # (n, 4, nc, N, N)
+            if name == "tau":  # column scale g S_j of link j = i + o
+                jj = np.clip(links[:, None] + np.arange(nc)[None, :] - w, 0, n - 1)
+                blk = blk * gS[jj][:, None, :, None, None]
+            elif name == "V":
+                blk = blk * self.l_ref
+            u = {"phi": 0, "dphi": 0, "ddphi": 0, "tau": 1, "V": 2}[name]
+            blocks[:, :, 0, :, u] += blk[:, 0] * rs
+            blocks[:, :, 1, :, u] += blk[:, 1] * rs
+            # the X rows: the mean from the kinematics, the harmonics from f^x
+            blocks[:, :, 2, 0, u] += blk[:, 2, :, 0] / self.l_ref
+            blocks[:, :, 2, 1:, u] -= blk[:, 3, :, 1:] * rs
         # the X rows' linear parts: X_i'' for the harmonics, X_i - X_{i-1} for the mean
         acc = (Dw @ Dw) * self.l_ref
         acc[0] = 0.0
-        blocks[:, w, 2 * N :, 2 * N :] += rs[:, None, None] * acc
-        blocks[:, w, 2 * N, 2 * N] += 1.0
-        blocks[1:, w - 1, 2 * N, 2 * N] -= 1.0
-        return blocks
+        blocks[:, w, 2, :, 2] += self.row_scale[:, None, None] * acc
+        blocks[:, w, 2, 0, 2, 0] += 1.0
+        blocks[1:, w - 1, 2, 0, 2, 0] -= 1.0
+        return blocks.reshape(n, nc, 3 * N, 3 * N)
 
     def factor(self, z: Array, omega: float, amplitude: float, kappa: float = 0.0,
                pin: int | None = None, sigma: float = 1.0) -> tuple[BandedLU, Array, int]:  # fmt: skip

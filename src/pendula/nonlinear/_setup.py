@@ -1,0 +1,82 @@
+"""Input checks and the start of a branch, shared by the public functions (internal)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..core import validate as v
+from ..core.errors import ParameterError
+from ..model.damping import Damping, as_damping
+from .continuation import trace
+from .newton import NoConvergence, Solved, newton_fixed
+from .system import HBSystem
+
+__all__ = ["check_chain", "check_damping", "check_harmonics", "start", "payload_levels",
+           "OUTPUTS", "MAX_HARMONICS"]  # fmt: skip
+
+Array = NDArray[np.float64]
+
+OUTPUTS = ("acceleration", "position")
+MAX_HARMONICS = 60
+
+
+def check_chain(chain: Any) -> None:
+    from ..model.chain import Chain
+    from ..model.rigid import require_point_masses
+
+    if not isinstance(chain, Chain):
+        raise ParameterError("chain", "a pendula Chain", type(chain).__name__)
+    if chain.is_rigid:
+        require_point_masses(chain, "harmonic balance")
+
+
+def check_damping(damping: Any, n: int) -> Damping:
+    d = as_damping(damping)
+    if d.alpha or d.beta or d.zeta:
+        raise ParameterError("damping", "joint dampers and drag only (the nonlinear model's)")
+    if d.has_drag:
+        d.drag_coefficients(n)
+    if d.has_joints:
+        d.joint_coefficients(n)
+    return d
+
+
+def check_harmonics(harmonics: Any) -> int:
+    H = v.positive_int("harmonics", harmonics)
+    if H > MAX_HARMONICS:
+        raise ParameterError("harmonics", f"an integer from 1 to {MAX_HARMONICS}", harmonics)
+    return H
+
+
+def start(system: HBSystem, omega: float, amplitude: float) -> Solved:
+    """The solution at ``(omega, A)``: Newton from rest (its first step is the linear
+    response), else a continuation in amplitude from a thousandth of ``A``."""
+    zero = np.zeros(system.size)
+    try:
+        return newton_fixed(system, zero, omega, amplitude)
+    except NoConvergence:
+        pass
+    a0 = amplitude * 1e-3
+    first = newton_fixed(system, zero, omega, a0)
+    br = trace(system, first.z, a0, amplitude, "amplitude", omega, ds_max=0.05)
+    if np.max(np.abs(np.diff(np.sign(br.direction)))) > 0:
+        raise NoConvergence("the amplitude branch folds before the start frequency")
+    return Solved(br.z[-1], br.iterations[-1])
+
+
+def payload_levels(
+    system: HBSystem, z: Array, amplitude: float, output: str
+) -> tuple[NDArray[np.complex128], float, float]:
+    """The payload's complex harmonics ``X_k`` (m, k = 0..H), and its fundamental and total
+    levels relative to the cart's (``output`` acceleration: ``|X_1| / A`` and the RMS of
+    the acceleration over the period, ``sqrt(sum k^4 |X_k|^2) / A``; position: the RMS of
+    the oscillating displacement, ``sqrt(sum |X_k|^2) / A``)."""
+    _, _, X = system.split(z)
+    c = system.basis.complex_amplitudes(X[-1])
+    k = np.arange(c.size)
+    weight = k.astype(float) ** 2 if output == "acceleration" else (k > 0).astype(float)
+    total = float(np.sqrt(np.sum((weight * np.abs(c)) ** 2))) / amplitude
+    return c, float(np.abs(c[1])) / amplitude, total

@@ -1,0 +1,220 @@
+"""The isolation limit: the largest cart amplitude for which the payload stays below a
+level over a whole band, from nonlinear steady states.
+
+At a given amplitude the worst level over the band is the largest total level of every
+periodic steady state there (every branch of a fold: the chain may sit on any of them),
+traced by continuation across the band (:mod:`.response`). The amplitude is doubled from a
+small start until the worst level exceeds the threshold, then bisected (geometrically)
+until the bracket is narrower than ``rtol``. The chain's nonlinearity softens its modes,
+so the worst level need not grow monotonically with amplitude; the search reports the
+first failure it brackets, from below.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..core import validate as v
+from ..core.errors import ParameterError
+from ..core.results import Result
+from ..core.units import check_unit, to_rad_s
+from ..model.damping import Damping
+from ._setup import OUTPUTS, check_chain, check_damping, check_harmonics
+from .response import trace_branch
+from .system import HBSystem
+
+__all__ = ["IsolationLimit", "isolation_limit"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True, repr=False)
+class IsolationLimit(Result):
+    """The isolation limit of a chain over a band.
+
+    Attributes
+    ----------
+    amplitude : float
+        Largest cart amplitude found with the payload below ``threshold_db`` over the band
+        (m); 0 when even the linear response exceeds it, the search's upper end when it
+        never fails there (``failed`` False).
+    failed : bool
+        Whether a failing amplitude was found.
+    failure_amplitude : float
+        The smallest amplitude tried that fails (NaN if none), m.
+    failure_frequency : float
+        Where the level first exceeds the threshold at that amplitude, in ``unit``.
+    band : tuple of float
+    unit : str
+    threshold_db : float
+    tried, worst_db, worst_frequency : ndarray
+        Every amplitude evaluated (m), its worst level (dB) and where (``unit``).
+    """
+
+    amplitude: float
+    failed: bool
+    failure_amplitude: float
+    failure_frequency: float
+    band: tuple[float, float]
+    unit: str
+    threshold_db: float
+    output: str
+    tried: Array
+    worst_db: Array
+    worst_frequency: Array
+
+    def __repr__(self) -> str:
+        where = (
+            f", fails at {self.failure_amplitude:.4g} m near {self.failure_frequency:.4g}"
+            f" {self.unit}" if self.failed else " (no failure found)"
+        )
+        return (
+            f"IsolationLimit({self.amplitude:.4g} m below {self.threshold_db:g} dB over "
+            f"{self.band[0]:g}..{self.band[1]:g} {self.unit}{where})"
+        )
+
+    def to_xarray(self) -> Any:
+        import xarray as xr
+
+        order = np.argsort(self.tried)
+        return xr.Dataset(
+            {
+                "worst_db": ("amplitude", self.worst_db[order], {"units": "dB re cart"}),
+                "worst_frequency": ("amplitude", self.worst_frequency[order],
+                                    {"units": self.unit}),
+            },
+            coords={"amplitude": ("amplitude", self.tried[order], {"units": "m"})},
+            attrs={"limit_m": self.amplitude, "threshold_db": self.threshold_db,
+                   "band": list(self.band), "frequency_unit": self.unit,
+                   "output": self.output, "failed": self.failed},
+        )  # fmt: skip
+
+    def plot(self, ax: Any = None) -> Any:
+        """The worst level in the band against the cart's amplitude. Returns the figure."""
+        from ..plotting.nonlinear import plot_isolation_limit
+
+        return plot_isolation_limit(self, ax=ax)
+
+
+def isolation_limit(
+    chain: Any,
+    band: tuple[float, float],
+    threshold_db: float,
+    unit: str = "rad/s",
+    harmonics: int = 5,
+    damping: Damping | dict[str, Any] | None = None,
+    output: str = "acceleration",
+    start: float | None = None,
+    stop: float | None = None,
+    rtol: float = 0.02,
+    points: int = 40,
+) -> IsolationLimit:
+    """The largest cart amplitude with the payload below ``threshold_db`` over ``band``.
+
+    Parameters
+    ----------
+    chain : Chain
+    band : (low, high)
+        The band, in ``unit``, ``0 < low < high``.
+    threshold_db : float
+        The level (total, dB re the cart) the payload must stay below.
+    unit : {"rad/s", "hz", "Omega"}
+    harmonics : int
+    damping : Damping, dict or None
+        Joint dampers and drag.
+    output : {"acceleration", "position"}
+    start, stop : float, optional
+        The search's amplitudes, m (default: ``1e-6`` and ``0.5`` times the chain's
+        length).
+    rtol : float
+        Relative width of the final bracket, in (0, 1).
+    points : int
+        Continuation steps across the band at least (the step bound), >= 2.
+
+    Examples
+    --------
+    >>> from pendula import Chain, Damping
+    >>> c = Chain.uniform(1, mass=1.0, length=1.0)
+    >>> r = isolation_limit(c, (4.0, 5.0), -6.0, damping=Damping(drag=0.2), rtol=0.1)
+    >>> r.failed and 0 < r.amplitude < r.failure_amplitude
+    True
+    """
+    check_chain(chain)
+    unit = check_unit(unit)
+    H = check_harmonics(harmonics)
+    if output not in OUTPUTS:
+        raise ParameterError("output", "'acceleration' or 'position'", output)
+    try:
+        lo, hi = (float(b) for b in band)
+    except (TypeError, ValueError):
+        raise ParameterError("band", "two frequencies (low, high)", band) from None
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
+        raise ParameterError("band", "two finite frequencies with 0 < low < high", band)
+    thr = v.finite_scalar("threshold_db", threshold_db)
+    d = check_damping(damping, chain.n)
+    a0 = 1e-6 * chain.total_length if start is None else v.positive_scalar("start", start)
+    a1 = 0.5 * chain.total_length if stop is None else v.positive_scalar("stop", stop)
+    if not a0 < a1 <= chain.total_length:
+        raise ParameterError("stop", f"above start and at most the chain's length "
+                             f"({chain.total_length:g} m)", a1)  # fmt: skip
+    rt = v.positive_scalar("rtol", rtol)
+    if rt >= 1:
+        raise ParameterError("rtol", "in (0, 1)", rtol)
+    npts = v.positive_int("points", points, minimum=2)
+    w_lo, w_hi = (float(x) for x in to_rad_s([lo, hi], unit, chain.omega0))
+    system = HBSystem.from_chain(chain, d, H)
+    tried: list[float] = []
+    worst: list[float] = []
+    where: list[float] = []
+
+    def level(a: float) -> tuple[float, float]:
+        b = trace_branch(system, w_lo, w_hi, a, 1.0 / npts, output, unit, chain.omega0,
+                         False, 0.0)  # fmt: skip
+        inside = (b.omega >= w_lo * (1 - 1e-12)) & (b.omega <= w_hi * (1 + 1e-12))
+        tot = np.where(inside, b.total_db, -np.inf)
+        k = int(np.argmax(tot))
+        # where it first exceeds the threshold along the branch (else the worst point)
+        over = np.flatnonzero(tot > thr)
+        first = int(over[0]) if over.size else k
+        tried.append(a)
+        worst.append(float(tot[k]))
+        where.append(float(b.frequencies[first]))
+        return float(tot[k]), float(b.frequencies[first])
+
+    ok, fail = None, None
+    a = a0
+    while a <= a1 * (1 + 1e-12):
+        lev, _ = level(a)
+        if lev > thr:
+            fail = a
+            break
+        ok = a
+        a = min(2 * a, a1) if a < a1 else 2 * a1
+    if fail is None:
+        return _result(a1, False, np.nan, np.nan, lo, hi, unit, thr, output, tried, worst, where)
+    if ok is None:
+        return _result(0.0, True, fail, where[-1], lo, hi, unit, thr, output, tried, worst, where)
+    while fail / ok > 1 + rt:
+        mid = float(np.sqrt(ok * fail))
+        lev, _ = level(mid)
+        if lev > thr:
+            fail = mid
+        else:
+            ok = mid
+    k = tried.index(fail)
+    return _result(ok, True, fail, where[k], lo, hi, unit, thr, output, tried, worst, where)
+
+
+def _result(amp: float, failed: bool, fa: float, ff: float, lo: float, hi: float, unit: str,
+            thr: float, output: str, tried: list[float], worst: list[float],
+            where: list[float]) -> IsolationLimit:  # fmt: skip
+    return IsolationLimit(
+        amplitude=float(amp), failed=failed, failure_amplitude=float(fa),
+        failure_frequency=float(ff), band=(lo, hi), unit=unit, threshold_db=thr,
+        output=output, tried=np.asarray(tried), worst_db=np.asarray(worst),
+        worst_frequency=np.asarray(where),
+    )  # fmt: skip

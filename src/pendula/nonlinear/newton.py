@@ -1,0 +1,95 @@
+"""Newton's method on the harmonic-balance equations, plain and bordered (internal).
+
+Each step assembles the block-banded Jacobian, factorises it (O(n H^3)) and solves; extra
+unknowns (the continuation parameter, an unfolding parameter) border it and cost a few
+more banded solves (:func:`._banded.bordered_solve`). Convergence: the scaled step below
+``tol`` times the scaled solution's size; the test is on the step, which Newton's
+quadratic convergence makes one step smaller than the remaining error.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._banded import BandedLU, bordered_solve
+from .system import HBSystem
+
+__all__ = ["NoConvergence", "newton_fixed", "TOL", "MAX_ITER"]
+
+Array = NDArray[np.float64]
+
+#: Relative size of the last Newton step at convergence.
+TOL = 1e-12
+#: Newton steps before giving up (a continuation then shortens its step).
+MAX_ITER = 25
+
+
+class NoConvergence(RuntimeError):
+    """Newton did not converge (internal: continuation shortens its step)."""
+
+
+@dataclass
+class Solved:
+    """A converged solution and the number of Newton steps it took."""
+
+    z: Array
+    iterations: int
+    lu: BandedLU | None = None  # the last Jacobian's factors (one step before z)
+    dmu: Array | None = None  # dR/dmu there (bordered solves)
+
+
+def _converged(dz: Array, z: Array, tol: float) -> bool:
+    scale = float(np.max(np.abs(z))) if z.size else 0.0
+    return bool(np.max(np.abs(dz)) <= tol * max(scale, 1e-300))
+
+
+def newton_fixed(
+    system: HBSystem, z: Array, omega: float, amplitude: float,
+    tol: float = TOL, max_iter: int = MAX_ITER,
+) -> Solved:  # fmt: skip
+    """Solve ``R(z; omega, A) = 0`` from ``z``."""
+    z = z.copy()
+    for it in range(1, max_iter + 1):
+        R = system.residual(z, omega, amplitude)
+        lu, _, _ = system.factor(z, omega, amplitude)
+        if lu.singular:
+            raise NoConvergence("singular Jacobian")
+        dz = lu.solve(-R)
+        if not np.all(np.isfinite(dz)):
+            raise NoConvergence("not finite")
+        z = z + dz
+        if _converged(dz, z, tol):
+            return Solved(z, it, lu)
+    raise NoConvergence(f"no convergence in {max_iter} steps")
+
+
+def newton_bordered(
+    system: HBSystem, z: Array, mu: float, which: str, other: float,
+    row_z: Array, row_mu: float, target: float,
+    tol: float = TOL, max_iter: int = MAX_ITER,
+) -> tuple[Solved, float]:  # fmt: skip
+    """Solve ``R(z; mu) = 0`` with ``row_z . z + row_mu mu = target`` (the arclength
+    condition), ``mu`` the frequency (``which="omega"``, amplitude ``other``) or the
+    amplitude (``which="amplitude"``, frequency ``other``)."""
+    z = z.copy()
+    for it in range(1, max_iter + 1):
+        omega, amp = (mu, other) if which == "omega" else (other, mu)
+        R = system.residual(z, omega, amp)
+        lu, _, _ = system.factor(z, omega, amp)
+        if lu.singular:
+            raise NoConvergence("singular Jacobian")
+        Rmu = system.parameter_derivative(z, omega, amp, 0.0, which)
+        g = target - (row_z @ z + row_mu * mu)
+        dz, dmu = bordered_solve(
+            lu, Rmu[:, None], row_z[None, :], np.array([[row_mu]]), -R, np.array([g])
+        )
+        if not (np.all(np.isfinite(dz)) and np.isfinite(dmu[0])):
+            raise NoConvergence("not finite")
+        z = z + dz
+        mu = mu + float(dmu[0])
+        if _converged(dz, z, tol) and abs(dmu[0]) <= tol * max(abs(mu), 1e-300):
+            return Solved(z, it, lu, Rmu), mu
+    raise NoConvergence(f"no convergence in {max_iter} steps")
