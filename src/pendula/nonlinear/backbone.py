@@ -28,7 +28,7 @@ from ..core.results import Result
 from ..core.units import check_unit, from_rad_s
 from ..model.damping import Damping
 from ._banded import bordered_solve
-from .newton import MAX_ITER, TOL, NoConvergence
+from .newton import MAX_ITER, TOL, NoConvergence, converged, relative_step
 from .system import HBSystem
 
 __all__ = ["Backbone", "backbone"]
@@ -58,6 +58,9 @@ class Backbone(Result):
     kappa : ndarray
         The unfolding drag per unit mass, 1/s (zero for an exact periodic orbit).
     harmonics : int
+    turning_angles : ndarray, shape (amplitudes, n)
+        Every link's angle at ``t = 0``, where the reference link turns (all rates are
+        zero there for a mode that swings in phase or in opposition), rad.
     """
 
     amplitudes: Array
@@ -69,6 +72,7 @@ class Backbone(Result):
     linear_omega: float
     kappa: Array
     harmonics: int
+    turning_angles: Array
 
     def __repr__(self) -> str:
         return (
@@ -106,6 +110,7 @@ def _solve(
     e_p = np.zeros(s.size)
     e_p[pin] = 1.0
     rows = np.vstack((e_p, ell))
+    prev = np.inf
     for _ in range(MAX_ITER):
         R = s.residual(z, omega, 0.0, kappa)
         lu, _, _ = s.factor(z, omega, 0.0, kappa, pin=pin)
@@ -122,8 +127,10 @@ def _solve(
         z = z + dz
         omega += float(dmu[0])
         kappa += float(dmu[1])
-        if np.max(np.abs(dz)) <= TOL * np.max(np.abs(z)) and abs(dmu[0]) <= TOL * omega:
+        step = max(relative_step(dz, z), abs(dmu[0]) / omega)
+        if converged(step, prev, TOL):
             return z, omega, kappa
+        prev = step
     raise NoConvergence("no convergence")
 
 
@@ -203,7 +210,7 @@ def backbone(
         X[:, 1] = -np.cumsum(chain.lengths * phi[:, 1])
         return s.join(phi, np.zeros_like(phi), X)
 
-    out_w, out_k = [], []
+    out_w, out_k, out_p = [], [], []
     theta0 = min(float(amps[0]), 1e-3)
     z, omega, kappa = _solve(s, linear_guess(theta0), w_lin, 0.0, pin, ell, theta0)
     prev = theta0
@@ -225,9 +232,11 @@ def backbone(
         prev = target
         out_w.append(omega)
         out_k.append(kappa)
+        phi = s.split(z)[0]
+        out_p.append(phi[:, 0] + phi[:, 1::2].sum(axis=1))
     w_arr = np.asarray(out_w)
     return Backbone(
         amplitudes=amps, omega=w_arr, frequencies=from_rad_s(w_arr, unit, chain.omega0),
         unit=unit, mode=mode, reference=ref + 1, linear_omega=w_lin,
-        kappa=np.asarray(out_k), harmonics=H,
+        kappa=np.asarray(out_k), harmonics=H, turning_angles=np.asarray(out_p),
     )  # fmt: skip

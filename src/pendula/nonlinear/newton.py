@@ -17,7 +17,8 @@ from numpy.typing import NDArray
 from ._banded import BandedLU, bordered_solve
 from .system import HBSystem
 
-__all__ = ["NoConvergence", "newton_fixed", "TOL", "MAX_ITER"]
+__all__ = ["NoConvergence", "newton_fixed", "newton_bordered", "converged", "relative_step",
+           "TOL", "MAX_ITER", "NOISE"]
 
 Array = NDArray[np.float64]
 
@@ -41,9 +42,21 @@ class Solved:
     dmu: Array | None = None  # dR/dmu there (bordered solves)
 
 
-def _converged(dz: Array, z: Array, tol: float) -> bool:
+#: Below this relative step, a step that does not halve is rounding noise: converged.
+NOISE = 1e-9
+
+
+def relative_step(dz: Array, z: Array) -> float:
+    """``max |dz| / max |z|``."""
     scale = float(np.max(np.abs(z))) if z.size else 0.0
-    return bool(np.max(np.abs(dz)) <= tol * max(scale, 1e-300))
+    return float(np.max(np.abs(dz))) / max(scale, 1e-300)
+
+
+def converged(step: float, previous: float, tol: float) -> bool:
+    """The step is below ``tol``, or below :data:`NOISE` without having halved (Newton
+    converges quadratically; a step that stops shrinking there is the rounding floor of
+    the residual, ~1e-13 relative for the chains the tests use)."""
+    return step <= tol or (step <= NOISE and step > 0.5 * previous)
 
 
 def newton_fixed(
@@ -52,6 +65,7 @@ def newton_fixed(
 ) -> Solved:  # fmt: skip
     """Solve ``R(z; omega, A) = 0`` from ``z``."""
     z = z.copy()
+    prev = np.inf
     for it in range(1, max_iter + 1):
         R = system.residual(z, omega, amplitude)
         lu, _, _ = system.factor(z, omega, amplitude)
@@ -61,8 +75,10 @@ def newton_fixed(
         if not np.all(np.isfinite(dz)):
             raise NoConvergence("not finite")
         z = z + dz
-        if _converged(dz, z, tol):
+        step = relative_step(dz, z)
+        if converged(step, prev, tol):
             return Solved(z, it, lu)
+        prev = step
     raise NoConvergence(f"no convergence in {max_iter} steps")
 
 
@@ -75,6 +91,7 @@ def newton_bordered(
     condition), ``mu`` the frequency (``which="omega"``, amplitude ``other``) or the
     amplitude (``which="amplitude"``, frequency ``other``)."""
     z = z.copy()
+    prev = np.inf
     for it in range(1, max_iter + 1):
         omega, amp = (mu, other) if which == "omega" else (other, mu)
         R = system.residual(z, omega, amp)
@@ -90,6 +107,8 @@ def newton_bordered(
             raise NoConvergence("not finite")
         z = z + dz
         mu = mu + float(dmu[0])
-        if _converged(dz, z, tol) and abs(dmu[0]) <= tol * max(abs(mu), 1e-300):
+        step = max(relative_step(dz, z), abs(dmu[0]) / max(abs(mu), 1e-300))
+        if converged(step, prev, tol):
             return Solved(z, it, lu, Rmu), mu
+        prev = step
     raise NoConvergence(f"no convergence in {max_iter} steps")
