@@ -96,3 +96,147 @@ def test_chain_backbone_orbit_is_periodic_in_a_simulation():
                    rtol=1e-12, atol=1e-14)  # fmt: skip
     assert np.abs(sim.angles[-1] - p0).max() < 1e-8 * np.abs(p0).max()
     assert np.abs(sim.angular_velocities[-1]).max() < 1e-7 * np.abs(p0).max() * b.omega[1]
+
+
+# ---------------------------------------------------------------------- c. time simulation
+def _sim_harmonics(chain, damping, omega, amp, y0, periods, H):
+    """Angle harmonics (n, 2H + 1) of the last of ``periods`` periods simulated from
+    ``y0`` (DOP853, the full nonlinear model), and the state there."""
+    T = 2 * np.pi / omega
+    M = 64
+    t = np.arange(periods * M + 1) * (T / M)
+    exc = Harmonic(omega / (2 * np.pi), amp, np.pi / 2)  # A sin(w t + pi/2) = A cos(w t)
+    n = chain.n
+    sim = simulate(chain, t, exc, nonlinear=True, damping=damping, phi0=y0[:n],
+                   dphi0=y0[n:], rtol=1e-12, atol=1e-14)  # fmt: skip
+    last = sim.angles[-M - 1 : -1]  # one full period, theta = 0 .. 2 pi (1 - 1/M)
+    b = FourierBasis.make(H, M)
+    coeffs = last.T @ b.E_plus.T
+    end = np.concatenate((sim.angles[-1], sim.angular_velocities[-1]))
+    return coeffs, end
+
+
+PENDULUM = Chain.uniform(1, mass=1.0, length=1.0)
+PENDULUM_DAMPING = Damping(drag=0.1)
+GAP_CHAIN = Chain.from_ratios(6, mu=0.25, rho=10)
+GAP_DAMPING = Damping(drag=0.05 * GAP_CHAIN.point_masses, joints=0.01)
+W1 = np.sqrt(G)
+
+
+@pytest.fixture(scope="module")
+def fold_branch():
+    """The single pendulum's branch through its two folds (cart amplitude 3 cm)."""
+    s = HBSystem.from_chain(PENDULUM, PENDULUM_DAMPING, 11)
+    w0 = 0.92 * W1
+    first = start(s, w0, 0.03)
+    br = trace(s, first.z, w0, 0.99 * W1, "omega", 0.03, ds_max=0.05)
+    assert br.folds.size == 2  # a softening resonance: up, back, up again
+    return s, br
+
+
+def _branch_point(br, part, omega):
+    """The point of sub-branch ``part`` (0 below the first fold, 1 between, 2 after) nearest
+    to ``omega``."""
+    f = br.folds
+    edges = [0, f[0] + 1, f[1] + 1, len(br.omega)]
+    idx = np.arange(edges[part], edges[part + 1])
+    k = idx[np.argmin(np.abs(np.asarray(br.omega)[idx] - omega))]
+    return br.z[k], br.omega[k]
+
+
+FOLD_POINTS = [  # (sub-branch, omega / w1): both sides of the folds and between them
+    (0, 0.93), (0, 0.95), (1, 0.95), (2, 0.945), (2, 0.95), (2, 0.98),
+]
+
+
+@pytest.mark.parametrize("part, ratio", FOLD_POINTS)
+def test_fold_branches_match_a_long_simulation(fold_branch, part, ratio):
+    s, br = fold_branch
+    z, w = _branch_point(br, part, ratio * W1)
+    phi = s.split(z)[0]
+    y0 = initial_state(s, z, w)
+    got, _ = _sim_harmonics(PENDULUM, PENDULUM_DAMPING, w, 0.03, y0, 8, s.basis.harmonics)
+    # the simulation starts on the balance's orbit; what differs after 8 periods is the
+    # truncation (13th harmonic ~1e-8 of the 1st at the peak) and DOP853's 1e-12 tolerance
+    assert np.abs(got - phi).max() < 1e-6 * np.abs(phi).max()
+
+
+@pytest.mark.parametrize("Om, amp", [(0.3, 0.02), (1.6, 0.01), (2.5, 0.01), (4.0, 0.005)],
+                         ids=["first-mode", "near-resonance", "in-gap", "above-bands"])  # fmt: skip
+def test_gap_chain_matches_a_long_simulation(Om, amp):
+    chain, d = GAP_CHAIN, GAP_DAMPING
+    s = HBSystem.from_chain(chain, d, 9)
+    w = Om * chain.omega0
+    z = start(s, w, amp).z
+    phi = s.split(z)[0]
+    got, _ = _sim_harmonics(chain, d, w, amp, initial_state(s, z, w), 6, 9)
+    assert np.abs(got - phi).max() < 1e-6 * np.abs(phi).max()
+
+
+def test_stability_verdict_matches_a_perturbed_simulation(fold_branch):
+    s, br = fold_branch
+    top = float(W1)
+    rng = np.random.default_rng(3)
+    verdicts = []
+    for part in (0, 1, 2):  # three coexisting solutions at the same frequency
+        z, w = _branch_point(br, part, 0.95 * W1)
+        stable = is_stable(multipliers(s, z, w, 0.03, top))
+        y0 = initial_state(s, z, w)
+        kick = 1e-4 * np.abs(y0).max() * rng.normal(size=y0.size)
+        _, end = _sim_harmonics(PENDULUM, PENDULUM_DAMPING, w, 0.03, y0 + kick, 12, 3)
+        # after 12 periods the kick has shrunk (|mu| <= 0.94: by 0.47 at least) or grown
+        # (|mu| >= 1.05 on the middle branch: by 1.8 at least)
+        grew = np.abs(end - y0).max() > np.abs(kick).max()
+        verdicts.append(stable)
+        assert stable == (not grew)
+    assert verdicts == [True, False, True]
+
+
+# ---------------------------------------------------------------------- d. dense HB
+def _dense_hb(chain, damping, omega, amp, H, guess):
+    """A dense harmonic balance of the angle equations phi'' = f(phi, phi', t) (the
+    time-domain kernel's right-hand side), solved by scipy's root on its full Jacobian."""
+    from pendula.time._nonlinear import kernels
+
+    f = kernels()["rhs_alloc"]
+    n = chain.n
+    b = FourierBasis.make(H, 4 * (2 * H + 1))
+    m, ell = chain.point_masses, chain.lengths
+    c = damping.joint_coefficients(n) if damping.has_joints else np.zeros(n)
+    cd = damping.drag_coefficients(n) if damping.has_drag else np.zeros(n)
+    theta = 2 * np.pi * np.arange(b.samples) / b.samples
+    xdd = -amp * omega**2 * np.cos(theta)
+    xd = -amp * omega * np.sin(theta)
+    Dw = omega * b.D
+
+    def residual(x):
+        P = x.reshape(n, b.size)
+        ph, dph, ddph = P @ b.E.T, (P @ Dw.T) @ b.E.T, (P @ (Dw @ Dw).T) @ b.E.T
+        acc = np.column_stack([f(ph[:, k], dph[:, k], xdd[k], xd[k], m, ell, chain.g, c, cd)
+                               for k in range(b.samples)])  # fmt: skip
+        return ((ddph - acc) @ b.E_plus.T).reshape(-1) / omega**2
+
+    sol = root(residual, guess.reshape(-1), method="hybr", options={"xtol": 1e-13})
+    # "no further improvement" at the rounding floor is a solution too: check the residual
+    assert np.abs(residual(sol.x)).max() < 1e-13 * np.abs(sol.x).max(), sol.message
+    return sol.x.reshape(n, b.size)
+
+
+@pytest.mark.parametrize("n", [2, 3])
+def test_banded_hb_equals_a_dense_hb(n):
+    chain = Chain.uniform(n, mass=1.0, length=0.4, payload=0.5)
+    d = Damping(joints=0.02, drag=0.05)
+    w1 = chain.modes().omega[0]
+    H = 15
+    s = HBSystem.from_chain(chain, d, H)
+    for ratio, amp in ((0.9, 0.01), (1.5, 0.02)):
+        w = ratio * w1
+        phi = s.split(start(s, w, amp).z)[0]
+        lin = chain.frequency_response([w], output="angle", masses="all", damping=d)
+        guess = np.zeros((n, s.N))
+        guess[:, 1] = amp * lin.response[0].real
+        guess[:, 2] = -amp * lin.response[0].imag
+        dense = _dense_hb(chain, d, w, amp, H, guess)
+        # two formulations (tensions vs angles only), each truncated at 15 harmonics:
+        # they agree to the truncation, the 16th harmonic (~1e-12 of the 1st here)
+        assert np.abs(dense - phi).max() < 1e-8 * np.abs(phi).max()
