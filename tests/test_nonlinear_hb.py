@@ -145,7 +145,12 @@ def _branch_point(br, part, omega):
 
 
 FOLD_POINTS = [  # (sub-branch, omega / w1): both sides of the folds and between them
-    (0, 0.93), (0, 0.95), (1, 0.95), (2, 0.945), (2, 0.95), (2, 0.98),
+    (0, 0.93),
+    (0, 0.95),
+    (1, 0.95),
+    (2, 0.945),
+    (2, 0.95),
+    (2, 0.98),
 ]
 
 
@@ -240,3 +245,98 @@ def test_banded_hb_equals_a_dense_hb(n):
         # two formulations (tensions vs angles only), each truncated at 15 harmonics:
         # they agree to the truncation, the 16th harmonic (~1e-12 of the 1st here)
         assert np.abs(dense - phi).max() < 1e-8 * np.abs(phi).max()
+
+
+# ---------------------------------------------------------------------- results
+@pytest.fixture(scope="module")
+def pendulum_response():
+    return nonlinear_frequency_response(
+        PENDULUM, np.linspace(0.9, 1.0, 11) * W1, [1e-5, 0.03], harmonics=7,
+        damping=PENDULUM_DAMPING,
+    )  # fmt: skip
+
+
+def test_response_levels_folds_and_stability(pendulum_response):
+    small, large = pendulum_response.branches
+    lin = PENDULUM.frequency_response(small.omega, output="acceleration",
+                                      damping=PENDULUM_DAMPING)  # fmt: skip
+    # 1e-5 m: angles ~1e-4 rad, nonlinear terms ~1e-8 of the linear (x the resonance's 30)
+    assert np.max(np.abs(small.fundamental / np.abs(lin.response[:, 0]) - 1)) < 1e-6
+    assert small.folds.size == 0 and small.stable.all()
+    assert large.folds.size == 2
+    f0, f1 = large.folds
+    assert large.frequencies[f0] > large.frequencies[f1]  # softening: forward, back, forward
+    # the middle branch (between the folds) is unstable, the outer ones stable
+    assert not large.stable[f0 + 2 : f1 - 1].any()
+    assert large.stable[: f0 - 1].all() and large.stable[f1 + 2 :].all()
+    assert np.all(large.total >= large.fundamental)  # the RMS holds every harmonic
+    assert large.stability_known and np.isfinite(large.max_multiplier).all()
+
+
+def test_response_exports_and_plots(pendulum_response, tmp_path):
+    ds = pendulum_response.to_xarray()
+    k = sum(b.omega.size for b in pendulum_response.branches)
+    assert ds.sizes == {"point": k, "harmonic": 8}
+    assert ds["frequency"].attrs["units"] == "rad/s" and int(ds["fold"].sum()) == 2
+    assert "2 folds" in repr(pendulum_response)
+    fig = pendulum_response.plot()
+    path = tmp_path / "nl.png"
+    fig.savefig(path)
+    assert path.stat().st_size > 0
+    lines = fig.axes[0].get_lines()
+    assert any(line.get_linestyle() == "--" for line in lines)  # the unstable branch
+
+
+def test_isolation_limit_brackets_the_failure():
+    band, thr = (2.0, 2.88), 20.0
+    r = isolation_limit(PENDULUM, band, thr, damping=PENDULUM_DAMPING, start=0.02,
+                        rtol=0.2, points=20)  # fmt: skip
+    assert r.failed and 0 < r.amplitude < r.failure_amplitude <= 1.2 * r.amplitude
+    # re-traced independently on a finer grid: below at the limit, above at the failure
+    for amp, below in ((r.amplitude, True), (r.failure_amplitude, False)):
+        resp = nonlinear_frequency_response(PENDULUM, np.linspace(*band, 41), [amp],
+                                            harmonics=5, damping=PENDULUM_DAMPING,
+                                            stability=False)  # fmt: skip
+        worst = float(resp.worst(*band)[0][0])
+        assert (20 * np.log10(worst) <= thr) == below
+    assert r.to_xarray().attrs["limit_m"] == r.amplitude
+
+
+def test_isolation_limit_zero_when_the_linear_chain_fails():
+    r = isolation_limit(PENDULUM, (2.0, 2.88), 0.0, damping=PENDULUM_DAMPING, points=10)
+    assert r.amplitude == 0.0 and r.failed and r.tried.size == 1
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"harmonics": 0}, "harmonics"),
+        ({"harmonics": 61}, "harmonics"),
+        ({"amplitudes": [-1e-3]}, "amplitudes"),
+        ({"amplitudes": [5.0]}, "amplitudes"),
+        ({"frequencies": [3.0, 2.0]}, "frequencies"),
+        ({"frequencies": [3.0]}, "frequencies"),
+        ({"damping": Damping(alpha=0.1)}, "damping"),
+        ({"output": "angle"}, "output"),
+        ({"unit": "khz"}, "unit"),
+        ({"stability": "yes"}, "stability"),
+    ],
+)
+def test_bad_inputs_name_the_parameter(kwargs, name):
+    args = {"frequencies": [2.0, 3.0], "amplitudes": [1e-3]} | kwargs
+    with pytest.raises(ParameterError, match=name):
+        nonlinear_frequency_response(PENDULUM, **args)
+
+
+def test_bad_backbone_and_isolation_inputs():
+    with pytest.raises(ParameterError, match="amplitudes"):
+        backbone(PENDULUM, [3.5])
+    with pytest.raises(ParameterError, match="mode"):
+        backbone(PENDULUM, [0.1], mode=2)
+    with pytest.raises(ParameterError, match="band"):
+        isolation_limit(PENDULUM, (3.0, 2.0), -20.0)
+    with pytest.raises(ParameterError, match="rtol"):
+        isolation_limit(PENDULUM, (2.0, 3.0), -20.0, rtol=2.0)
+    rigid = Chain.uniform(2, payload=1.0).with_(link_masses=0.1)
+    with pytest.raises(ParameterError):
+        nonlinear_frequency_response(rigid, [2.0, 3.0], [1e-3])

@@ -95,5 +95,5 @@ def bordered_solve(
     sol = lu.solve(np.column_stack((f, C)))
     x0, Y = sol[:, 0], sol[:, 1:]
     schur = D - Bt @ Y
-    y = np.linalg.solve(schur, g - Bt @ x0)
+    y = np.asarray(np.linalg.solve(schur, g - Bt @ x0), dtype=float)
     return x0 - Y @ y, y

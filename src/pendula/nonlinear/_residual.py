@@ -20,8 +20,9 @@ value ``tau_i = T_i - g S_i`` and the absolute horizontal position ``X_i`` of ma
 
 ``f_i = F_i / m_i``. The horizontal motion of each mass comes from its own force balance
 (not from the kinematic sum ``x - sum_j l_j sin phi_j``, which cancels to nothing for an
-isolated payload): it is accurate relative to itself, however deep in the gap. Each couples link ``i`` to its neighbours only (to the second
-neighbours through the joint dampers' rates): the harmonic-balance Jacobian is block-banded.
+isolated payload): it is accurate relative to itself, however deep in the gap. Each
+residual couples link ``i`` to its neighbours only (to the second neighbours through the
+joint dampers' rates): the harmonic-balance Jacobian is block-banded.
 The static part is removed exactly (``g S_i (cos phi_i - 1) = -2 g S_i sin^2(phi_i / 2)``),
 so that nothing of size ``g S_i`` cancels at small amplitude. Every operation is analytic:
 the same code runs on complex arrays for the complex-step derivatives.

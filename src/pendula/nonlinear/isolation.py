@@ -70,7 +70,9 @@ class IsolationLimit(Result):
     def __repr__(self) -> str:
         where = (
             f", fails at {self.failure_amplitude:.4g} m near {self.failure_frequency:.4g}"
-            f" {self.unit}" if self.failed else " (no failure found)"
+            f" {self.unit}"
+            if self.failed
+            else " (no failure found)"
         )
         return (
             f"IsolationLimit({self.amplitude:.4g} m below {self.threshold_db:g} dB over "

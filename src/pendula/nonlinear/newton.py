@@ -17,8 +17,16 @@ from numpy.typing import NDArray
 from ._banded import BandedLU, bordered_solve
 from .system import HBSystem
 
-__all__ = ["NoConvergence", "newton_fixed", "newton_bordered", "converged", "relative_step",
-           "TOL", "MAX_ITER", "NOISE"]
+__all__ = [
+    "NoConvergence",
+    "newton_fixed",
+    "newton_bordered",
+    "converged",
+    "relative_step",
+    "TOL",
+    "MAX_ITER",
+    "NOISE",
+]
 
 Array = NDArray[np.float64]
 

@@ -25,7 +25,12 @@ from ..core.units import check_unit, from_rad_s, to_rad_s
 from ..model.damping import Damping
 from . import floquet
 from ._setup import (
-    OUTPUTS, check_chain, check_damping, check_harmonics, payload_levels, start,
+    OUTPUTS,
+    check_chain,
+    check_damping,
+    check_harmonics,
+    payload_levels,
+    start,
 )  # fmt: skip
 from .continuation import trace
 from .system import HBSystem
@@ -289,6 +294,10 @@ def nonlinear_frequency_response(
         if progress:
             progress(i + 1, amps.size)
     return NonlinearResponse(
-        branches=tuple(out), unit=unit, output=output, harmonics=H, omega0=chain.omega0,
+        branches=tuple(out),
+        unit=unit,
+        output=output,
+        harmonics=H,
+        omega0=chain.omega0,
         label=chain.name or "chain",
     )

@@ -120,9 +120,7 @@ class HBSystem:
         b = self.basis
         phi_t, dphi_t, ddphi_t, tau_t, V_t, X = self._samples(z, omega)
         xdd = -(omega**2) * amplitude * b.E[:, 1]
-        Rn, Rd, Rs, fx = time_residual(
-            self.params, phi_t, dphi_t, ddphi_t, tau_t, V_t, xdd, kappa
-        )
+        Rn, Rd, Rs, fx = time_residual(self.params, phi_t, dphi_t, ddphi_t, tau_t, V_t, xdd, kappa)
         w = self.row_scale[:, None]
         Dw = omega * b.D
         RX = (X @ (Dw @ Dw).T - fx @ b.E_plus.T) * w
@@ -162,7 +160,8 @@ class HBSystem:
             for colour in range(colours):
                 pert = [s.copy() for s in base]
                 pert[vi][links % nc == colour] += 1j * _H
-                parts = np.stack(time_residual(p, *pert, xdd, kappa), axis=1).imag / _H
+                res = time_residual(p, pert[0], pert[1], pert[2], pert[3], pert[4], xdd, kappa)
+                parts = np.stack(res, axis=1).imag / _H
                 for oi in range(nc):
                     rows = (links + oi - w) % nc == colour
                     d[rows, :, vi, oi] = parts[rows]
@@ -194,8 +193,10 @@ class HBSystem:
         blocks[1:, w - 1, 2, 0, 2, 0] -= 1.0
         return blocks.reshape(n, nc, 3 * N, 3 * N)
 
-    def factor(self, z: Array, omega: float, amplitude: float, kappa: float = 0.0,
-               pin: int | None = None, sigma: float = 1.0) -> tuple[BandedLU, Array, int]:  # fmt: skip
+    def factor(
+        self, z: Array, omega: float, amplitude: float, kappa: float = 0.0,
+        pin: int | None = None, sigma: float = 1.0,
+    ) -> tuple[BandedLU, Array, int]:  # fmt: skip
         """The factorised Jacobian (``sigma`` added on the diagonal at index ``pin``: see
         :mod:`.backbone`), with its band storage and half-bandwidth."""
         ab, kl = assemble(self.jacobian_blocks(z, omega, amplitude, kappa), self.width)
