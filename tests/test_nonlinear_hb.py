@@ -340,3 +340,29 @@ def test_bad_backbone_and_isolation_inputs():
     rigid = Chain.uniform(2, payload=1.0).with_(link_masses=0.1)
     with pytest.raises(ParameterError):
         nonlinear_frequency_response(rigid, [2.0, 3.0], [1e-3])
+
+
+# ---------------------------------------------------------------------- command line
+def test_cli_nonlinear_writes_the_responses_and_refuses_bad_amplitudes(tmp_path):
+    import json
+
+    from typer.testing import CliRunner
+
+    from pendula.cli.app import _register, app
+
+    _register()
+    chain_file = tmp_path / "p.toml"
+    chain_file.write_text("[pattern]\nn = 1\nmasses = [1.0]\nlengths = [1.0]\n")
+    png, nc = tmp_path / "nl.png", tmp_path / "nl.nc"
+    args = ["nonlinear", str(chain_file), "--from", "0.45", "--to", "0.52", "--unit", "hz",
+            "--points", "8", "--drag", "0.1", "--harmonics", "5", "--png", str(png),
+            "--data", str(nc)]  # fmt: skip
+    res = CliRunner().invoke(app, [*args, "--amplitudes", "1mm,3cm", "--json"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.output)
+    small, large = out["amplitudes"]
+    assert small["amplitude_m"] == 1e-3 and large["amplitude_m"] == 0.03
+    assert small["folds"] == [] and len(large["folds"]) == 2 and large["unstable_points"] > 0
+    assert png.stat().st_size > 0 and nc.stat().st_size > 0
+    bad = CliRunner().invoke(app, [*args, "--amplitudes", "1xx", "--force"])
+    assert bad.exit_code == 2 and "--amplitudes" in bad.output

@@ -155,6 +155,7 @@ def _register() -> None:
         design_cmd,
         explore_cmd,
         move_cmd,
+        nonlinear_cmd,
         paper_cmds,
         pareto_cmd,
         simulate_cmd,

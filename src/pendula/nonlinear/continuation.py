@@ -85,11 +85,12 @@ def _tangent(
 def trace(
     system: HBSystem, z0: Array, mu0: float, end: float, which: str, other: float,
     ds_max: float = 0.05, ds0: float | None = None, max_steps: int = 2000,
-    ds_min: float = 1e-9,
+    ds_min: float = 1e-9, strict: bool = True,
 ) -> Branch:  # fmt: skip
     """Follow the branch through the converged point ``(z0, mu0)`` until ``mu`` reaches
     ``end`` (the last point is solved at ``end`` exactly). ``which`` names ``mu``
-    (``"omega"`` or ``"amplitude"``), ``other`` is the fixed one."""
+    (``"omega"`` or ``"amplitude"``), ``other`` is the fixed one. After ``max_steps``
+    steps short of ``end``: :class:`NoConvergence`, or (``strict=False``) the branch so far."""
     direction = 1.0 if end > mu0 else -1.0
     ms = abs(end - mu0)
     br = Branch()
@@ -135,4 +136,6 @@ def trace(
             ds = min(1.5 * ds, ds_max)
         elif sol.iterations > 6:
             ds *= 0.7
+    if not strict:
+        return br
     raise NoConvergence(f"the branch did not reach {end:g} in {max_steps} steps")

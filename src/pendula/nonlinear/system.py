@@ -165,8 +165,10 @@ class HBSystem:
                 for oi in range(nc):
                     rows = (links + oi - w) % nc == colour
                     d[rows, :, vi, oi] = parts[rows]
-        # E_plus diag(d) E for every (row, part, variable, offset)
-        B = product_matrices(d, b.harmonics)  # (n, 4, nv, nc, N, N)
+        # E_plus diag(d) E for every (row, part, variable, offset) that is not zero
+        live = np.any(d != 0, axis=(0, 4))
+        B = np.zeros(d.shape[:4] + (N, N))  # (n, 4, nv, nc, N, N)
+        B[:, live] = product_matrices(d[:, live], b.harmonics)
         Dw = omega * b.D
         G = {"phi": np.eye(N), "dphi": Dw, "ddphi": Dw @ Dw, "tau": np.eye(N), "V": Dw}
         gS = p.g * p.S

@@ -1,0 +1,159 @@
+"""CLI command ``nonlinear``: steady states of the nonlinear chain at several cart
+amplitudes (harmonic balance), and optionally the isolation limit over a band."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+
+from ..core.errors import ParameterError
+from ._options import (
+    DATA_SUFFIXES,
+    FIGURE_SUFFIXES,
+    DragOpt,
+    JointOpt,
+    check_outputs,
+    make_damping,
+    out_console,
+)
+from ._util import ForceOpt, finite, frequency_option, handles_errors, load, print_json
+from .app import ChainArg, command
+
+__all__ = ["nonlinear", "parse_lengths"]
+
+_SCALE = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6}
+
+
+def parse_lengths(text: str, name: str = "--amplitudes") -> list[float]:
+    """``"1mm,1cm,0.05"`` -> [0.001, 0.01, 0.05] (m; units m, cm, mm, um).
+
+    >>> parse_lengths("1mm, 2.5cm,0.1")
+    [0.001, 0.025, 0.1]
+    """
+    out = []
+    for part in str(text).split(","):
+        p = part.strip().lower()
+        if not p:
+            continue
+        unit = next((u for u in ("mm", "cm", "um", "m") if p.endswith(u)), "")
+        try:
+            x = float(p[: len(p) - len(unit)]) * _SCALE.get(unit, 1.0)
+        except ValueError:
+            raise ParameterError(
+                name, "lengths such as '1mm,1cm,0.05' (m, cm, mm, um)", text
+            ) from None
+        if not (np.isfinite(x) and x > 0):
+            raise ParameterError(name, "lengths > 0", text)
+        out.append(round(x, 15))
+    if not out:
+        raise ParameterError(name, "at least one length such as '1mm'", text)
+    return out
+
+
+@command()
+@handles_errors
+def nonlinear(
+    chain_file: ChainArg,
+    amplitudes: Annotated[
+        str, typer.Option(help="Cart amplitudes, e.g. '1mm,1cm,5cm' (m, cm, mm, um).")
+    ] = "1mm,1cm",
+    f_from: Annotated[float, typer.Option("--from", help="Lowest frequency.")] = 0.5,
+    f_to: Annotated[float, typer.Option("--to", help="Highest frequency.")] = 5.0,
+    unit: Annotated[str, typer.Option(help="Frequency unit: hz, rad/s or Omega.")] = "hz",
+    points: Annotated[int, typer.Option(help="Frequency grid (the steps' bound).")] = 50,
+    harmonics: Annotated[int, typer.Option(help="Harmonics of the balance.")] = 5,
+    joint_damping: JointOpt = 0.0,
+    drag: DragOpt = "0",
+    threshold_db: Annotated[
+        float | None,
+        typer.Option(help="Also find the isolation limit over --from..--to below this (dB)."),
+    ] = None,
+    png: Annotated[Path, typer.Option(help="Figure to write (.png, .pdf, .svg).")] = Path(
+        "nonlinear.png"
+    ),
+    data: Annotated[Path, typer.Option(help="Data file to write (.nc or .csv).")] = Path(
+        "nonlinear.nc"
+    ),
+    as_json: Annotated[bool, typer.Option("--json", help="Print a JSON summary.")] = False,
+    force: ForceOpt = False,
+) -> None:
+    """Nonlinear frequency responses of the payload at several cart amplitudes.
+
+    Traces the periodic steady states of the full nonlinear chain by harmonic balance and
+    continuation from --from to --to at each amplitude, through folds; writes the levels
+    (unstable branches dashed) and the data, and prints the folds and the worst level of
+    each amplitude. With --threshold-db it also finds the largest cart amplitude for which
+    the payload stays below that level over the whole range.
+    """
+    from ..nonlinear import isolation_limit, nonlinear_frequency_response
+
+    check_outputs(
+        [("--png", png, FIGURE_SUFFIXES), ("--data", data, DATA_SUFFIXES)],
+        inputs=[chain_file],
+        force=force,
+    )
+    amps = parse_lengths(amplitudes)
+    thr = None if threshold_db is None else finite("--threshold-db", threshold_db)
+    chain = load(chain_file)
+    lo = frequency_option("--from", f_from, unit, chain.omega0)
+    hi = frequency_option("--to", f_to, unit, chain.omega0)
+    if not 0 < lo < hi:
+        raise ParameterError("--from/--to", "0 < from < to", (lo, hi))
+    if not 2 <= points <= 10_000:
+        raise ParameterError("--points", "an integer from 2 to 10000", points)
+    damping = make_damping(joint_damping, 0.0, 0.0, 0.0, drag)
+    resp = nonlinear_frequency_response(
+        chain, np.linspace(lo, hi, points), amps, harmonics=harmonics, unit=unit,
+        damping=damping,
+    )  # fmt: skip
+    limit = None
+    if thr is not None:
+        limit = isolation_limit(chain, (lo, hi), thr, unit=unit, harmonics=harmonics,
+                                damping=damping, points=points)  # fmt: skip
+    from ..core.atomic import save_figure
+
+    save_figure(resp.plot(), png)
+    resp.save(data)
+    worst, where = resp.worst(lo, hi)
+    rows = [
+        {
+            "amplitude_m": b.amplitude,
+            "points": int(b.omega.size),
+            "folds": [float(f) for f in b.fold_frequencies],
+            "unstable_points": int((~b.stable).sum()) if b.stability_known else None,
+            "worst_total_db": float(20 * np.log10(w)),
+            "worst_at": float(f),
+        }
+        for b, w, f in zip(resp.branches, worst, where, strict=True)
+    ]
+    lim = None
+    if limit is not None:
+        lim = {
+            "threshold_db": limit.threshold_db,
+            "limit_m": limit.amplitude,
+            "failed": limit.failed,
+            "failure_m": limit.failure_amplitude if limit.failed else None,
+            "failure_at": limit.failure_frequency if limit.failed else None,
+        }
+    if as_json:
+        print_json({"chain": chain.to_dict(), "unit": unit, "harmonics": harmonics,
+                    "amplitudes": rows, "isolation_limit": lim, "png": str(png),
+                    "data": str(data)})  # fmt: skip
+        return
+    con = out_console()
+    con.print(f"[bold]{chain.name or 'chain'}[/bold]: {chain.n} links, {harmonics} harmonics, "
+              f"{lo:g}..{hi:g} {unit}")  # fmt: skip
+    for r in rows:
+        folds = ", ".join(f"{f:.4g}" for f in r["folds"]) or "none"
+        unst = "" if r["unstable_points"] is None else f", {r['unstable_points']} unstable points"
+        con.print(f"  A = {r['amplitude_m']:.4g} m: worst {r['worst_total_db']:.2f} dB at "
+                  f"{r['worst_at']:.4g} {unit}; folds at {folds}{unst}")  # fmt: skip
+    if limit is not None:
+        con.print(f"isolation limit below {limit.threshold_db:g} dB: {limit.amplitude:.4g} m"
+                  + (f" (fails at {limit.failure_amplitude:.4g} m near "
+                     f"{limit.failure_frequency:.4g} {unit})" if limit.failed else
+                     " (no failure found up to half the chain's length)"))  # fmt: skip
+    con.print(f"wrote {png} and {data}")
