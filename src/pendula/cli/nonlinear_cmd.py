@@ -4,7 +4,7 @@ amplitudes (harmonic balance), and optionally the isolation limit over a band.""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import numpy as np
 import typer
@@ -118,7 +118,7 @@ def nonlinear(
     save_figure(resp.plot(), png)
     resp.save(data)
     worst, where = resp.worst(lo, hi)
-    rows = [
+    rows: list[dict[str, Any]] = [
         {
             "amplitude_m": b.amplitude,
             "points": int(b.omega.size),
