@@ -165,28 +165,30 @@ class HBSystem:
                 for oi in range(nc):
                     rows = (links + oi - w) % nc == colour
                     d[rows, :, vi, oi] = parts[rows]
-        # E_plus diag(d) E for every (row, part, variable, offset) that is not zero
+        # E_plus diag(d) E G for every (part, variable, offset) that is not zero, added
+        # into its block (one (n, N, N) product at a time: the full set would be large)
         live = np.any(d != 0, axis=(0, 4))
-        B = np.zeros(d.shape[:4] + (N, N))  # (n, 4, nv, nc, N, N)
-        B[:, live] = product_matrices(d[:, live], b.harmonics)
         Dw = omega * b.D
-        G = {"phi": np.eye(N), "dphi": Dw, "ddphi": Dw @ Dw, "tau": np.eye(N), "V": Dw}
+        G = {"phi": None, "dphi": Dw, "ddphi": Dw @ Dw, "tau": None, "V": Dw}
         gS = p.g * p.S
-        rs = self.row_scale[:, None, None, None]
+        rs = self.row_scale[:, None, None]
         blocks = np.zeros((n, nc, 3, N, 3, N))
-        for vi, name in enumerate(names):
-            blk = B[:, :, vi] @ G[name]  # (n, 4, nc, N, N)
+        for part, vi, oi in zip(*np.nonzero(live), strict=True):
+            name = names[vi]
+            blk = product_matrices(d[:, part, vi, oi], b.harmonics)  # (n, N, N)
+            if G[name] is not None:
+                blk = blk @ G[name]
             if name == "tau":  # column scale g S_j of link j = i + o
-                jj = np.clip(links[:, None] + np.arange(nc)[None, :] - w, 0, n - 1)
-                blk = blk * gS[jj][:, None, :, None, None]
+                blk = blk * gS[np.clip(links + oi - w, 0, n - 1)][:, None, None]
             elif name == "V":
                 blk = blk * self.l_ref
             u = {"phi": 0, "dphi": 0, "ddphi": 0, "tau": 1, "V": 2}[name]
-            blocks[:, :, 0, :, u] += blk[:, 0] * rs
-            blocks[:, :, 1, :, u] += blk[:, 1] * rs
-            # the X rows: the mean from the kinematics, the harmonics from f^x
-            blocks[:, :, 2, 0, u] += blk[:, 2, :, 0] / self.l_ref
-            blocks[:, :, 2, 1:, u] -= blk[:, 3, :, 1:] * rs
+            if part < 2:
+                blocks[:, oi, part, :, u] += blk * rs
+            elif part == 2:  # the X rows: the mean from the kinematics ...
+                blocks[:, oi, 2, 0, u] += blk[:, 0] / self.l_ref
+            else:  # ... the harmonics from f^x
+                blocks[:, oi, 2, 1:, u] -= blk[:, 1:] * rs
         # the X rows' linear parts: X_i'' for the harmonics, X_i - X_{i-1} for the mean
         acc = (Dw @ Dw) * self.l_ref
         acc[0] = 0.0
