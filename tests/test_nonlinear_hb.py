@@ -366,3 +366,17 @@ def test_cli_nonlinear_writes_the_responses_and_refuses_bad_amplitudes(tmp_path)
     assert png.stat().st_size > 0 and nc.stat().st_size > 0
     bad = CliRunner().invoke(app, [*args, "--amplitudes", "1xx", "--force"])
     assert bad.exit_code == 2 and "--amplitudes" in bad.output
+
+
+@pytest.mark.parametrize("chain", [PENDULUM, Chain.from_ratios(4, mu=0.25, rho=10)],
+                         ids=["pendulum", "4 links"])  # fmt: skip
+def test_undamped_multipliers_lie_on_the_unit_circle(chain):
+    """Without damping det(monodromy) = 1 and a stable orbit's multipliers have |mu| = 1:
+    the integration's error, which floquet.TOL (1e-6) must sit far above."""
+    s = HBSystem.from_chain(chain, Damping(), 9)
+    w1, top = chain.modes().omega[[0, -1]]
+    for ratio, amp in ((0.7, 0.05), (1.3, 0.02)):
+        mu = multipliers(s, start(s, ratio * w1, amp).z, ratio * w1, amp, top)
+        assert np.abs(np.abs(mu) - 1).max() < 1e-8  # measured 4e-9 at most
+        assert abs(np.prod(mu) - 1) < 2e-8
+        assert is_stable(mu)
