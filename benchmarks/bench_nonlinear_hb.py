@@ -12,24 +12,31 @@ Prints, from one run:
    to 1e-6 (the number of periods from the Floquet multipliers); the dense HB's cost per
    Newton-like step extrapolated to n = 1000 as (n B)^3.
 
+BLAS runs on one thread here (``OPENBLAS_NUM_THREADS=1`` unless set): the matrices are
+narrow, and a threaded BLAS on a loaded 2-core machine spends more time waiting than
+computing (a 90 x 90 banded LU took 70 ms with two threads at load 7, 0.2 ms with one).
+
 Run: ``python benchmarks/bench_nonlinear_hb.py [--smoke]``.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy loads BLAS
 
-from pendula import Chain, Damping, simulate
-from pendula.nonlinear._banded import assemble
-from pendula.nonlinear._setup import start
-from pendula.nonlinear.continuation import trace
-from pendula.nonlinear.floquet import multipliers
-from pendula.nonlinear.system import HBSystem
-from pendula.time.excitations import Harmonic
+import numpy as np  # noqa: E402
+
+from pendula import Chain, Damping, simulate  # noqa: E402
+from pendula.nonlinear._banded import assemble  # noqa: E402
+from pendula.nonlinear._setup import start  # noqa: E402
+from pendula.nonlinear.continuation import trace  # noqa: E402
+from pendula.nonlinear.floquet import multipliers  # noqa: E402
+from pendula.nonlinear.system import HBSystem  # noqa: E402
+from pendula.time.excitations import Harmonic  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _bench import arguments, label  # noqa: E402

@@ -60,6 +60,12 @@ def relative_step(dz: Array, z: Array) -> float:
     return float(np.max(np.abs(dz))) / max(scale, 1e-300)
 
 
+def diverging(step: float, previous: float, iteration: int) -> bool:
+    """From the third step on, a step above :data:`NOISE` that grew: Newton has left its
+    basin (the continuation then shortens its step instead of iterating on)."""
+    return iteration >= 3 and step > NOISE and step > previous
+
+
 def converged(step: float, previous: float, tol: float) -> bool:
     """The step is below ``tol``, or below :data:`NOISE` without having halved (Newton
     converges quadratically; a step that stops shrinking there is the rounding floor of
@@ -86,6 +92,8 @@ def newton_fixed(
         step = relative_step(dz, z)
         if converged(step, prev, tol):
             return Solved(z, it, lu)
+        if diverging(step, prev, it):
+            raise NoConvergence("diverging")
         prev = step
     raise NoConvergence(f"no convergence in {max_iter} steps")
 
@@ -118,5 +126,7 @@ def newton_bordered(
         step = max(relative_step(dz, z), abs(dmu[0]) / max(abs(mu), 1e-300))
         if converged(step, prev, tol):
             return Solved(z, it, lu, Rmu), mu
+        if diverging(step, prev, it):
+            raise NoConvergence("diverging")
         prev = step
     raise NoConvergence(f"no convergence in {max_iter} steps")
