@@ -3,12 +3,12 @@
 The chain's exact equations (large swings, rod tensions that vary with the motion, joint
 dampers and drag as in :func:`pendula.simulate` with ``nonlinear=True``) are written in a
 local form, with the rod tensions and the masses' horizontal positions as unknowns beside
-the angles (:mod:`._residual`): each link's equations involve its neighbours only. Under
-a harmonic cart motion ``x = A cos(omega t)`` every unknown is a Fourier series of ``H``
-harmonics, the residual is evaluated at ``8 (H + 1)`` instants per period (alternating
-frequency-time) and Newton's method solves the balance with a block-banded Jacobian
-(:mod:`.system`, :mod:`._banded`): ``O(n H^3)`` per Newton step, never a dense matrix of
-size ``3 n (2H + 1)``.
+the angles (:mod:`pendula.nonlinear._residual`): each link's equations involve its
+neighbours only. Under a harmonic cart motion ``x = A cos(omega t)`` every unknown is a
+Fourier series of ``H`` harmonics, the residual is evaluated at ``8 (H + 1)`` instants per
+period (alternating frequency-time) and Newton's method solves the balance with a
+block-banded Jacobian (:mod:`pendula.nonlinear.system`, :mod:`pendula.nonlinear._banded`):
+``O(n H^3)`` per Newton step, never a dense matrix of size ``3 n (2H + 1)``.
 
 - :func:`nonlinear_frequency_response`: branches of steady states against frequency at
   several amplitudes, by pseudo-arclength continuation through folds, with the payload's

@@ -3,7 +3,7 @@
 The Jacobian couples link ``i`` to links ``i - w .. i + w`` (``w = 1``, or 2 with joint
 dampers), each coupling a dense block of ``B = 3 (2H + 1)`` unknowns. It is stored in
 LAPACK's band format and factorised with partial pivoting (``dgbtrf``'s algorithm, in
-:mod:`._band_jit`): half-bandwidth
+:mod:`pendula.nonlinear._band_jit`): half-bandwidth
 ``(w + 1) B - 1``, so a factorisation costs ``O(n B ((w + 1) B)^2) = O(n H^3)`` and a solve
 ``O(n H^2)`` — linear in the number of links, never a dense matrix of size ``n B``.
 Extra unknowns (frequency, amplitude, an unfolding parameter) and their equations border

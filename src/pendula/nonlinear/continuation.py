@@ -1,13 +1,13 @@
 """Pseudo-arclength continuation of periodic steady states, in frequency or amplitude.
 
-The branch is followed in the scaled space ``(z / |z|, mu / |mu_end - mu_start|)``
-(``z`` the harmonic coefficients, re-scaled at every point so that the step measures a
-*relative* change of the response; ``mu`` the frequency or the cart's amplitude). The
-tangent solves the Jacobian bordered by the previous tangent, so it turns smoothly round a
-fold, where the frequency (or amplitude) reverses; the corrector is Newton on the
-equations bordered by the arclength condition (:func:`.newton.newton_bordered`). Steps
-grow by 1.5 after a fast convergence (at most 3 Newton steps) and halve after a failure.
-A fold is where the parameter's component of the tangent changes sign.
+The branch is followed in the scaled space ``(z / |z|, mu / |mu_end - mu_start|)`` (``z``
+the harmonic coefficients, re-scaled at every point so that the step measures a *relative*
+change of the response; ``mu`` the frequency or the cart's amplitude). The tangent solves
+the Jacobian bordered by the previous tangent, so it turns smoothly round a fold, where the
+frequency (or amplitude) reverses; the corrector is Newton on the equations bordered by the
+arclength condition (:func:`pendula.nonlinear.newton.newton_bordered`). Steps grow by 1.5
+after a fast convergence (at most 3 Newton steps) and halve after a failure. A fold is where
+the parameter's component of the tangent changes sign.
 """
 
 from __future__ import annotations

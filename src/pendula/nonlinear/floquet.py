@@ -2,14 +2,14 @@
 
 The state at ``t = 0`` (angles and rates) is read off the harmonic-balance solution; the
 full nonlinear equations and their variational equations are integrated over one period
-(:mod:`._floquet_jit`, RK4 with at most ``STEP_PHASE`` rad of the chain's highest
-frequency per step, so the monodromy's error is about ``STEP_PHASE^4 / 120`` per radian
-of that frequency: undamped multipliers stay on the unit circle to 4e-9, measured). The
-orbit is stable when every multiplier lies inside the unit circle: ``max |mu| < 1 + TOL``. With no
-damping the multipliers of a stable orbit lie on the circle, within the integration's
-error, so ``TOL`` (``1e-6``) sits two orders above that error and far below the growth of
-an unstable branch next to a fold (``|mu| - 1`` of order the damping ratio times 2 pi).
-Cost ``O(n^2)`` per step (one right-hand side per column): used up to
+(:mod:`pendula.nonlinear._floquet_jit`, RK4 with at most ``STEP_PHASE`` rad of the chain's
+highest frequency per step, so the monodromy's error is about ``STEP_PHASE^4 / 120`` per
+radian of that frequency: undamped multipliers stay on the unit circle to 4e-9, measured).
+The orbit is stable when every multiplier lies inside the unit circle: ``max |mu| < 1 +
+TOL``. With no damping the multipliers of a stable orbit lie on the circle, within the
+integration's error, so ``TOL`` (``1e-6``) sits two orders above that error and far below
+the growth of an unstable branch next to a fold (``|mu| - 1`` of order the damping ratio
+times 2 pi). Cost ``O(n^2)`` per step (one right-hand side per column): used up to
 :data:`MAX_LINKS` links.
 """
 

@@ -3,11 +3,11 @@ level over a whole band, from nonlinear steady states.
 
 At a given amplitude the worst level over the band is the largest total level of every
 periodic steady state there (every branch of a fold: the chain may sit on any of them),
-traced by continuation across the band (:mod:`.response`). The amplitude is doubled from a
-small start until the worst level exceeds the threshold, then bisected (geometrically)
-until the bracket is narrower than ``rtol``. The chain's nonlinearity softens its modes,
-so the worst level need not grow monotonically with amplitude; the search reports the
-first failure it brackets, from below.
+traced by continuation across the band (:mod:`pendula.nonlinear.response`). The amplitude is
+doubled from a small start until the worst level exceeds the threshold, then bisected
+(geometrically) until the bracket is narrower than ``rtol``. The chain's nonlinearity
+softens its modes, so the worst level need not grow monotonically with amplitude; the search
+reports the first failure it brackets, from below.
 """
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
 """Newton's method on the harmonic-balance equations, plain and bordered (internal).
 
 Each step assembles the block-banded Jacobian, factorises it (O(n H^3)) and solves; extra
-unknowns (the continuation parameter, an unfolding parameter) border it and cost a few
-more banded solves (:func:`._banded.bordered_solve`). Convergence: the scaled step below
-``tol`` times the scaled solution's size; the test is on the step, which Newton's
+unknowns (the continuation parameter, an unfolding parameter) border it and cost a few more
+banded solves (:func:`pendula.nonlinear._banded.bordered_solve`). Convergence: the scaled
+step below ``tol`` times the scaled solution's size; the test is on the step, which Newton's
 quadratic convergence makes one step smaller than the remaining error.
 """
 

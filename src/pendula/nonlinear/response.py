@@ -1,12 +1,12 @@
 """Nonlinear frequency responses: the payload's level against frequency at several cart
 amplitudes, by harmonic balance and pseudo-arclength continuation.
 
-At each amplitude the branch of periodic steady states is traced from the first frequency
-to the last (:mod:`.continuation`), through folds; the points are where the continuation
-put them (at least as dense as the requested grid's spacing in the frequency's share of
-the arclength). At each point: the payload's harmonics, its fundamental and total level,
-and (chains up to :data:`.floquet.MAX_LINKS` links, or when asked) the stability from
-the Floquet multipliers.
+At each amplitude the branch of periodic steady states is traced from the first frequency to
+the last (:mod:`pendula.nonlinear.continuation`), through folds; the points are where the
+continuation put them (at least as dense as the requested grid's spacing in the frequency's
+share of the arclength). At each point: the payload's harmonics, its fundamental and total
+level, and (chains up to :data:`pendula.nonlinear.floquet.MAX_LINKS` links, or when asked)
+the stability from the Floquet multipliers.
 """
 
 from __future__ import annotations

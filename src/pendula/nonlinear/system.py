@@ -1,11 +1,12 @@
 """The harmonic-balance equations of a chain under a harmonic cart motion (internal core).
 
-The cart moves as ``x(t) = A cos(omega t)``. Every unknown of :mod:`._residual` (angle,
-dynamic tension, horizontal position of each mass) is a truncated Fourier series of ``H``
-harmonics; the residuals are evaluated at ``M`` samples per period and projected back on
-the same harmonics (alternating frequency-time). The unknowns are scaled to be of like
-size: ``phi`` in rad, ``tau / (g S_i)``, ``X / l_ref``; so are the equations (the force
-rows by ``1 / (g S_i (1/m_i + 1/m_{i-1}))``, the kinematic rows by ``1 / l_ref``).
+The cart moves as ``x(t) = A cos(omega t)``. Every unknown of
+:mod:`pendula.nonlinear._residual` (angle, dynamic tension, horizontal position of each
+mass) is a truncated Fourier series of ``H`` harmonics; the residuals are evaluated at ``M``
+samples per period and projected back on the same harmonics (alternating frequency-time).
+The unknowns are scaled to be of like size: ``phi`` in rad, ``tau / (g S_i)``, ``X /
+l_ref``; so are the equations (the force rows by ``1 / (g S_i (1/m_i + 1/m_{i-1}))``, the
+kinematic rows by ``1 / l_ref``).
 
 The Jacobian is exact to rounding: the pointwise derivatives of the time-domain residuals
 come from complex steps, all links at once, perturbing every ``(2w + 1)``-th link together
@@ -169,15 +170,17 @@ class HBSystem:
         # into its block (one (n, N, N) product at a time: the full set would be large)
         live = np.any(d != 0, axis=(0, 4))
         Dw = omega * b.D
-        G = {"phi": None, "dphi": Dw, "ddphi": Dw @ Dw, "tau": None, "V": Dw}
+        G: dict[str, Array | None] = {"phi": None, "dphi": Dw, "ddphi": Dw @ Dw, "tau": None,
+                                      "V": Dw}  # fmt: skip
         gS = p.g * p.S
         rs = self.row_scale[:, None, None]
         blocks = np.zeros((n, nc, 3, N, 3, N))
         for part, vi, oi in zip(*np.nonzero(live), strict=True):
             name = names[vi]
             blk = product_matrices(d[:, part, vi, oi], b.harmonics)  # (n, N, N)
-            if G[name] is not None:
-                blk = blk @ G[name]
+            g_mat = G[name]
+            if g_mat is not None:
+                blk = blk @ g_mat
             if name == "tau":  # column scale g S_j of link j = i + o
                 blk = blk * gS[np.clip(links + oi - w, 0, n - 1)][:, None, None]
             elif name == "V":
@@ -202,7 +205,7 @@ class HBSystem:
         pin: int | None = None, sigma: float = 1.0,
     ) -> tuple[BandedLU, Array, int]:  # fmt: skip
         """The factorised Jacobian (``sigma`` added on the diagonal at index ``pin``: see
-        :mod:`.backbone`), with its band storage and half-bandwidth."""
+        :mod:`pendula.nonlinear.backbone`), with its band storage and half-bandwidth."""
         ab, kl = assemble(self.jacobian_blocks(z, omega, amplitude, kappa), self.width)
         if pin is not None:
             ab[2 * kl, pin] += sigma
