@@ -129,6 +129,8 @@ def trace(
                 raise
             continue
         z, mu = sol.z, mu_new
+        if (mu - mu0) * direction < -ms:  # folded back a whole range's length: give up
+            raise NoConvergence(f"the branch turned back past {mu0 - direction * ms:g}")
         zs = _scale(z)
         tz, tmu = _tangent(system, z, mu, which, other, (row_z, row_mu), zs, ms, sol)
         br.add(z, *pack(mu), tmu, sol.iterations)

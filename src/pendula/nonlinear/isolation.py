@@ -7,7 +7,10 @@ traced by continuation across the band (:mod:`pendula.nonlinear.response`). The 
 doubled from a small start until the worst level exceeds the threshold, then bisected
 (geometrically) until the bracket is narrower than ``rtol``. The chain's nonlinearity
 softens its modes, so the worst level need not grow monotonically with amplitude; the search
-reports the first failure it brackets, from below.
+reports the first failure it brackets, from below. An amplitude whose branch cannot be
+traced across the band (Newton or the continuation gives up, e.g. past a fold that never
+returns into the band) counts as a failure: isolation is not shown there (its worst level
+is NaN).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from ..core.results import Result
 from ..core.units import check_unit, to_rad_s
 from ..model.damping import Damping
 from ._setup import OUTPUTS, check_chain, check_damping, check_harmonics
+from .newton import NoConvergence
 from .response import trace_branch
 from .system import HBSystem
 
@@ -174,8 +178,14 @@ def isolation_limit(
     where: list[float] = []
 
     def level(a: float) -> tuple[float, float]:
-        b = trace_branch(system, w_lo, w_hi, a, 1.0 / npts, output, unit, chain.omega0,
-                         False, 0.0)  # fmt: skip
+        try:
+            b = trace_branch(system, w_lo, w_hi, a, 1.0 / npts, output, unit, chain.omega0,
+                             False, 0.0)  # fmt: skip
+        except NoConvergence:  # not traced across the band: isolation not shown, a failure
+            tried.append(a)
+            worst.append(np.nan)
+            where.append(np.nan)
+            return np.inf, np.nan
         inside = (b.omega >= w_lo * (1 - 1e-12)) & (b.omega <= w_hi * (1 + 1e-12))
         tot = np.where(inside, b.total_db, -np.inf)
         k = int(np.argmax(tot))
