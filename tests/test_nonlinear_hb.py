@@ -380,3 +380,42 @@ def test_undamped_multipliers_lie_on_the_unit_circle(chain):
         assert np.abs(np.abs(mu) - 1).max() < 1e-8  # measured 4e-9 at most
         assert abs(np.prod(mu) - 1) < 2e-8
         assert is_stable(mu)
+
+
+def test_tensions_equal_the_time_kernels():
+    """The balance's rod tensions (unknowns of its local form) against the tensions the
+    time-domain kernel solves for from the same state (its tridiagonal system), at every
+    sample of the period; and the smallest of them reported per point.
+
+    Joint dampers only: the kernel applies drag as normal force pairs with the same
+    generalised forces (the same angles) but other rod forces, so with drag its tensions
+    are not the rods' (they differ by ~1e-5 of the static tension here, at any H)."""
+    from pendula.nonlinear._setup import min_tension
+    from pendula.time._nonlinear import kernels
+
+    rhs = kernels()["rhs"]
+    chain, d = GAP_CHAIN, Damping(joints=0.01)
+    s = HBSystem.from_chain(chain, d, 15)
+    w, amp = 1.6 * chain.omega0, 0.02
+    z = start(s, w, amp).z
+    phi, tau, _ = s.split(z)
+    b, n = s.basis, chain.n
+    Dw = w * b.D
+    p_t, v_t = phi @ b.E.T, (phi @ Dw.T) @ b.E.T
+    gS = chain.g * chain.hanging_masses
+    theta = 2 * np.pi * np.arange(b.samples) / b.samples
+    ratios = []
+    for k, th in enumerate(theta):
+        T = np.empty(n)
+        rhs(p_t[:, k], v_t[:, k], -amp * w * w * np.cos(th), -amp * w * np.sin(th),
+            1 / chain.point_masses, 1 / chain.lengths, chain.lengths, chain.g,
+            d.joint_coefficients(n), d.drag_coefficients(n), T, np.zeros(n), np.empty(n),
+            np.zeros(n), np.empty(n), np.empty(n), np.empty(n))  # fmt: skip
+        hb = gS + tau @ b.E[k]
+        # truncated at 15 harmonics: the 16th is ~1e-10 of the 1st in the angles; the
+        # tensions, solved from the angles' rates through the tension system (condition
+        # ~ rho n^2 = 360 here), carry it amplified: below 1e-7 of the static tension
+        assert np.abs(T - hb).max() < 1e-7 * gS.max()
+        ratios.append(np.min(T / gS))
+    assert min_tension(s, z) == pytest.approx(min(ratios), abs=1e-7)
+    assert min(ratios) < 0.999  # the tensions do swing at this amplitude

@@ -126,6 +126,7 @@ def nonlinear(
             "unstable_points": int((~b.stable).sum()) if b.stability_known else None,
             "worst_total_db": float(20 * np.log10(w)),
             "worst_at": float(f),
+            "min_tension_ratio": float(b.min_tension.min()),
         }
         for b, w, f in zip(resp.branches, worst, where, strict=True)
     ]

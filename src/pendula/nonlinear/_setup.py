@@ -14,8 +14,8 @@ from .continuation import trace
 from .newton import NoConvergence, Solved, newton_fixed
 from .system import HBSystem
 
-__all__ = ["check_chain", "check_damping", "check_harmonics", "start", "payload_levels",
-           "OUTPUTS", "MAX_HARMONICS"]  # fmt: skip
+__all__ = ["check_chain", "check_damping", "check_harmonics", "min_tension", "start",
+           "payload_levels", "OUTPUTS", "MAX_HARMONICS"]  # fmt: skip
 
 Array = NDArray[np.float64]
 
@@ -80,3 +80,12 @@ def payload_levels(
     weight = k.astype(float) ** 2 if output == "acceleration" else (k > 0).astype(float)
     total = float(np.sqrt(np.sum((weight * np.abs(c)) ** 2))) / amplitude
     return c, float(np.abs(c[1])) / amplitude, total
+
+
+def min_tension(system: HBSystem, z: Array) -> float:
+    """The smallest rod tension over the period's samples and the links, relative to its
+    static value ``g S_i`` (1 at rest; at or below 0 a real chain goes slack, where rigid
+    rods would push)."""
+    _, tau, _ = system.split(z)
+    gS = (system.params.g * system.params.S)[:, None]
+    return float(np.min(1.0 + (tau @ system.basis.E.T) / gS))

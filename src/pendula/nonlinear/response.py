@@ -29,6 +29,7 @@ from ._setup import (
     check_chain,
     check_damping,
     check_harmonics,
+    min_tension,
     payload_levels,
     start,
 )  # fmt: skip
@@ -66,6 +67,10 @@ class NonlinearBranch:
         ``max_multiplier < 1 + TOL`` (False where not computed: see ``stability_known``).
     folds : ndarray of int
         Point indices just before a fold (the frequency reverses after them).
+    min_tension : ndarray
+        Per point, the smallest rod tension over the period and the links relative to its
+        static value ``g S_i``: 1 at rest; at or below 0 a real chain goes slack and this
+        model of rigid rods no longer applies.
     """
 
     amplitude: float
@@ -78,6 +83,7 @@ class NonlinearBranch:
     stable: NDArray[np.bool_]
     stability_known: bool
     folds: NDArray[np.int64]
+    min_tension: Array
     iterations: NDArray[np.int64] = field(repr=False)
 
     @property
@@ -167,6 +173,8 @@ class NonlinearResponse(Result):
                 "max_multiplier": ("point", cat([b.max_multiplier for b in br]), {"units": "1"}),
                 "stable": ("point", cat([b.stable for b in br])),
                 "fold": ("point", fold),
+                "min_tension": ("point", cat([b.min_tension for b in br]),
+                                {"units": "1", "long_name": "smallest tension / static"}),
             },
             coords={
                 "frequency": ("point", cat([b.frequencies for b in br]), {"units": self.unit}),
@@ -198,8 +206,10 @@ def trace_branch(
     fund = np.empty(k)
     tot = np.empty(k)
     mult = np.full(k, np.nan)
+    taut = np.empty(k)
     for i, z in enumerate(br.z):
         harm[i], fund[i], tot[i] = payload_levels(system, z, amplitude, output)
+        taut[i] = min_tension(system, z)
         if stability:
             mu = floquet.multipliers(system, z, br.omega[i], amplitude, top)
             mult[i] = float(np.max(np.abs(mu)))
@@ -208,7 +218,8 @@ def trace_branch(
         amplitude=float(amplitude), frequencies=from_rad_s(w, unit, omega0), omega=w,
         fundamental=fund, total=tot, harmonics=harm, max_multiplier=mult,
         stable=(mult < 1.0 + floquet.TOL) if stability else np.zeros(k, dtype=bool),
-        stability_known=stability, folds=br.folds, iterations=np.asarray(br.iterations),
+        stability_known=stability, folds=br.folds, min_tension=taut,
+        iterations=np.asarray(br.iterations),
     )  # fmt: skip
 
 
