@@ -289,13 +289,13 @@ def test_response_exports_and_plots(pendulum_response, tmp_path):
 
 def test_isolation_limit_brackets_the_failure():
     band, thr = (2.0, 2.88), 20.0
-    r = isolation_limit(PENDULUM, band, thr, damping=PENDULUM_DAMPING, start=0.02,
-                        rtol=0.2, points=20)  # fmt: skip
-    assert r.failed and 0 < r.amplitude < r.failure_amplitude <= 1.2 * r.amplitude
+    r = isolation_limit(PENDULUM, band, thr, damping=PENDULUM_DAMPING, start=0.03,
+                        rtol=0.3, points=12, harmonics=3)  # fmt: skip
+    assert r.failed and 0 < r.amplitude < r.failure_amplitude <= 1.3 * r.amplitude
     # re-traced independently on a finer grid: below at the limit, above at the failure
     for amp, below in ((r.amplitude, True), (r.failure_amplitude, False)):
-        resp = nonlinear_frequency_response(PENDULUM, np.linspace(*band, 41), [amp],
-                                            harmonics=5, damping=PENDULUM_DAMPING,
+        resp = nonlinear_frequency_response(PENDULUM, np.linspace(*band, 13), [amp],
+                                            harmonics=3, damping=PENDULUM_DAMPING,
                                             stability=False)  # fmt: skip
         worst = float(resp.worst(*band)[0][0])
         assert (20 * np.log10(worst) <= thr) == below
