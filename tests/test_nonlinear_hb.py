@@ -419,3 +419,15 @@ def test_tensions_equal_the_time_kernels():
         ratios.append(np.min(T / gS))
     assert min_tension(s, z) == pytest.approx(min(ratios), abs=1e-7)
     assert min(ratios) < 0.999  # the tensions do swing at this amplitude
+
+
+def test_no_convergence_reaches_the_user_as_one_line():
+    from pendula import PendulaError
+    from pendula.nonlinear.newton import NoConvergence
+
+    assert issubclass(NoConvergence, PendulaError)  # the CLI prints it, exit code 2
+    s = HBSystem.from_chain(PENDULUM, PENDULUM_DAMPING, 3)
+    with pytest.raises(NoConvergence, match="steps"):
+        from pendula.nonlinear.newton import newton_fixed
+
+        newton_fixed(s, np.zeros(s.size), W1, 0.5, max_iter=1)  # 50 cm at resonance

@@ -61,9 +61,14 @@ def start(system: HBSystem, omega: float, amplitude: float) -> Solved:
         pass
     a0 = amplitude * 1e-3
     first = newton_fixed(system, zero, omega, a0)
-    br = trace(system, first.z, a0, amplitude, "amplitude", omega, ds_max=0.05)
+    where = f"at the first frequency ({omega:g} rad/s)"
+    try:
+        br = trace(system, first.z, a0, amplitude, "amplitude", omega, ds_max=0.05)
+    except NoConvergence:
+        raise NoConvergence(f"no steady state {where}: the branch from rest, followed in "
+                            "amplitude, folds back before reaching it") from None  # fmt: skip
     if np.max(np.abs(np.diff(np.sign(br.direction)))) > 0:
-        raise NoConvergence("the amplitude branch folds before the start frequency")
+        raise NoConvergence(f"the branch from rest folds in amplitude {where}")
     return Solved(br.z[-1], br.iterations[-1])
 
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from ..core.errors import PendulaError
 from ._banded import BandedLU, bordered_solve
 from .system import HBSystem
 
@@ -36,8 +37,9 @@ TOL = 1e-12
 MAX_ITER = 25
 
 
-class NoConvergence(RuntimeError):
-    """Newton did not converge (internal: continuation shortens its step)."""
+class NoConvergence(PendulaError):
+    """Newton did not converge (continuation shortens its step; what reaches the user is
+    one line naming the amplitude, like a refused input)."""
 
 
 @dataclass

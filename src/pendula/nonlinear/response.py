@@ -34,6 +34,7 @@ from ._setup import (
     start,
 )  # fmt: skip
 from .continuation import trace
+from .newton import NoConvergence
 from .system import HBSystem
 
 __all__ = ["NonlinearBranch", "NonlinearResponse", "nonlinear_frequency_response"]
@@ -198,9 +199,15 @@ def trace_branch(
     output: str, unit: str, omega0: float, stability: bool, top: float,
 ) -> NonlinearBranch:  # fmt: skip
     """One amplitude's branch from ``w_lo`` to ``w_hi`` (rad/s)."""
-    first = start(system, w_lo, amplitude)
-    br = trace(system, first.z, w_lo, w_hi, "omega", amplitude, ds_max=ds_max,
-               max_steps=max(2000, int(40 / ds_max)))  # fmt: skip
+    try:
+        first = start(system, w_lo, amplitude)
+        br = trace(system, first.z, w_lo, w_hi, "omega", amplitude, ds_max=ds_max,
+                   max_steps=max(2000, int(40 / ds_max)))  # fmt: skip
+    except NoConvergence as exc:
+        raise NoConvergence(
+            f"harmonic balance at cart amplitude {amplitude:g} m: {exc} (try more harmonics, "
+            "a smaller amplitude or a narrower range)"
+        ) from None
     k = len(br.z)
     harm = np.empty((k, system.basis.harmonics + 1), dtype=complex)
     fund = np.empty(k)
