@@ -431,3 +431,21 @@ def test_no_convergence_reaches_the_user_as_one_line():
         from pendula.nonlinear.newton import newton_fixed
 
         newton_fixed(s, np.zeros(s.size), W1, 0.5, max_iter=1)  # 50 cm at resonance
+
+
+@pytest.mark.parametrize("mode", [8, 9])
+def test_case2_gap_edge_backbones_are_periodic_in_a_simulation(mode):
+    """The modes beside case II's gap soften fast (its rods' common tension swings): the
+    backbone's orbit at 1 mrad returns after its own period, not after the linear one."""
+    chain = Chain.from_ratios(15, mu=0.25, rho=1e3)
+    b = backbone(chain, [1e-3], mode=mode, harmonics=9)
+    p0 = b.turning_angles[0]
+    periods = (2 * np.pi / b.omega[0], 2 * np.pi / b.linear_omega)
+    miss = []
+    for T in periods:
+        sim = simulate(chain, np.linspace(0, T, 101), nonlinear=True, phi0=p0,
+                       rtol=1e-12, atol=1e-15)  # fmt: skip
+        miss.append(np.abs(sim.angles[-1] - p0).max() / np.abs(p0).max())
+    assert miss[0] < 1e-9  # measured 6e-12 / 3e-12: DOP853's tolerance and 9 harmonics
+    assert miss[1] > 1e-4  # the linear period misses by 3e-4 / 3e-3
+    assert b.omega[0] < 0.997 * b.linear_omega
