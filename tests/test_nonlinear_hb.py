@@ -449,3 +449,19 @@ def test_case2_gap_edge_backbones_are_periodic_in_a_simulation(mode):
     assert miss[0] < 1e-9  # measured 6e-12 / 3e-12: DOP853's tolerance and 9 harmonics
     assert miss[1] > 1e-4  # the linear period misses by 3e-4 / 3e-3
     assert b.omega[0] < 0.997 * b.linear_omega
+
+
+def test_amplitude_continuation_meets_the_frequency_branch(fold_branch):
+    """Continuation in amplitude at a fixed frequency (from rest up to 3 cm, inside the
+    fold's range) ends on the lower of the three coexisting solutions the frequency
+    continuation found there."""
+    from pendula.nonlinear.newton import newton_fixed
+
+    s, br = fold_branch
+    w = 0.95 * W1
+    sols = [newton_fixed(s, _branch_point(br, part, w)[0], w, 0.03).z for part in (0, 1, 2)]
+    first = newton_fixed(s, np.zeros(s.size), w, 1e-4)
+    path = trace(s, first.z, 1e-4, 0.03, "amplitude", w, ds_max=0.05)
+    assert path.amplitude[-1] == 0.03 and path.folds.size == 0
+    dist = [np.abs(path.z[-1] - z).max() / np.abs(z).max() for z in sols]
+    assert dist[0] < 1e-9 < min(dist[1:])  # both converged to 1e-12: the same solution
