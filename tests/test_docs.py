@@ -38,6 +38,7 @@ PAGES = (
     "performance",
     "sweeps",
     "rigid",
+    "nonlinear",
     "cli",
     "api/index",
 )
