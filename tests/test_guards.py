@@ -205,12 +205,15 @@ def test_compare_moves_simulates_moves_with_jumps_to_the_stated_accuracy() -> No
     from pendula.motion.shaped import support
 
     r = plan_moves(C3, 2.0, 0.5, 0.5, shapers=("zv", "zvd"))
+    unshaped = float(r.payload_residual[list(r.names).index("unshaped")])
     for i, mv in enumerate(r.excitations.values()):
         after = r.t >= support(mv)[1]
         exact = _exact_sway(C3, mv, r.t[after])
-        # simulate's bound: within phase_error (1e-3) of the sway's peak during the move
+        # the stated accuracy (compare_moves' docstring): 1e-8..3e-6 of the unshaped
+        # residual; bounded at 3e-5 of it (10x). Sampled at the nodes (the old scheme), the
+        # jumps between steps gave 3.2e-4..4.5e-4 of it: this bound catches that.
         err = np.abs(r.sway[i][after] - exact).max()
-        assert err <= 1e-3 * r.peak_swing[i], (r.names[i], err)
+        assert err <= 3e-5 * unshaped, (r.names[i], err)
         # the residual it reports is the peak on the same samples
         assert abs(r.residual_simulated[i] - np.abs(exact).max()) <= err
 
@@ -227,6 +230,30 @@ def test_jumps_between_steps_no_longer_make_the_scheme_first_order() -> None:
         sim = C3.simulate(t, mv, substeps=sub)
         errs.append(np.abs(sim.offsets[:, -1] - _payload_exact_all(C3, mv, t)).max())
     assert errs[0] / errs[1] > 3.0, errs
+
+
+@pytest.mark.parametrize("kind", ["sweep", "acceleration record"])
+def test_motions_cut_off_at_their_ends_are_not_given_impulses(kind: str) -> None:
+    # a sweep (and a record) stops with the cart still moving: its velocity jumps to 0 there.
+    # The step mean of the acceleration, (v(t+h/2) - v(t-h/2))/h, would turn that jump into
+    # an impulse of the whole jump (an error of the order of the response itself: 0.47 and
+    # 0.11 of the peak angle here); the acceleration is sampled instead, and Newmark then
+    # follows DOP853 (which integrates the acceleration as given) to O(h): measured 1.7e-4
+    # and 1.1e-4 of the peak at 64 substeps, bounded at 1e-2 (over 10x).
+    from pendula.time.excitations import Sweep
+    from pendula.time.sampled import Sampled
+
+    ch = Chain([1.0, 1.0], [0.5, 0.5], payload=2.0)
+    t = np.linspace(0.0, 6.0, 1201)
+    if kind == "sweep":
+        exc: Any = Sweep(f_start=0.5, f_end=3.0, duration=2.9, amplitude=0.05)  # v(T) = 0.84
+    else:
+        tr = np.linspace(0.0, 3.0, 301)
+        exc = Sampled(tr, 2.0 * np.sin(2 * np.pi * 1.3 * tr), kind="acceleration")
+    ref = ch.simulate(t, exc, method="dop853", rtol=1e-12, atol=1e-14)
+    sim = ch.simulate(t, exc, substeps=64)
+    peak = np.abs(ref.angles).max()
+    assert np.abs(sim.angles - ref.angles).max() <= 1e-2 * peak
 
 
 def _payload_exact_all(chain: Chain, mv: Any, t: np.ndarray) -> np.ndarray:

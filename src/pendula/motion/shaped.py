@@ -51,6 +51,11 @@ class ShapedExcitation(Excitation):
         self.base = base
         self.shaper = shaper
 
+    @property
+    def continuous_velocity(self) -> bool:  # type: ignore[override]
+        """As the base's: delayed copies of a continuous velocity are continuous."""
+        return bool(getattr(self.base, "continuous_velocity", False))
+
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:
         # one call of the base on every delayed time (the integrators call this per step)
         tt = np.asarray(t, dtype=float)
@@ -76,6 +81,8 @@ class ShapedExcitation(Excitation):
 class PiecewiseAcceleration(Excitation):
     """A move from rest given by constant accelerations ``accelerations`` (m/s^2) on
     ``len(accelerations)`` equal intervals of ``[t0, t0 + duration]``."""
+
+    continuous_velocity = True
 
     def __init__(self, accelerations: ArrayLike, duration: float, t0: float = 0.0) -> None:
         a = v.finite_array("accelerations", accelerations)

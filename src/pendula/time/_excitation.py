@@ -47,7 +47,15 @@ def store(obj: Any, name: str, value: float) -> None:
 
 class Excitation:
     """Base class: a cart motion ``x(t)``. Subclasses define :meth:`_pva` and
-    :meth:`max_frequency` (the base class's is ``inf``: an unknown band)."""
+    :meth:`max_frequency` (the base class's is ``inf``: an unknown band).
+
+    ``continuous_velocity`` (class attribute, default False) says that the cart's velocity
+    is continuous at every time, its acceleration only having jumps (a move from rest): the
+    linear integrator then takes the acceleration's mean over each step, which keeps a jump
+    between steps second order. A motion cut off at its ends (a sweep, a record) has jumps
+    of the velocity there, which that mean would turn into impulses; it is sampled."""
+
+    continuous_velocity: bool = False
 
     def _pva(self, t: Array) -> tuple[Array, Array, Array]:  # pragma: no cover - abstract
         raise NotImplementedError

@@ -19,9 +19,10 @@ highest frequency that matters:
 
 ``h = min(sqrt(12 phase_error / (w_m^3 T)), sqrt(12 phase_error) / min(w_e, w_top))``, and
 the output spacing is split into ``ceil(dt / h)`` substeps. A run that would take more than
-:data:`MAX_WORK` link-steps is refused with the numbers and the remedies. The cart's
-acceleration at each inner node is its mean over the step around it
-(:func:`step_mean_acceleration`), so that jumps between nodes keep the scheme second order.
+:data:`MAX_WORK` link-steps is refused with the numbers and the remedies. For a move from
+rest (a continuous velocity) the cart's acceleration at each inner node is its mean over the
+step around it (:func:`step_mean_acceleration`), so that jumps between nodes keep the scheme
+second order; other motions are sampled at the nodes.
 """
 
 from __future__ import annotations
@@ -219,7 +220,13 @@ def step_mean_acceleration(exc: Excitation, times: Array, h: float) -> Array:
     at the nodes instead, a jump between them moves an impulse of up to ``h |jump| / 2``
     by a step, a first-order error (4.5e-4 to 2.5e-3 of the unshaped residual of shaped and
     minimum-time moves, measured). For a smooth acceleration the mean differs from the
-    sample by ``h^2 a'' / 24``, the order of the scheme's own error."""
+    sample by ``h^2 a'' / 24``, the order of the scheme's own error. Only for a motion whose
+    velocity is continuous (:attr:`Excitation.continuous_velocity`: moves from rest); a
+    motion cut off at its ends (a sweep, a record) has velocity jumps there, which the mean
+    would turn into impulses of the whole jump, so its acceleration is sampled.
+    """
+    if not getattr(exc, "continuous_velocity", False):
+        return np.asarray(exc._pva(times)[2], dtype=float)
     _, lo, _ = exc._pva(times - h / 2)
     _, hi, _ = exc._pva(times + h / 2)
     return np.asarray((hi - lo) / h, dtype=float)

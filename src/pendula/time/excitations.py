@@ -255,6 +255,8 @@ class PointToPoint(Excitation):
     top speed ``v_max`` (m/s) and acceleration ``a_max`` (m/s^2), starting at ``t0``;
     triangular when the distance is too short to reach ``v_max``."""
 
+    continuous_velocity = True
+
     distance: float
     v_max: float
     a_max: float
