@@ -9,6 +9,7 @@ import pytest
 from scipy.optimize import root
 from scipy.special import ellipk
 
+import pendula
 from pendula import Chain, Damping, ParameterError, simulate
 from pendula.nonlinear import backbone, isolation_limit, nonlinear_frequency_response
 from pendula.nonlinear._banded import assemble, band_matvec
@@ -465,3 +466,22 @@ def test_amplitude_continuation_meets_the_frequency_branch(fold_branch):
     assert path.amplitude[-1] == 0.03 and path.folds.size == 0
     dist = [np.abs(path.z[-1] - z).max() / np.abs(z).max() for z in sols]
     assert dist[0] < 1e-9 < min(dist[1:])  # both converged to 1e-12: the same solution
+
+
+@pytest.mark.parametrize(
+    "call, name",
+    [
+        (lambda c: pendula.isolation_limit(c, (2.0, 2.88), 20.0, points=10**9), "points"),
+        (lambda c: pendula.nonlinear_frequency_response(c, np.linspace(1, 3, 10**7), [1e-3]),
+         "frequencies"),
+        (lambda c: pendula.nonlinear_frequency_response(
+            Chain.uniform(100_000, mass=1.0, length=0.01), [1.0, 2.0], [1e-3], harmonics=60),
+         "harmonics"),
+    ],
+)  # fmt: skip
+def test_runaway_requests_are_refused_before_any_work(call, name) -> None:  # type: ignore[no-untyped-def]
+    """Work beyond an hour (by the per-step estimate) or a Jacobian beyond the memory bound
+    is one line naming the parameter, raised before the first Newton step."""
+    c = Chain.uniform(1, mass=1.0, length=1.0)
+    with pytest.raises(pendula.TooLargeError, match=rf"^{name}: "):
+        call(c)

@@ -8,19 +8,27 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..core import validate as v
-from ..core.errors import ParameterError
+from ..core.errors import ParameterError, TooLargeError
 from ..model.damping import Damping, as_damping
 from .continuation import trace
 from .newton import NoConvergence, Solved, newton_fixed
 from .system import HBSystem
 
-__all__ = ["check_chain", "check_damping", "check_harmonics", "min_tension", "start",
-           "payload_levels", "OUTPUTS", "MAX_HARMONICS"]  # fmt: skip
+__all__ = ["check_chain", "check_damping", "check_harmonics", "check_work", "min_tension",
+           "start", "payload_levels", "OUTPUTS", "MAX_HARMONICS", "MAX_SECONDS",
+           "MAX_BYTES"]  # fmt: skip
 
 Array = NDArray[np.float64]
 
 OUTPUTS = ("acceleration", "position")
 MAX_HARMONICS = 60
+#: Largest estimated run time of one call, s, and memory of its banded Jacobian, bytes.
+MAX_SECONDS = 3600.0
+MAX_BYTES = 12e9  # half of this 24 GiB machine
+# A Newton step costs about this per link and per B^3 (B = 3 (2H + 1) unknowns a link):
+# 1 ms a link at H = 5 (B^3 = 35937) measured on this 2-core machine (bench_nonlinear_hb),
+# and a continuation step at least one Newton step.
+_SECONDS_PER_LINK_B3 = 3e-8
 
 
 def check_chain(chain: Any) -> None:
@@ -49,6 +57,26 @@ def check_harmonics(harmonics: Any) -> int:
     if H > MAX_HARMONICS:
         raise ParameterError("harmonics", f"an integer from 1 to {MAX_HARMONICS}", harmonics)
     return H
+
+
+def check_work(n: int, H: int, steps: float, parameter: str, remedy: str) -> None:
+    """Refuse a call whose banded Jacobian would need more than :data:`MAX_BYTES`, or whose
+    ``steps`` continuation steps (at least) would take more than :data:`MAX_SECONDS`, by the
+    estimate, naming ``parameter`` (the steps') or ``harmonics`` (the memory's)."""
+    B = 3 * (2 * H + 1)
+    mem = 112.0 * n * B * B  # band storage 3 kl + 1 rows (kl < 3 B) and the blocks, float64
+    if mem > MAX_BYTES:
+        raise TooLargeError(
+            f"harmonics: {H} harmonics of a {n}-link chain need about {mem / 1e9:.3g} GB for "
+            f"the Jacobian (at most {MAX_BYTES / 1e9:g} GB); use fewer harmonics or links"
+        )
+    sec = float(steps) * n * B**3 * _SECONDS_PER_LINK_B3
+    if sec > MAX_SECONDS:
+        raise TooLargeError(
+            f"{parameter}: about {sec / 3600:.3g} h of work ({float(steps):.3g} continuation "
+            f"steps of a {n}-link chain at {H} harmonics; at most {MAX_SECONDS / 3600:g} h "
+            f"per call); {remedy}"
+        )
 
 
 def start(system: HBSystem, omega: float, amplitude: float) -> Solved:

@@ -26,7 +26,7 @@ from ..core.errors import ParameterError
 from ..core.results import Result
 from ..core.units import check_unit, to_rad_s
 from ..model.damping import Damping
-from ._setup import OUTPUTS, check_chain, check_damping, check_harmonics
+from ._setup import OUTPUTS, check_chain, check_damping, check_harmonics, check_work
 from .newton import NoConvergence
 from .response import trace_branch
 from .system import HBSystem
@@ -171,6 +171,9 @@ def isolation_limit(
     if rt >= 1:
         raise ParameterError("rtol", "in (0, 1)", rtol)
     npts = v.positive_int("points", points, minimum=2)
+    # doubling from start to stop, then bisection to rtol: branches of npts steps each
+    traces = 1 + np.log2(a1 / a0) + np.log2(max(2.0, np.log(2.0) / rt))
+    check_work(chain.n, H, traces * npts, "points", "use fewer points or harmonics")
     w_lo, w_hi = (float(x) for x in to_rad_s([lo, hi], unit, chain.omega0))
     system = HBSystem.from_chain(chain, d, H)
     tried: list[float] = []

@@ -29,6 +29,7 @@ from ._setup import (
     check_chain,
     check_damping,
     check_harmonics,
+    check_work,
     min_tension,
     payload_levels,
     start,
@@ -301,6 +302,9 @@ def nonlinear_frequency_response(
         raise ParameterError("stability", "True, False or None", stability)
     if samples is not None:
         samples = v.positive_int("samples", samples, minimum=2 * H + 2)
+    # each amplitude's branch takes at least one continuation step per frequency interval
+    check_work(chain.n, H, amps.size * (f.size - 1), "frequencies",
+               "use fewer frequencies, amplitudes or harmonics")  # fmt: skip
     w = to_rad_s(f, unit, chain.omega0)
     system = HBSystem.from_chain(chain, d, H, samples)
     ds_max = min(0.05, 1.0 / (f.size - 1))
