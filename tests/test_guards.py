@@ -102,6 +102,9 @@ GUARDS: list[Any] = [
         ParameterError,
         "chain",
         id="tolerance-text",
+    ),
+    pytest.param(
+        lambda: p.tolerance_analysis("crane"), ParameterError, "chain", id="tolerance-bare"
     ),  # fmt: skip
     pytest.param(
         lambda: Chain([1.0, 1.0], 1.0, payload=1.0, bob_inertias=1e300).frequency_response(

@@ -59,8 +59,8 @@ def check_tolerance(name: str, value: Any, distribution: str = "uniform") -> flo
 
 def tolerance_analysis(
     chain: Chain,
-    mass_tol: float,
-    length_tol: float,
+    mass_tol: float = 0.02,
+    length_tol: float = 0.01,
     distribution: str = "uniform",
     samples: int = 1000,
     band: tuple[float, float] = (0.0, 0.0),
@@ -78,7 +78,8 @@ def tolerance_analysis(
         The nominal chain (its payload is kept in every sample).
     mass_tol, length_tol : float
         Relative tolerances: the half-width for ``"uniform"``, the standard deviation for
-        ``"normal"`` (truncated at 3 sigma, so below 1/3).
+        ``"normal"`` (truncated at 3 sigma, so below 1/3). Default 2 % and 1 %, as
+        ``pendula tolerance``'s.
     distribution : {"uniform", "normal"}
     samples : int
     band : (float, float)
