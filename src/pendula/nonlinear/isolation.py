@@ -145,8 +145,11 @@ def isolation_limit(
     --------
     >>> from pendula import Chain, Damping
     >>> c = Chain.uniform(1, mass=1.0, length=1.0)
-    >>> r = isolation_limit(c, (4.0, 5.0), -6.0, damping=Damping(drag=0.2), rtol=0.1)
-    >>> r.failed and 0 < r.amplitude < r.failure_amplitude
+    >>> # below its resonance (3.13 rad/s) a 1 m pendulum amplifies the cart 2-5 times; how
+    >>> # large a shake keeps it under 20 dB (10 times) over 2-2.88 rad/s?
+    >>> r = isolation_limit(c, (2.0, 2.88), 20.0, harmonics=3, damping=Damping(drag=0.1),
+    ...                     start=1e-2, rtol=0.1, points=20)
+    >>> r.failed and 0.05 < r.amplitude < r.failure_amplitude < 0.2
     True
     """
     check_chain(chain)
