@@ -485,3 +485,29 @@ def test_runaway_requests_are_refused_before_any_work(call, name) -> None:  # ty
     c = Chain.uniform(1, mass=1.0, length=1.0)
     with pytest.raises(pendula.TooLargeError, match=rf"^{name}: "):
         call(c)
+
+
+def test_cli_threshold_db_reports_the_isolation_limit(tmp_path):  # type: ignore[no-untyped-def]
+    """--threshold-db runs isolation_limit over --from..--to: a 1 m pendulum below its
+    resonance stays under 20 dB up to a cart amplitude of about 9.5 cm (the API's example,
+    checked there against the bracket), so the CLI's limit lies in that bracket too and
+    the failing amplitude above it."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from pendula.cli.app import _register, app
+
+    _register()
+    chain_file = tmp_path / "p.toml"
+    chain_file.write_text("[pattern]\nn = 1\nmasses = [1.0]\nlengths = [1.0]\n")
+    args = ["nonlinear", str(chain_file), "--from", "2.0", "--to", "2.88", "--unit", "rad/s",
+            "--points", "20", "--drag", "0.1", "--harmonics", "3", "--amplitudes", "1cm",
+            "--threshold-db", "20", "--png", str(tmp_path / "nl.png"),
+            "--data", str(tmp_path / "nl.nc"), "--json"]  # fmt: skip
+    res = CliRunner().invoke(app, args)
+    assert res.exit_code == 0, res.output
+    lim = json.loads(res.output)["isolation_limit"]
+    assert lim["threshold_db"] == 20 and lim["failed"]
+    assert 0.05 < lim["limit_m"] < lim["failure_m"] < 0.2
+    assert 2.0 <= lim["failure_at"] <= 2.88
