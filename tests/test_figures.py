@@ -212,11 +212,14 @@ def test_fig5c_labels_the_gaps_and_keeps_the_legend_off_them() -> None:
         assert not boxes_overlap(box, b.get_window_extent())
     for line in ax.lines:
         assert points_inside(box, ax, line) == 0
-    # focused: the bottom near the deepest level up to just above the gap, not -230 dB
+    # focused: every level in the gap is on the axis (the gap's floor is the story), and the
+    # axis does not run far below it (the -230 dB of the deep tail above 35 Hz squeezed it)
     db = np.asarray([ln.get_ydata() for ln in ax.lines if ln.get_label().startswith("mass")])
     f = ax.lines[0].get_xdata()
-    assert ax.get_ylim()[0] == pytest.approx(db[:, f <= fin[1] + 5].min() - 15)
-    assert ax.get_ylim()[0] > -150
+    in_gap = db[:, (f >= fin[0]) & (f <= fin[1])]
+    bottom = ax.get_ylim()[0]
+    assert bottom < in_gap.min() and bottom > in_gap.min() - 40
+    assert bottom > -150
 
 
 # ---------------------------------------------------------------- tolerance.png
