@@ -341,6 +341,11 @@ def test_bad_backbone_and_isolation_inputs():
     rigid = Chain.uniform(2, payload=1.0).with_(link_masses=0.1)
     with pytest.raises(ParameterError):
         nonlinear_frequency_response(rigid, [2.0, 3.0], [1e-3])
+    for fn in (backbone, nonlinear_frequency_response, isolation_limit):
+        with pytest.raises(ParameterError, match="^chain must be a pendula Chain"):
+            fn("crane", [0.1, 0.2], [1e-3])  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="harmonics"):
+        backbone(PENDULUM, [0.1], harmonics=61)
 
 
 # ---------------------------------------------------------------------- command line

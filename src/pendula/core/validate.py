@@ -133,16 +133,22 @@ def nonnegative_scalar(name: str, value: Any) -> float:
     return v
 
 
-def positive_int(name: str, value: Any, *, minimum: int = 1) -> int:
-    """Return ``value`` as an int >= ``minimum`` (a float with an integer value is accepted;
-    ``bool`` and text are not)."""
+def _integer(name: str, value: Any, allowed: str) -> int:
+    """``value`` as an int: a NumPy 0-d array is unwrapped, a float with an integer value
+    accepted; ``bool``, other floats and text are refused as not ``allowed``."""
     if isinstance(value, np.ndarray) and value.ndim == 0:
         value = value[()]
     if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
         if isinstance(value, float | np.floating) and float(value).is_integer():
-            value = int(value)
-        else:
-            raise ParameterError(name, f"an integer >= {minimum}", value)
+            return int(value)
+        raise ParameterError(name, allowed, value)
+    return int(value)
+
+
+def positive_int(name: str, value: Any, *, minimum: int = 1) -> int:
+    """Return ``value`` as an int >= ``minimum`` (a float with an integer value is accepted;
+    ``bool`` and text are not)."""
+    value = _integer(name, value, f"an integer >= {minimum}")
     if value < minimum:
         raise ParameterError(name, f"an integer >= {minimum}", value)
     return int(value)
@@ -156,13 +162,7 @@ def seed(name: str, value: Any) -> int:
     3
     """
     allowed = "an integer from 0 to 2**63 - 1"
-    if isinstance(value, np.ndarray) and value.ndim == 0:
-        value = value[()]
-    if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
-        if isinstance(value, float | np.floating) and float(value).is_integer():
-            value = int(value)
-        else:
-            raise ParameterError(name, allowed, value)
+    value = _integer(name, value, allowed)
     if not 0 <= int(value) < 2**63:
         raise ParameterError(name, allowed, value)
     return int(value)

@@ -14,8 +14,8 @@ from .continuation import trace
 from .newton import NoConvergence, Solved, newton_fixed
 from .system import HBSystem
 
-__all__ = ["check_chain", "check_damping", "check_harmonics", "check_work", "min_tension",
-           "start", "payload_levels", "OUTPUTS", "MAX_HARMONICS", "MAX_SECONDS",
+__all__ = ["check_chain", "check_output", "check_damping", "check_harmonics", "check_work",
+           "min_tension", "start", "payload_levels", "OUTPUTS", "MAX_HARMONICS", "MAX_SECONDS",
            "MAX_BYTES"]  # fmt: skip
 
 Array = NDArray[np.float64]
@@ -32,13 +32,16 @@ _SECONDS_PER_LINK_B3 = 3e-8
 
 
 def check_chain(chain: Any) -> None:
-    from ..model.chain import Chain
+    """A point-mass :class:`~pendula.Chain` (the harmonic balance's model), else one line."""
     from ..model.rigid import require_point_masses
 
-    if not isinstance(chain, Chain):
-        raise ParameterError("chain", "a pendula Chain", type(chain).__name__)
-    if chain.is_rigid:
-        require_point_masses(chain, "harmonic balance")
+    require_point_masses(chain, "harmonic balance")
+
+
+def check_output(output: Any) -> str:
+    if output not in OUTPUTS:
+        raise ParameterError("output", "'acceleration' or 'position'", output)
+    return str(output)
 
 
 def check_damping(damping: Any, n: int) -> Damping:

@@ -172,14 +172,11 @@ def backbone(
     >>> bool(abs(b.omega[0] / exact - 1) < 1e-10)
     True
     """
-    from ..model.rigid import require_point_masses
+    from ._setup import check_chain, check_harmonics
 
-    if chain.is_rigid:
-        require_point_masses(chain, "harmonic balance")
+    check_chain(chain)
     unit = check_unit(unit)
-    H = v.positive_int("harmonics", harmonics)
-    if H > 60:
-        raise ParameterError("harmonics", "an integer from 1 to 60", harmonics)
+    H = check_harmonics(harmonics)
     mode = v.positive_int("mode", mode)
     if mode > chain.n:
         raise ParameterError("mode", f"an integer from 1 to {chain.n}", mode)

@@ -26,7 +26,7 @@ from ..core.errors import ParameterError
 from ..core.results import Result
 from ..core.units import check_unit, to_rad_s
 from ..model.damping import Damping
-from ._setup import OUTPUTS, check_chain, check_damping, check_harmonics, check_work
+from ._setup import check_chain, check_damping, check_harmonics, check_output, check_work
 from .newton import NoConvergence
 from .response import trace_branch
 from .system import HBSystem
@@ -155,8 +155,7 @@ def isolation_limit(
     check_chain(chain)
     unit = check_unit(unit)
     H = check_harmonics(harmonics)
-    if output not in OUTPUTS:
-        raise ParameterError("output", "'acceleration' or 'position'", output)
+    output = check_output(output)
     try:
         lo, hi = (float(b) for b in band)
     except (TypeError, ValueError):

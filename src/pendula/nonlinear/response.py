@@ -25,10 +25,10 @@ from ..core.units import check_unit, from_rad_s, to_rad_s
 from ..model.damping import Damping
 from . import floquet
 from ._setup import (
-    OUTPUTS,
     check_chain,
     check_damping,
     check_harmonics,
+    check_output,
     check_work,
     min_tension,
     payload_levels,
@@ -284,8 +284,7 @@ def nonlinear_frequency_response(
     check_chain(chain)
     unit = check_unit(unit)
     H = check_harmonics(harmonics)
-    if output not in OUTPUTS:
-        raise ParameterError("output", "'acceleration' or 'position'", output)
+    output = check_output(output)
     f = v.frequencies("frequencies", frequencies)
     if f.size < 2 or not np.all(np.diff(f) > 0) or f[0] <= 0:
         raise ParameterError("frequencies", "at least 2 increasing frequencies > 0", f.size)
