@@ -58,24 +58,55 @@ def gbtrf(ab, kl):
 
 
 @nb.njit(cache=True)
-def gbtrs(lu, kl, ipiv, b):
-    # solves in place for every column of b (P, k)
+def extents(lu, kl, floor):
+    # flush the factors' entries below ``floor`` (the rounding noise of entries that are
+    # zero in exact arithmetic) and return, for each column, the first row of U's part and
+    # the last row of L's part that hold a nonzero: the solves read only those
     P = lu.shape[1]
     kv = 2 * kl
-    for col in range(b.shape[1]):
+    top = np.empty(P, dtype=np.int64)
+    bottom = np.empty(P, dtype=np.int64)
+    for j in range(P):
+        for r in range(kv + kl + 1):
+            if abs(lu[r, j]) < floor:
+                lu[r, j] = 0.0
+        t = kv
+        for r in range(kv):
+            if lu[r, j] != 0.0:
+                t = r
+                break
+        top[j] = t
+        b = kv
+        for r in range(kv + kl, kv, -1):
+            if lu[r, j] != 0.0:
+                b = r
+                break
+        bottom[j] = b
+    return top, bottom
+
+
+@nb.njit(cache=True)
+def gbtrs(lu, kl, ipiv, top, bottom, b):
+    # solves in place for every row of b (k, P): each right-hand side contiguous, both
+    # substitutions run down the factors' columns (contiguous in Fortran order) within
+    # their nonzero extents, so the inner loops are plain axpys over what is stored
+    P = lu.shape[1]
+    kv = 2 * kl
+    for col in range(b.shape[0]):
+        x = b[col]
         for j in range(P - 1):
-            km = min(kl, P - 1 - j)
             p = ipiv[j]
             if p != j:
-                tmp = b[p, col]
-                b[p, col] = b[j, col]
-                b[j, col] = tmp
-            bj = b[j, col]
-            if bj != 0.0:
-                for t in range(1, km + 1):
-                    b[j + t, col] -= lu[kv + t, j] * bj
-        for i in range(P - 1, -1, -1):
-            s = b[i, col]
-            for c in range(i + 1, min(i + kv, P - 1) + 1):
-                s -= lu[kv + i - c, c] * b[c, col]
-            b[i, col] = s / lu[kv, i]
+                tmp = x[p]
+                x[p] = x[j]
+                x[j] = tmp
+            xj = x[j]
+            if xj != 0.0:
+                for t in range(1, bottom[j] - kv + 1):
+                    x[j + t] -= lu[kv + t, j] * xj
+        for j in range(P - 1, -1, -1):
+            xj = x[j] / lu[kv, j]
+            x[j] = xj
+            if xj != 0.0:
+                for r in range(j - kv + top[j], j):
+                    x[r] -= lu[kv + r - j, j] * xj

@@ -57,31 +57,42 @@ def band_matvec(ab: Array, kl: int, x: Array) -> Array:
     return y
 
 
+#: Entries of the factors below this fraction of the matrix's largest are flushed to zero:
+#: they are the rounding noise (1e-17 .. 1e-40 of it) of entries that vanish in exact
+#: arithmetic, and dropping them is a perturbation of the factors below their own rounding.
+FLUSH = 1e-17
+
+
 @dataclass
 class BandedLU:
-    """An LU factorisation of a banded matrix (``dgbtrf``), reusable for many solves."""
+    """An LU factorisation of a banded matrix (``dgbtrf``), reusable for many solves; each
+    column's nonzero extent is kept so that a solve reads only what is stored."""
 
     lu: Array
     piv: NDArray[np.int64]
     kl: int
     singular: bool
+    top: NDArray[np.int64]
+    bottom: NDArray[np.int64]
 
     @classmethod
     def factor(cls, ab: Array, kl: int) -> BandedLU:
-        from ._band_jit import gbtrf
+        from ._band_jit import extents, gbtrf
 
         lu = np.asfortranarray(ab, dtype=float).copy(order="F")
+        scale = float(np.max(np.abs(lu))) if lu.size else 0.0
         piv, singular = gbtrf(lu, kl)
-        return cls(lu, piv, kl, bool(singular))
+        top, bottom = extents(lu, kl, FLUSH * scale)
+        return cls(lu, piv, kl, bool(singular), top, bottom)
 
     def solve(self, rhs: Array) -> Array:
         from ._band_jit import gbtrs
 
-        b = np.array(rhs, dtype=float, order="C", copy=True)
+        b = np.asarray(rhs, dtype=float)
         one = b.ndim == 1
-        b2 = b.reshape(b.shape[0], -1).copy()
-        gbtrs(self.lu, self.kl, self.piv, b2)
-        return b2[:, 0] if one else b2
+        bt = np.array(b.reshape(b.shape[0], -1).T, order="C")  # (k, P): each contiguous
+        gbtrs(self.lu, self.kl, self.piv, self.top, self.bottom, bt)
+        return bt[0] if one else np.ascontiguousarray(bt.T)
 
 
 def bordered_solve(

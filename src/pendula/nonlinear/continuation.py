@@ -2,12 +2,16 @@
 
 The branch is followed in the scaled space ``(z / |z|, mu / |mu_end - mu_start|)`` (``z``
 the harmonic coefficients, re-scaled at every point so that the step measures a *relative*
-change of the response; ``mu`` the frequency or the cart's amplitude). The tangent solves
-the Jacobian bordered by the previous tangent, so it turns smoothly round a fold, where the
-frequency (or amplitude) reverses; the corrector is Newton on the equations bordered by the
-arclength condition (:func:`pendula.nonlinear.newton.newton_bordered`). Steps grow by 1.5
-after a fast convergence (at most 3 Newton steps) and halve after a failure. A fold is where
-the parameter's component of the tangent changes sign.
+change of the response; ``mu`` the frequency or the cart's amplitude). The first predictor
+is the tangent (the Jacobian bordered by ``dR/dmu``), every later one the secant through
+the last two points, which turns with the branch round a fold, where the frequency (or
+amplitude) reverses. The corrector is a chord method on the equations bordered by the
+arclength condition (:func:`pendula.nonlinear.newton.newton_bordered`): the factorised
+Jacobian of an earlier point is kept while its steps converge fast, so that where the
+branch is straight a continuation step costs a few residuals and banded solves,
+O(n H^2), and the O(n H^3) factorisation is made only where the branch bends. Steps grow
+by 1.5 after a fast convergence (at most :data:`FAST` steps, no new factorisation) and
+halve after a failure. A fold is a point where the parameter reaches a local extreme.
 """
 
 from __future__ import annotations
@@ -17,8 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from ._banded import bordered_solve
-from .newton import NoConvergence, Solved, newton_bordered, newton_fixed
+from .newton import Linearization, NoConvergence, newton_bordered, newton_fixed
 from .system import HBSystem
 
 __all__ = ["Branch", "trace"]
@@ -29,7 +32,9 @@ Array = NDArray[np.float64]
 @dataclass
 class Branch:
     """Points of a traced branch: solutions ``z`` (k, P), their frequency (rad/s) and
-    amplitude (m), the sign of ``d mu / ds`` and the Newton steps each took."""
+    amplitude (m), the direction of travel in the parameter (``d mu / ds`` at the start, the
+    secant from the point before at the others: its sign changes after a turning point)
+    and the corrector steps each took."""
 
     z: list[Array] = field(default_factory=list)
     omega: list[float] = field(default_factory=list)
@@ -46,8 +51,8 @@ class Branch:
 
     @property
     def folds(self) -> NDArray[np.int64]:
-        """Indices of the points just before the parameter reverses (a fold between
-        point ``i`` and ``i + 1``)."""
+        """Indices of the turning points: where the parameter reaches a local extreme along
+        the branch (the fold lies within a step of that point)."""
         d = np.sign(np.asarray(self.direction))
         return np.flatnonzero(d[:-1] * d[1:] < 0)
 
@@ -56,27 +61,23 @@ def _scale(z: Array) -> float:
     return max(float(np.max(np.abs(z))), 1e-300)
 
 
+#: More corrector steps than this with an old factorisation: factorise at the new point.
+SLOW = 8
+#: At most this many corrector steps, no new factorisation: the step grows (a chord's
+#: steps shrink at least four-fold each, so 5 take a predictor's 1e-3 error below 1e-12).
+FAST = 7
+
+
 def _tangent(
-    system: HBSystem, z: Array, mu: float, which: str, other: float,
-    prev: tuple[Array, float] | None, zs: float, ms: float, last: Solved | None = None,
-) -> tuple[Array, float]:  # fmt: skip
-    """The unit tangent ``(t_z, t_mu)`` in the scaled space; with ``prev`` (the previous
-    tangent's arclength row) it continues that one's orientation. ``last``: the corrector's
-    final Jacobian, reused (it was evaluated one Newton step, ~1e-12 relative, away)."""
-    omega, amp = (mu, other) if which == "omega" else (other, mu)
-    if last is not None and last.lu is not None and last.dmu is not None:
-        lu, Rmu = last.lu, last.dmu
-    else:
-        lu, _, _ = system.factor(z, omega, amp)
-        Rmu = system.parameter_derivative(z, omega, amp, 0.0, which)
+    lin: Linearization, prev: tuple[Array, float] | None, zs: float, ms: float
+) -> tuple[Array, float]:
+    """The unit tangent ``(t_z, t_mu)`` in the scaled space from the linearisation ``lin``;
+    with ``prev`` (the previous tangent's arclength row) it continues that one's
+    orientation."""
     if prev is None:
-        tz, tmu = lu.solve(-Rmu), 1.0
+        tz, tmu = -lin.y, 1.0
     else:
-        x, y = bordered_solve(
-            lu, Rmu[:, None], prev[0][None, :], np.array([[prev[1]]]),
-            np.zeros(z.size), np.array([1.0]),
-        )  # fmt: skip
-        tz, tmu = x, float(y[0])
+        tz, tmu = lin.tangent(*prev)
     tz_s, tmu_s = tz / zs, tmu / ms
     norm = float(np.sqrt(tz_s @ tz_s + tmu_s**2))
     return tz_s / norm, tmu_s / norm
@@ -100,7 +101,8 @@ def trace(
 
     z, mu = z0.copy(), float(mu0)
     zs = _scale(z)
-    tz, tmu = _tangent(system, z, mu, which, other, None, zs, ms)
+    lin = Linearization.at(system, z, *pack(mu), which)
+    tz, tmu = _tangent(lin, None, zs, ms)
     if tmu * direction < 0:
         tz, tmu = -tz, -tmu
     br.add(z, *pack(mu), tmu, 0)
@@ -122,21 +124,29 @@ def trace(
         row_z, row_mu = tz / zs, tmu / ms
         target = float(row_z @ zp + row_mu * mup)
         try:
-            sol, mu_new = newton_bordered(system, zp, mup, which, other, row_z, row_mu, target)
+            sol, mu_new = newton_bordered(system, zp, mup, which, other, row_z, row_mu, target,
+                                          lin)  # fmt: skip
         except NoConvergence:
             ds *= 0.5
             if ds < ds_min:
                 raise
             continue
+        assert sol.lin is not None
+        lin = sol.lin
+        if sol.iterations > SLOW and sol.refactored == 0:  # factorise at the new point
+            lin = Linearization.at(system, sol.z, *pack(mu_new), which)
+        # the secant is the next predictor (the old factorisation's tangent would be stale)
+        sz, smu = (sol.z - z) / zs, (mu_new - mu) / ms
+        norm = float(np.sqrt(sz @ sz + smu**2))
+        tz, tmu = sz / norm, smu / norm
         z, mu = sol.z, mu_new
         if (mu - mu0) * direction < -ms:  # folded back a whole range's length: give up
             raise NoConvergence(f"the branch turned back past {mu0 - direction * ms:g}")
         zs = _scale(z)
-        tz, tmu = _tangent(system, z, mu, which, other, (row_z, row_mu), zs, ms, sol)
         br.add(z, *pack(mu), tmu, sol.iterations)
-        if sol.iterations <= 3:
+        if sol.iterations <= FAST and sol.refactored == 0:
             ds = min(1.5 * ds, ds_max)
-        elif sol.iterations > 6:
+        elif sol.iterations > SLOW + 2:
             ds *= 0.7
     if not strict:
         return br

@@ -1,10 +1,17 @@
 """Newton's method on the harmonic-balance equations, plain and bordered (internal).
 
-Each step assembles the block-banded Jacobian, factorises it (O(n H^3)) and solves; extra
-unknowns (the continuation parameter, an unfolding parameter) border it and cost a few more
-banded solves (:func:`pendula.nonlinear._banded.bordered_solve`). Convergence: the scaled
-step below ``tol`` times the scaled solution's size; the test is on the step, which Newton's
-quadratic convergence makes one step smaller than the remaining error.
+Each step of :func:`newton_fixed` assembles the block-banded Jacobian, factorises it
+(O(n H^3)) and solves. The continuation's corrector (:func:`newton_bordered`) is a chord
+method: it keeps a factorised Jacobian (a :class:`Linearization`, with ``dR/dmu`` and
+``J^-1 dR/dmu`` solved once) from an earlier point of the branch for as long as the steps
+shrink by :data:`RATE` or faster, and re-factorises at the current iterate when they do not:
+a step then costs a residual and one banded solve (O(n H^2)), the factorisation is made
+only where the branch has turned. Extra unknowns (the continuation parameter, an unfolding
+parameter) border the Jacobian (:func:`pendula.nonlinear._banded.bordered_solve`).
+Convergence: the scaled step below ``tol`` times the scaled solution's size; the test is on
+the step, which Newton's quadratic convergence (or a chord's rate of at most
+:data:`RATE`: the error left is at most ``RATE / (1 - RATE)`` of the step) makes an upper
+bound of the remaining error.
 """
 
 from __future__ import annotations
@@ -15,10 +22,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..core.errors import PendulaError
-from ._banded import BandedLU, bordered_solve
+from ._banded import BandedLU
 from .system import HBSystem
 
 __all__ = [
+    "Linearization",
     "NoConvergence",
     "newton_fixed",
     "newton_bordered",
@@ -27,6 +35,7 @@ __all__ = [
     "TOL",
     "MAX_ITER",
     "NOISE",
+    "RATE",
 ]
 
 Array = NDArray[np.float64]
@@ -35,11 +44,48 @@ Array = NDArray[np.float64]
 TOL = 1e-12
 #: Newton steps before giving up (a continuation then shortens its step).
 MAX_ITER = 25
+#: A chord step must be at most this fraction of the one before, else the Jacobian is
+#: factorised afresh at the current iterate.
+RATE = 0.25
+#: Fresh factorisations one corrector may make before it gives up (the continuation then
+#: shortens its step).
+MAX_REFACTOR = 4
 
 
 class NoConvergence(PendulaError):
     """Newton did not converge (continuation shortens its step; what reaches the user is
     one line naming the amplitude, like a refused input)."""
+
+
+@dataclass
+class Linearization:
+    """The factorised Jacobian at one point, ``dR/dmu`` there and ``J^-1 dR/dmu``: every
+    bordered solve with it costs one banded solve."""
+
+    lu: BandedLU
+    dmu: Array
+    y: Array
+
+    @classmethod
+    def at(cls, system: HBSystem, z: Array, omega: float, amplitude: float, which: str
+           ) -> Linearization:  # fmt: skip
+        lu, _, _ = system.factor(z, omega, amplitude)
+        if lu.singular:
+            raise NoConvergence("singular Jacobian")
+        dmu = system.parameter_derivative(z, omega, amplitude, 0.0, which)
+        return cls(lu, dmu, lu.solve(dmu))
+
+    def bordered(self, row_z: Array, row_mu: float, f: Array, g: float) -> tuple[Array, float]:
+        """Solve ``[[J, dR/dmu], [row_z, row_mu]] [x, y] = [f, g]``."""
+        x0 = self.lu.solve(f)
+        schur = row_mu - float(row_z @ self.y)
+        y = (g - float(row_z @ x0)) / schur
+        return x0 - self.y * y, y
+
+    def tangent(self, row_z: Array, row_mu: float) -> tuple[Array, float]:
+        """The null vector of ``[J, dR/dmu]`` with ``row_z . t_z + row_mu t_mu = 1``."""
+        tmu = 1.0 / (row_mu - float(row_z @ self.y))
+        return -self.y * tmu, tmu
 
 
 @dataclass
@@ -49,7 +95,8 @@ class Solved:
     z: Array
     iterations: int
     lu: BandedLU | None = None  # the last Jacobian's factors (one step before z)
-    dmu: Array | None = None  # dR/dmu there (bordered solves)
+    lin: Linearization | None = None  # the corrector's last linearisation
+    refactored: int = 0  # fresh factorisations the corrector made
 
 
 #: Below this relative step, a step that does not halve is rounding noise: converged.
@@ -102,33 +149,45 @@ def newton_fixed(
 
 def newton_bordered(
     system: HBSystem, z: Array, mu: float, which: str, other: float,
-    row_z: Array, row_mu: float, target: float,
+    row_z: Array, row_mu: float, target: float, lin: Linearization | None = None,
     tol: float = TOL, max_iter: int = MAX_ITER,
 ) -> tuple[Solved, float]:  # fmt: skip
     """Solve ``R(z; mu) = 0`` with ``row_z . z + row_mu mu = target`` (the arclength
     condition), ``mu`` the frequency (``which="omega"``, amplitude ``other``) or the
-    amplitude (``which="amplitude"``, frequency ``other``)."""
+    amplitude (``which="amplitude"``, frequency ``other``), by chord steps with ``lin`` (a
+    linearisation at a nearby point; factorised here at ``z`` when None), factorised
+    afresh at the iterate whenever a step does not shrink by :data:`RATE`."""
     z = z.copy()
+
+    def pack(m: float) -> tuple[float, float]:
+        return (m, other) if which == "omega" else (other, m)
+
+    refactored = 0
+    if lin is None:
+        lin, refactored = Linearization.at(system, z, *pack(mu), which), 1
+    fresh = refactored > 0  # lin was made at an iterate of this solve
     prev = np.inf
     for it in range(1, max_iter + 1):
-        omega, amp = (mu, other) if which == "omega" else (other, mu)
-        R = system.residual(z, omega, amp)
-        lu, _, _ = system.factor(z, omega, amp)
-        if lu.singular:
-            raise NoConvergence("singular Jacobian")
-        Rmu = system.parameter_derivative(z, omega, amp, 0.0, which)
-        g = target - (row_z @ z + row_mu * mu)
-        dz, dmu = bordered_solve(
-            lu, Rmu[:, None], row_z[None, :], np.array([[row_mu]]), -R, np.array([g])
-        )
-        if not (np.all(np.isfinite(dz)) and np.isfinite(dmu[0])):
+        R = system.residual(z, *pack(mu))
+        g = target - float(row_z @ z + row_mu * mu)
+        dz, dmu = lin.bordered(row_z, row_mu, -R, g)
+        if not (np.all(np.isfinite(dz)) and np.isfinite(dmu)):
             raise NoConvergence("not finite")
         z = z + dz
-        mu = mu + float(dmu[0])
-        step = max(relative_step(dz, z), abs(dmu[0]) / max(abs(mu), 1e-300))
-        if converged(step, prev, tol):
-            return Solved(z, it, lu, Rmu), mu
-        if diverging(step, prev, it):
+        mu = mu + dmu
+        step = max(relative_step(dz, z), abs(dmu) / max(abs(mu), 1e-300))
+        if step <= tol or (fresh and converged(step, prev, tol)):
+            return Solved(z, it, lin.lu, lin, refactored), mu
+        slow = step > RATE * prev
+        if slow and fresh and diverging(step, prev, it):
             raise NoConvergence("diverging")
+        if slow:
+            if refactored >= MAX_REFACTOR:
+                raise NoConvergence("the corrector does not converge")
+            lin = Linearization.at(system, z, *pack(mu), which)
+            refactored += 1
+            fresh = True
+            prev = np.inf
+            continue
         prev = step
     raise NoConvergence(f"no convergence in {max_iter} steps")

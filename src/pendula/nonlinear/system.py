@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 from ..model.damping import Damping
 from ._banded import BandedLU, assemble
 from ._fourier import FourierBasis, product_matrices
-from ._residual import ChainParameters, time_residual
+from ._residual import ChainParameters
 
 __all__ = ["HBSystem"]
 
@@ -103,31 +103,52 @@ class HBSystem:
 
     # ------------------------------------------------------------------ residual
     def _samples(self, z: Any, omega: Any) -> tuple[Any, ...]:
-        b = self.basis
-        phi, tau, X = self.split(z)
-        Dw = omega * b.D
-        dphi_c = phi @ Dw.T
+        """Samples (n, M) of ``phi, phi', phi'', tau, X'`` and the coefficients of ``X``
+        and ``X''``, in ``z``'s and ``omega``'s common type (real or complex)."""
+        from . import _residual_jit as jit
+
+        dt = np.result_type(z, omega, float)
+        om = dt.type(omega)
+        E = self.basis.E
+        phi, tau, X = (np.ascontiguousarray(a, dtype=dt) for a in self.split(z))
+        dphi = jit.derivative_coefficients(phi, om)
+        dX = jit.derivative_coefficients(X, om)
         return (
-            phi @ b.E.T,
-            dphi_c @ b.E.T,
-            (dphi_c @ Dw.T) @ b.E.T,
-            tau @ b.E.T,
-            (X @ Dw.T) @ b.E.T,
+            jit.synthesise(phi, E),
+            jit.synthesise(dphi, E),
+            jit.synthesise(jit.derivative_coefficients(dphi, om), E),
+            jit.synthesise(tau, E),
+            jit.synthesise(dX, E),
             X,
+            jit.derivative_coefficients(dX, om),
         )
+
+    def _time_residual(self, samples: tuple[Any, ...], xdd: Any, kappa: Any) -> tuple[Any, ...]:
+        from . import _residual_jit as jit
+
+        p = self.params
+        dt = samples[0].dtype
+        drag = np.asarray(p.drag + kappa * p.m, dtype=dt)
+        return tuple(jit.time_residual(p.l, p.m, p.g * p.S, p.joints, drag, *samples[:5],
+                                       np.asarray(xdd, dtype=dt)))  # fmt: skip
 
     def residual(self, z: Any, omega: Any, amplitude: Any, kappa: Any = 0.0) -> Any:
         """The scaled residual (size :attr:`size`); complex-safe in every argument."""
+        from . import _residual_jit as jit
+
         b = self.basis
-        phi_t, dphi_t, ddphi_t, tau_t, V_t, X = self._samples(z, omega)
+        dt = np.result_type(z, omega, amplitude, kappa, float)
+        z = np.asarray(z, dtype=dt)
+        samples = self._samples(z, dt.type(omega))
+        X, Xdd = samples[5], samples[6]
         xdd = -(omega**2) * amplitude * b.E[:, 1]
-        Rn, Rd, Rs, fx = time_residual(self.params, phi_t, dphi_t, ddphi_t, tau_t, V_t, xdd, kappa)
+        Rn, Rd, Rs, fx = self._time_residual(samples, xdd, kappa)
         w = self.row_scale[:, None]
-        Dw = omega * b.D
-        RX = (X @ (Dw @ Dw).T - fx @ b.E_plus.T) * w
+        RX = (Xdd - jit.analyse(fx, b.E_plus)) * w
         xc = self.cart(amplitude)
-        RX[:, 0] = (X[:, 0] - np.concatenate(([xc[0]], X[:-1, 0])) + Rs @ b.E_plus[0]) / self.l_ref
-        R = np.stack(((Rn @ b.E_plus.T) * w, (Rd @ b.E_plus.T) * w, RX), axis=1)
+        mean_s = jit.analyse(Rs, b.E_plus[:1])[:, 0]
+        RX[:, 0] = (X[:, 0] - np.concatenate(([xc[0]], X[:-1, 0])) + mean_s) / self.l_ref
+        R = np.stack((jit.analyse(Rn, b.E_plus) * w, jit.analyse(Rd, b.E_plus) * w, RX), axis=1)
         return R.reshape(-1)
 
     def parameter_derivative(self, z: Array, omega: float, amplitude: float, kappa: float,
@@ -148,7 +169,7 @@ class HBSystem:
         nc = 2 * w + 1
         colours = min(nc, n)  # fewer links than colours: each link its own
         p = self.params
-        base = [np.asarray(s, dtype=complex) for s in self._samples(z, omega)[:5]]
+        base = list(self._samples(np.asarray(z, dtype=complex), omega)[:5])
         xdd = -(omega**2) * amplitude * b.E[:, 1]
         names = ["phi", "dphi", "ddphi", "tau"]
         if np.any(p.drag) or kappa:
@@ -161,7 +182,7 @@ class HBSystem:
             for colour in range(colours):
                 pert = [s.copy() for s in base]
                 pert[vi][links % nc == colour] += 1j * _H
-                res = time_residual(p, pert[0], pert[1], pert[2], pert[3], pert[4], xdd, kappa)
+                res = self._time_residual(tuple(pert), xdd, kappa)
                 parts = np.stack(res, axis=1).imag / _H
                 for oi in range(nc):
                     rows = (links + oi - w) % nc == colour
