@@ -12,7 +12,27 @@ from ..core._numba import load_numba
 
 nb = load_numba()
 
-__all__ = ["gbtrf", "gbtrs"]
+__all__ = ["band_storage", "gbtrf", "gbtrs", "extents"]
+
+
+@nb.njit(cache=True)
+def band_storage(blocks, width, kl):
+    # the band storage (3 kl + 1, P), Fortran order, of the block-banded matrix whose block
+    # (i, i + o) is blocks[i, o + width] (n, 2 width + 1, B, B)
+    n, nb_, B, _ = blocks.shape
+    P = n * B
+    abT = np.zeros((P, 3 * kl + 1))  # row c of abT is column c of the band storage
+    for i in range(n):
+        for oi in range(nb_):
+            j = i + oi - width
+            if j < 0 or j >= n:
+                continue
+            for a in range(B):
+                r = i * B + a
+                for b in range(B):
+                    c = j * B + b
+                    abT[c, 2 * kl + r - c] = blocks[i, oi, a, b]
+    return abT.T
 
 
 @nb.njit(cache=True)

@@ -26,22 +26,11 @@ def assemble(blocks: Array, width: int) -> tuple[Array, int]:
     """LAPACK band storage (with the ``kl`` extra rows ``dgbtrf`` needs) of the block-banded
     matrix whose block ``(i, i + o)`` is ``blocks[i, o + width]`` (n, 2 width + 1, B, B);
     returns ``(ab, kl)`` with ``kl = ku``."""
-    n, nb, B, _ = blocks.shape
+    from ._band_jit import band_storage
+
+    B = blocks.shape[2]
     kl = (width + 1) * B - 1
-    P = n * B
-    ab = np.zeros((3 * kl + 1, P))
-    a = np.arange(B)[:, None]
-    b = np.arange(B)[None, :]
-    for oi in range(nb):
-        o = oi - width
-        lo, hi = max(0, -o), min(n, n - o)
-        if lo >= hi:
-            continue
-        i = np.arange(lo, hi)[:, None, None]
-        rows = i * B + a
-        cols = (i + o) * B + b
-        ab[2 * kl + rows - cols, cols] = blocks[lo:hi, oi]
-    return ab, kl
+    return band_storage(np.ascontiguousarray(blocks, dtype=float), width, kl), kl
 
 
 def band_matvec(ab: Array, kl: int, x: Array) -> Array:
@@ -79,7 +68,7 @@ class BandedLU:
     def factor(cls, ab: Array, kl: int) -> BandedLU:
         from ._band_jit import extents, gbtrf
 
-        lu = np.asfortranarray(ab, dtype=float).copy(order="F")
+        lu = np.array(ab, dtype=float, order="F")  # a copy: ``ab`` stays the matrix
         scale = float(np.max(np.abs(lu))) if lu.size else 0.0
         piv, singular = gbtrf(lu, kl)
         top, bottom = extents(lu, kl, FLUSH * scale)

@@ -83,6 +83,17 @@ def _tangent(
     return tz_s / norm, tmu_s / norm
 
 
+def _parabola(d0: float, d1: float, ds: float) -> tuple[float, float, float]:
+    """Weights of the three last points (at arclengths ``-d0 - d1``, ``-d1``, 0) in the
+    parabola through them at ``ds``: the predictor, whose error is third order in the step
+    (the secant's is second), so that the chord corrector needs fewer steps."""
+    s0, s1 = -d0 - d1, -d1
+    w0 = (ds - s1) * ds / ((s0 - s1) * s0)
+    w1 = (ds - s0) * ds / ((s1 - s0) * s1)
+    w2 = (ds - s0) * (ds - s1) / (s0 * s1)
+    return w0, w1, w2
+
+
 def trace(
     system: HBSystem, z0: Array, mu0: float, end: float, which: str, other: float,
     ds_max: float = 0.05, ds0: float | None = None, max_steps: int = 2000,
@@ -107,9 +118,16 @@ def trace(
         tz, tmu = -tz, -tmu
     br.add(z, *pack(mu), tmu, 0)
     ds = ds_max / 4 if ds0 is None else ds0
+    z_last, mu_last, dist, have_last = z, mu, 0.0, False
+    back: tuple[Array, float, float, float] | None = None  # the point before and distances
     for _ in range(max_steps):
         zp = z + ds * tz * zs
         mup = mu + ds * tmu * ms
+        if back is not None:  # the parabola through the last three points
+            zb, mub, d0, d1 = back
+            w0, w1, w2 = _parabola(d0, d1, ds)
+            zp = w0 * zb + w1 * z_last + w2 * z
+            mup = w0 * mub + w1 * mu_last + w2 * mu
         if (mup - end) * direction >= 0 and tmu * direction > 0:
             frac = (end - mu) / (mup - mu)
             try:
@@ -135,10 +153,13 @@ def trace(
         lin = sol.lin
         if sol.iterations > SLOW and sol.refactored == 0:  # factorise at the new point
             lin = Linearization.at(system, sol.z, *pack(mu_new), which)
-        # the secant is the next predictor (the old factorisation's tangent would be stale)
+        # the secant is the next direction (the old factorisation's tangent would be stale)
         sz, smu = (sol.z - z) / zs, (mu_new - mu) / ms
         norm = float(np.sqrt(sz @ sz + smu**2))
         tz, tmu = sz / norm, smu / norm
+        if have_last:
+            back = (z_last, mu_last, dist, norm)
+        z_last, mu_last, dist, have_last = z, mu, norm, True
         z, mu = sol.z, mu_new
         if (mu - mu0) * direction < -ms:  # folded back a whole range's length: give up
             raise NoConvergence(f"the branch turned back past {mu0 - direction * ms:g}")

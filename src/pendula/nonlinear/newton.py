@@ -176,7 +176,11 @@ def newton_bordered(
         z = z + dz
         mu = mu + dmu
         step = max(relative_step(dz, z), abs(dmu) / max(abs(mu), 1e-300))
-        if step <= tol or (fresh and converged(step, prev, tol)):
+        # a chord converges linearly: with the rate q = step / prev measured (at most
+        # RATE), the error left after this step is at most q / (1 - q) of it
+        q = step / prev  # 0 at the first step: no rate measured yet
+        left = step * q / (1.0 - q) if 0.0 < q <= RATE else step
+        if left <= tol or (fresh and converged(step, prev, tol)):
             return Solved(z, it, lin.lu, lin, refactored), mu
         slow = step > RATE * prev
         if slow and fresh and diverging(step, prev, it):
