@@ -115,6 +115,12 @@ _LAZY: dict[str, tuple[str, str | None]] = {
     "isolation_limit": ("nonlinear.isolation", "isolation_limit"),
     "Backbone": ("nonlinear.backbone", "Backbone"),
     "backbone": ("nonlinear.backbone", "backbone"),
+    "NonlinearDispersion": ("nonlinear.bloch", "NonlinearDispersion"),
+    "nonlinear_dispersion": ("nonlinear.bloch", "nonlinear_dispersion"),
+    "WeakBlochDispersion": ("nonlinear.bloch", "WeakBlochDispersion"),
+    "weak_bloch_dispersion": ("nonlinear.bloch", "weak_bloch_dispersion"),
+    "BlochGapEdges": ("nonlinear.bloch", "BlochGapEdges"),
+    "bloch_gap_edges": ("nonlinear.bloch", "bloch_gap_edges"),
     # design
     "design": ("design", None),
     "design_chain": ("design.optimize", "design"),

@@ -15,7 +15,10 @@ block-banded Jacobian (:mod:`pendula.nonlinear.system`, :mod:`pendula.nonlinear.
   fundamental and total levels and the Floquet stability of each point;
 - :func:`isolation_limit`: the largest cart amplitude with the payload below a level over
   a band;
-- :func:`backbone`: free oscillations of a mode against amplitude.
+- :func:`backbone`: free oscillations of a mode against amplitude;
+- :func:`nonlinear_dispersion`, :func:`weak_bloch_dispersion`, :func:`bloch_gap_edges`:
+  Bloch waves of the infinite periodic chain (one cell, Bloch closure) against amplitude,
+  the weakly nonlinear shift and the gap's edges.
 
 Checks (``tests/test_nonlinear_hb.py``): the linear FRF at small amplitude, the exact
 period of a pendulum (complete elliptic integral), long nonlinear simulations (levels and
@@ -23,15 +26,29 @@ stability), and a dense harmonic balance of the angle equations.
 """
 
 from .backbone import Backbone, backbone
+from .bloch import (
+    BlochGapEdges,
+    NonlinearDispersion,
+    WeakBlochDispersion,
+    bloch_gap_edges,
+    nonlinear_dispersion,
+    weak_bloch_dispersion,
+)
 from .isolation import IsolationLimit, isolation_limit
 from .response import NonlinearBranch, NonlinearResponse, nonlinear_frequency_response
 
 __all__ = [
     "Backbone",
+    "BlochGapEdges",
     "IsolationLimit",
     "NonlinearBranch",
+    "NonlinearDispersion",
     "NonlinearResponse",
+    "WeakBlochDispersion",
     "backbone",
+    "bloch_gap_edges",
     "isolation_limit",
+    "nonlinear_dispersion",
     "nonlinear_frequency_response",
+    "weak_bloch_dispersion",
 ]

@@ -157,12 +157,15 @@ class _Wave:
     omega: float
     min_tension: float  # smallest T / T0 over the period and the cell's rods
     z: Array
+    tail: float = 0.0  # the top two harmonics' size relative to the largest coefficient
 
 
 def _measure(s: BlochSystem, z: Array, omega: float) -> _Wave:
-    _, tau = s.split(z)
+    phi, tau = s.split(z)
     T = 1.0 + (tau @ s.basis.E.T) / s.cell.T0
-    return _Wave(float(omega), float(np.min(T)), z)
+    tail = max(float(np.max(np.abs(q[:, -4:])) / max(float(np.max(np.abs(q))), 1e-300))
+               for q in (phi, tau))  # fmt: skip
+    return _Wave(float(omega), float(np.min(T)), z, tail)
 
 
 def _continue(
@@ -340,43 +343,42 @@ def nonlinear_dispersion(
 # ---------------------------------------------------------------------- gap edges
 @dataclass(frozen=True, repr=False)
 class BlochGapEdges(Result):
-    """The edges of a Bloch gap against amplitude: the extrema over ``k`` of the branches
-    below and above it.
+    """The lower edge of a Bloch gap against amplitude: the largest frequency over ``k`` of
+    the branch below it.
+
+    The branch above has no smallest frequency near the zone's end at finite amplitude:
+    it softens as ``-C' A^2 / d^2`` (``d`` the distance in ``k`` to the zone's end) while it
+    rises only as ``alpha' d^2``, so it falls into the gap until its waves go slack, and
+    every harmonic added resolves waves further in (docs/nonlinear.md has the numbers). Its
+    linear edge is reported as ``linear[1]``.
 
     Attributes
     ----------
     amplitudes : ndarray
         Fundamental amplitude of the most swinging rod's angle, rad.
-    lower, upper : ndarray
-        The branch below's largest and the branch above's smallest frequency over the
-        waves whose rods stay taut, rad/s.
-    lower_k, upper_k : ndarray
-        Where over ``k`` they are, rad per cell.
-    upper_slack : ndarray of bool
-        True where the branch above still falls at the ``k`` where its rods go slack (its
-        smallest taut wave is then the edge: beyond it the rigid-rod model ends).
+    lower : ndarray
+        The branch below's largest frequency over ``k``, rad/s.
+    lower_k : ndarray
+        Where it is, rad per cell.
+    frequencies : ndarray
+        ``lower`` in ``unit``.
     linear : tuple of float
         The linear gap's edges, rad/s.
     lower_slope : float
         The weakly nonlinear prediction ``d(lower)/dA = -2 sqrt(alpha C)`` at ``A -> 0``,
-        rad/s per rad (``omega_0 = omega_e - alpha (pi - k)^2``, ``c = -C (pi - k)^-2``).
-    frequencies_lower, frequencies_upper : ndarray
-        The edges in ``unit``.
+        rad/s per rad (``omega_0 = omega_e - alpha d^2``, ``c = -C / d^2``).
     unit : str
     gap, harmonics : int
     tension, omega0 : float
+        ``T0`` (N) and the Omega unit (rad/s).
     """
 
     amplitudes: Array
     lower: Array
-    upper: Array
     lower_k: Array
-    upper_k: Array
-    upper_slack: NDArray[np.bool_]
+    frequencies: Array
     linear: tuple[float, float]
     lower_slope: float
-    frequencies_lower: Array
-    frequencies_upper: Array
     unit: str
     gap: int
     harmonics: int
@@ -385,9 +387,9 @@ class BlochGapEdges(Result):
 
     def __repr__(self) -> str:
         return (f"BlochGapEdges(gap {self.gap}, {self.amplitudes.size} amplitudes up to "
-                f"{self.amplitudes[-1]:.3g} rad: lower {self.lower[0] / self.omega0:.5g}.."
-                f"{self.lower[-1] / self.omega0:.5g}, upper {self.upper[0] / self.omega0:.5g}.."
-                f"{self.upper[-1] / self.omega0:.5g} Omega)")  # fmt: skip
+                f"{self.amplitudes[-1]:.3g} rad: lower edge {self.lower[0] / self.omega0:.6g}.."
+                f"{self.lower[-1] / self.omega0:.6g} Omega, linear "
+                f"{self.linear[0] / self.omega0:.6g})")  # fmt: skip
 
     def to_xarray(self) -> Any:
         import xarray as xr
@@ -395,10 +397,7 @@ class BlochGapEdges(Result):
         d = "amplitude"
         return xr.Dataset(
             {"lower": (d, self.lower, {"units": "rad/s"}),
-             "upper": (d, self.upper, {"units": "rad/s"}),
-             "lower_k": (d, self.lower_k, {"units": "rad/cell"}),
-             "upper_k": (d, self.upper_k, {"units": "rad/cell"}),
-             "upper_slack": (d, self.upper_slack.astype(int))},
+             "lower_k": (d, self.lower_k, {"units": "rad/cell"})},
             coords={d: (d, self.amplitudes, {"units": "rad"})},
             attrs={"gap": self.gap, "linear_lower": self.linear[0],
                    "linear_upper": self.linear[1], "lower_slope": self.lower_slope,
@@ -406,7 +405,8 @@ class BlochGapEdges(Result):
         )  # fmt: skip
 
     def plot(self, ax: Any = None) -> Any:
-        """The two edges against amplitude, the gap shaded. Returns the figure."""
+        """The lower edge against amplitude with its weakly nonlinear line. Returns the
+        figure."""
         from ..plotting.bloch import plot_bloch_gap_edges
 
         return plot_bloch_gap_edges(self, ax=ax)
@@ -445,8 +445,8 @@ def _edge_search(
 ) -> tuple[float, float, bool]:
     """The largest (``sign`` +1) or smallest (-1) frequency of ``branch`` over the taut
     waves near the zone's end ``k_e`` at amplitude ``amp``: ``(omega, k, limited)``,
-    ``limited`` when it is still rising (falling) where the waves cease (the rods go slack
-    or the branch from the linear mode no longer reaches ``amp``).
+    ``limited`` when it is still rising (falling) where the waves cease: the rods go slack
+    or the branch from the linear mode no longer reaches ``amp``.
 
     It marches towards ``k_e`` from four times the distance where the weakly nonlinear
     shift ``-C A^2 / d^2`` equals the linear ``alpha d^2`` (each wave started from the
@@ -509,13 +509,13 @@ def bloch_gap_edges(
     unit: str = "rad/s",
     tension: float | None = None,
 ) -> BlochGapEdges:
-    """The edges of the infinite chain's Bloch gap number ``gap`` against amplitude.
+    """The lower edge of the infinite chain's Bloch gap number ``gap`` against amplitude.
 
-    The edge below is the largest frequency of branch ``gap`` over ``k``, the edge above the
-    smallest of branch ``gap + 1`` over the waves whose rods stay taut; both lie near the
-    end of the zone where the linear gap opens (``k = pi`` for odd gaps of a beaded string,
-    0 for even ones; searched within 1 rad of it), where the waves soften without bound (:func:`weak_bloch_dispersion`): the edge below moves linearly in ``A``,
-    ``-2 sqrt(alpha C) A``.
+    The edge is the largest frequency of branch ``gap`` over ``k``. It lies near the end of
+    the zone where the linear gap opens (``k = pi`` for odd gaps of a beaded string, 0 for
+    even ones), where the waves soften without bound (:func:`weak_bloch_dispersion`): at
+    small amplitude it moves linearly, ``-2 sqrt(alpha C) A`` (:attr:`BlochGapEdges.lower_slope`).
+    The branch above has no edge at finite amplitude (see :class:`BlochGapEdges`).
 
     Parameters
     ----------
@@ -535,8 +535,8 @@ def bloch_gap_edges(
     >>> from pendula import Chain
     >>> e = bloch_gap_edges(Chain.from_ratios(8, mu=0.25, rho=1e3), [1e-3], harmonics=5,
     ...                     unit="Omega")
-    >>> round(float(e.frequencies_lower[0]), 4), round(e.linear[0] / e.omega0, 4)
-    (1.4135, 1.4142)
+    >>> round(float(e.frequencies[0]), 5), round(e.linear[0] / e.omega0, 5)
+    (1.41357, 1.41421)
     """
     cell, _, H, unit = _check_common(chain, 1, harmonics, unit, tension)
     g = v.positive_int("gap", gap)
@@ -545,16 +545,12 @@ def bloch_gap_edges(
     amps = _check_amplitudes(amplitudes)
     k_e = _edge_k(cell, g, top=True)
     lo = [_edge_search(cell, g, H, float(a), +1.0, k_e) for a in amps]
-    hi = [_edge_search(cell, g + 1, H, float(a), -1.0, k_e) for a in amps]
-    lower, upper = np.array([x[0] for x in lo]), np.array([x[0] for x in hi])
+    lower = np.array([x[0] for x in lo])
     w_e, alpha, C = _zone_edge_constants(cell, g, k_e)
     lin = (w_e, linear_bloch(cell, k_e, g + 1)[0])
     return BlochGapEdges(
-        amplitudes=amps, lower=lower, upper=upper,
-        lower_k=np.array([x[1] for x in lo]), upper_k=np.array([x[1] for x in hi]),
-        upper_slack=np.array([x[2] for x in hi]), linear=(float(lin[0]), float(lin[1])),
-        lower_slope=-2.0 * float(np.sqrt(alpha * C)),
-        frequencies_lower=from_rad_s(lower, unit, cell.omega0),
-        frequencies_upper=from_rad_s(upper, unit, cell.omega0),
+        amplitudes=amps, lower=lower, lower_k=np.array([x[1] for x in lo]),
+        frequencies=from_rad_s(lower, unit, cell.omega0),
+        linear=(float(lin[0]), float(lin[1])), lower_slope=-2.0 * float(np.sqrt(alpha * C)),
         unit=unit, gap=g, harmonics=H, tension=cell.T0, omega0=cell.omega0,
     )  # fmt: skip

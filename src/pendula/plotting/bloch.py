@@ -47,18 +47,16 @@ def plot_nonlinear_dispersion(d: NonlinearDispersion, ax: Any = None) -> Any:
 
 
 def plot_bloch_gap_edges(e: BlochGapEdges, ax: Any = None) -> Any:
-    """The Bloch gap's edges against amplitude, shaded between. Returns the figure."""
+    """The Bloch gap's lower edge against amplitude, with its weakly nonlinear line
+    ``omega_e - 2 sqrt(alpha C) A``. Returns the figure."""
     fig, ax = axes(ax, figsize=(5.5, 4))
     a = e.amplitudes
-    ax.fill_between(a, e.frequencies_lower, e.frequencies_upper, color="0.88", label="gap")
-    ax.semilogx(a, e.frequencies_lower, "o-", ms=3, label="lower edge (max over k)")
-    ax.semilogx(a, e.frequencies_upper, "s-", ms=3, label="upper edge (min over taut k)")
-    if np.any(e.upper_slack):
-        ax.plot(a[e.upper_slack], e.frequencies_upper[e.upper_slack], "x", color="C1",
-                label="limited by slack rods")  # fmt: skip
+    scale = e.frequencies[0] / e.lower[0]  # the unit's factor
+    ax.semilogx(a, e.frequencies, "o-", ms=3, label="lower edge (max over k)")
+    ax.semilogx(a, (e.linear[0] + e.lower_slope * a) * scale, "k:", label="w_e - 2 sqrt(alpha C) A")
     ax.set_xlabel("amplitude of the rod angle, rad")
     ax.set_ylabel(freq_label(e.unit))
-    ax.set_title(f"Bloch gap {e.gap} against amplitude")
+    ax.set_title(f"Bloch gap {e.gap}: lower edge against amplitude")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
