@@ -21,6 +21,7 @@ from pendula.nonlinear._bloch_hb import BlochSystem
 CASE2 = Chain.from_ratios(8, mu=0.25, rho=1e3)
 CASE3 = Chain.from_ratios(8, kappa=0.2, rho=1e3)
 MONO = Chain.uniform(6, payload=1e3)
+APERIODIC = Chain([1.0, 2.0, 3.0], [1.0, 1.0, 1.0], payload=1e3)
 
 
 def diatomic(chain: Chain, k: np.ndarray) -> np.ndarray:
@@ -125,6 +126,24 @@ def test_lower_gap_edge_moves_linearly_with_amplitude():
     assert 1.6 < d[1] / d[0] < 2.4
 
 
+@pytest.mark.parametrize("mu", [0.25, 0.5])
+def test_lower_edge_slope_closed_form(mu):
+    # diatomic masses m, mu m (mu < 1), equal rods: at k = pi the heavy beads swing, the
+    # light ones rest; alpha = s / (4 m w_e (1 - mu)) from the quartic, C = w_e (1 + mu) / 4
+    # from the formula (docs/nonlinear.md), so 2 sqrt(alpha C) = sqrt((1 + mu) / (1 - mu)) / 2
+    # in Omega units (s / m = omega0^2); the code's constants are Richardson-extrapolated
+    # from d = 1e-3, 2e-3 (error O(d^4) ~ 1e-12)
+    from pendula.nonlinear.bloch import _zone_edge_constants
+
+    chain = Chain.from_ratios(6, mu=mu, rho=1e3)
+    w_e, alpha, C = _zone_edge_constants(cell_of(chain), 1, np.pi)
+    w0 = chain.omega0
+    assert w_e == pytest.approx(np.sqrt(2) * w0, rel=1e-13)
+    assert C == pytest.approx(w_e * (1 + mu) / 4, rel=1e-8)
+    assert alpha == pytest.approx(w0**2 / (4 * w_e * (1 - mu)), rel=1e-8)
+    assert 2 * np.sqrt(alpha * C) / w0 == pytest.approx(np.sqrt((1 + mu) / (1 - mu)) / 2, rel=1e-8)
+
+
 def test_branch_above_falls_into_the_gap_towards_the_zone_end():
     # no smallest frequency: c = -C' / d^2 beats the linear rise alpha' d^2, so at fixed
     # amplitude the branch above keeps falling as d shrinks (harmonic balance, each wave
@@ -139,7 +158,8 @@ def test_branch_above_falls_into_the_gap_towards_the_zone_end():
         s13 = BlochSystem(cell, k, 13)
         phi, tau = BlochSystem(cell, k, 9).split(w.z)
         pad = np.zeros((cell.n, 8))
-        start = type(w)(w.omega, w.min_tension, s13.join(np.hstack((phi, pad)), np.hstack((tau, pad))))
+        z13 = s13.join(np.hstack((phi, pad)), np.hstack((tau, pad)))
+        start = type(w)(w.omega, w.min_tension, z13)
         fine = _continue(s13, k, 2, np.array([A]), start)[0]
         assert w.omega < last and w.min_tension > 0
         assert abs(fine.omega / w.omega - 1) < 1e-6
@@ -174,8 +194,7 @@ def test_results_export_and_plot():
         (lambda: nonlinear_dispersion(CASE2, [1.0], [1e-3], harmonics=0), "harmonics"),
         (lambda: nonlinear_dispersion(CASE2, [1.0], [1e-3], tension=-1.0), "tension"),
         (lambda: nonlinear_dispersion(Chain.uniform(3), [1.0], [1e-3]), "tension"),
-        (lambda: nonlinear_dispersion(Chain([1.0, 2.0, 3.0], [1.0, 1.0, 1.0], payload=1e3),
-                                      [1.0], [1e-3]), "chain"),  # fmt: skip
+        (lambda: nonlinear_dispersion(APERIODIC, [1.0], [1e-3]), "chain"),
         (lambda: nonlinear_dispersion("case2", [1.0], [1e-3]), "chain"),
         (lambda: weak_bloch_dispersion(CASE2, [1.0], branch=0), "branch"),
         (lambda: bloch_gap_edges(MONO, [1e-3]), "gap"),

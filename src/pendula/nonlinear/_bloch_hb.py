@@ -82,7 +82,7 @@ class BlochSystem:
     def residual(self, z: Any, omega: Any, amplitude: float, reference: int) -> Any:
         """Scaled equations (..., size + 4); ``z`` (..., size), ``omega`` (...) broadcast."""
         b, c = self.basis, self.cell
-        n, T0 = c.n, c.T0
+        T0 = c.T0
         phi, tau = self.split(z)
         # the rods beside the cell: the last rod of the cell above, the first of the cell below
         phi_e = np.concatenate(

@@ -450,7 +450,8 @@ def _edge_search(
 
     It marches towards ``k_e`` from four times the distance where the weakly nonlinear
     shift ``-C A^2 / d^2`` equals the linear ``alpha d^2`` (each wave started from the
-    previous one), then refines the extremum (bounded Brent) or the limit (bisection).
+    previous one), then refines the extremum (bounded Brent to 1e-5 in log d: the frequency
+    is flat there, its error ~ 1e-10 relative) or the limit (bisection).
     """
     from scipy.optimize import minimize_scalar
 
@@ -496,7 +497,7 @@ def _edge_search(
     if len(g) < 3:  # the extremum is beyond the start: no bracket from below
         return w[0].omega, _k_at(k_e, float(np.exp(g[0]))), False
     opt = minimize_scalar(lambda x: -sign * wave(x).omega, bounds=(g[-1], g[-3]),
-                          method="bounded", options={"xatol": 1e-8})  # fmt: skip
+                          method="bounded", options={"xatol": 1e-5})  # fmt: skip
     x = float(opt.x)
     return float(-sign * opt.fun), _k_at(k_e, float(np.exp(x))), False
 

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from ._common import axes, freq_label, line_colors
 
 if TYPE_CHECKING:  # pragma: no cover
