@@ -319,7 +319,7 @@ def nonlinear_dispersion(
 
     >>> from pendula import Chain
     >>> d = nonlinear_dispersion(Chain.uniform(4, payload=1e3), [0.05], [0.2], harmonics=5)
-    >>> round(float(d.omega[0, 0] / d.linear_omega[0] - 1), 4), 0.2 ** 2 / 8
+    >>> round(float(d.omega[0, 0] / d.linear_omega[0] - 1), 4), round(0.2**2 / 8, 4)
     (0.005, 0.005)
     """
     cell, b, H, unit = _check_common(chain, branch, harmonics, unit, tension)
