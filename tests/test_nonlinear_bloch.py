@@ -206,3 +206,24 @@ def test_bad_input_is_one_line_naming_the_parameter(call, name):
         call()
     msg = str(info.value)
     assert name in msg and "\n" not in msg
+
+
+def test_finite_chain_softening_is_the_payloads_not_the_lattices():
+    # docs/nonlinear.md's comparison: the infinite chain's c / omega_0 does not depend on the
+    # tension (omega scales as sqrt(T0), so does c: exact), while the finite chain's gap-edge
+    # mode softens in proportion to its payload (the payload's heave at 2 omega swings the
+    # common tension by 4 omega^2 dL / g, proportional to rho in Omega units): a quarter of
+    # the payload, about a quarter of the coefficient (measured 4.2; the linear modes move
+    # by 1 % between the two payloads), and three orders of magnitude above the lattice's
+    from pendula import backbone
+
+    k = [np.pi - np.pi / 8]
+    rel = [weak_bloch_dispersion(CASE2, k, tension=t).relative_shift[0] for t in (1e3, 4e3)]
+    assert rel[0] == pytest.approx(rel[1], rel=1e-12)
+    coeff = []
+    for rho in (1000.0, 250.0):
+        chain = Chain.from_ratios(15, mu=0.25, rho=rho)
+        b = backbone(chain, [1e-4], mode=8, harmonics=5)
+        coeff.append((b.omega[0] / b.linear_omega - 1) / 1e-8)
+    assert 3.5 < coeff[0] / coeff[1] < 5.0
+    assert coeff[0] < 1000 * rel[0] < 0
