@@ -50,6 +50,7 @@ suppress_warnings = ["config.cache"]
 
 # -- Markdown pages and the walkthrough notebook (myst-nb) -------------------------------------
 myst_heading_anchors = 3  # the guides' section links (#designing-a-chain-for-a-band)
+myst_enable_extensions = ["dollarmath"]  # $...$ and $$...$$ in the guides (nonlinear.md)
 # the notebook is stored without outputs (tests/test_notebook.py): the build runs it once, in
 # a temporary folder (what it writes stays out of the tree), and a failing cell fails the build
 NOTEBOOK = ROOT / "examples" / "paper_walkthrough.ipynb"
