@@ -45,6 +45,11 @@ def gbtrf(ab, kl):
     ju = 0
     for j in range(P):
         km = min(kl, P - 1 - j)
+        # the column's last nonzero below the diagonal: the rows beneath are exact zeros
+        # (the band holds the blocks' structural zeros and their fill is local), so the
+        # pivot search and the update stop there
+        while km > 0 and ab[kv + km, j] == 0.0:
+            km -= 1
         jp = 0
         best = abs(ab[kv, j])
         for t in range(1, km + 1):
@@ -130,3 +135,102 @@ def gbtrs(lu, kl, ipiv, top, bottom, b):
             if xj != 0.0:
                 for r in range(j - kv + top[j], j):
                     x[r] -= lu[kv + r - j, j] * xj
+
+
+@nb.njit(cache=True)
+def fill_blocks(d, live, kinds, H, omega, gS, row_scale, l_ref, width, blocks):
+    # adds E_plus diag(d[i, part, v, o]) E G into the blocks (n, nc, 3, N, 3, N) for every
+    # live (part, v, o): the AFT product's matrix in its Toeplitz-plus-Hankel form from the
+    # samples' DFT (see pendula.nonlinear._fourier.product_matrices), G the identity, the
+    # rate or the acceleration (kinds 0, 1, 2; 3 the tension, 4 the velocity)
+    n = d.shape[0]
+    M = d.shape[4]
+    N = 2 * H + 1
+    cs = np.empty((2 * H + 1, M))
+    sn = np.empty((2 * H + 1, M))
+    for m in range(2 * H + 1):
+        for t in range(M):
+            a = 2.0 * np.pi * m * t / M
+            cs[m, t] = np.cos(a) / M
+            sn[m, t] = -np.sin(a) / M
+    pr = np.empty(2 * H + 1)
+    pi = np.empty(2 * H + 1)
+    P = np.empty((N, N))
+    Q = np.empty((N, N))
+    for part in range(4):
+        for v in range(d.shape[2]):
+            for oi in range(d.shape[3]):
+                if not live[part, v, oi]:
+                    continue
+                kind = kinds[v]
+                for i in range(n):
+                    for m in range(2 * H + 1):
+                        re = 0.0
+                        im = 0.0
+                        for t in range(M):
+                            x = d[i, part, v, oi, t]
+                            re += x * cs[m, t]
+                            im += x * sn[m, t]
+                        pr[m] = re
+                        pi[m] = im
+                    for j in range(H + 1):
+                        for k in range(H + 1):
+                            dm = j - k
+                            tr = pr[abs(dm)]
+                            ti = pi[abs(dm)] if dm >= 0 else -pi[abs(dm)]
+                            ur = pr[j + k]
+                            ui = pi[j + k]
+                            cr = 0.5 * (tr + ur)  # cos column k
+                            ci = 0.5 * (ti + ui)
+                            sr = 0.5 * (ti - ui)  # sin column k: -i (T - U) / 2
+                            si = -0.5 * (tr - ur)
+                            cc = 0 if k == 0 else 2 * k - 1
+                            if j == 0:
+                                P[0, cc] = cr
+                                if k > 0:
+                                    P[0, 2 * k] = sr
+                            else:
+                                P[2 * j - 1, cc] = 2.0 * cr
+                                P[2 * j, cc] = -2.0 * ci
+                                if k > 0:
+                                    P[2 * j - 1, 2 * k] = 2.0 * sr
+                                    P[2 * j, 2 * k] = -2.0 * si
+                    # times G on the right
+                    if kind == 1 or kind == 4:  # omega D
+                        for r in range(N):
+                            Q[r, 0] = 0.0
+                            for k in range(1, H + 1):
+                                Q[r, 2 * k] = k * omega * P[r, 2 * k - 1]
+                                Q[r, 2 * k - 1] = -k * omega * P[r, 2 * k]
+                    elif kind == 2:  # (omega D)^2
+                        for r in range(N):
+                            Q[r, 0] = 0.0
+                            for k in range(1, H + 1):
+                                f = -(k * omega) ** 2
+                                Q[r, 2 * k - 1] = f * P[r, 2 * k - 1]
+                                Q[r, 2 * k] = f * P[r, 2 * k]
+                    else:
+                        for r in range(N):
+                            for c in range(N):
+                                Q[r, c] = P[r, c]
+                    scale = 1.0
+                    u = 0
+                    if kind == 3:
+                        jl = min(max(i + oi - width, 0), n - 1)
+                        scale = gS[jl]
+                        u = 1
+                    elif kind == 4:
+                        scale = l_ref
+                        u = 2
+                    rs = row_scale[i]
+                    if part < 2:
+                        for r in range(N):
+                            for c in range(N):
+                                blocks[i, oi, part, r, u, c] += Q[r, c] * scale * rs
+                    elif part == 2:  # the X rows: the mean from the kinematics
+                        for c in range(N):
+                            blocks[i, oi, 2, 0, u, c] += Q[0, c] * scale / l_ref
+                    else:  # the harmonics from f^x
+                        for r in range(1, N):
+                            for c in range(N):
+                                blocks[i, oi, 2, r, u, c] -= Q[r, c] * scale * rs

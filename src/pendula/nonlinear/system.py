@@ -188,31 +188,15 @@ class HBSystem:
                     rows = (links + oi - w) % nc == colour
                     d[rows, :, vi, oi] = parts[rows]
         # E_plus diag(d) E G for every (part, variable, offset) that is not zero, added
-        # into its block (one (n, N, N) product at a time: the full set would be large)
+        # into its block (in numba: the DFT of each derivative's samples, O(N^2) a block)
+        from ._band_jit import fill_blocks
+
         live = np.any(d != 0, axis=(0, 4))
-        Dw = omega * b.D
-        G: dict[str, Array | None] = {"phi": None, "dphi": Dw, "ddphi": Dw @ Dw, "tau": None,
-                                      "V": Dw}  # fmt: skip
-        gS = p.g * p.S
-        rs = self.row_scale[:, None, None]
+        kinds = np.array([{"phi": 0, "dphi": 1, "ddphi": 2, "tau": 3, "V": 4}[k] for k in names])
         blocks = np.zeros((n, nc, 3, N, 3, N))
-        for part, vi, oi in zip(*np.nonzero(live), strict=True):
-            name = names[vi]
-            blk = product_matrices(d[:, part, vi, oi], b.harmonics)  # (n, N, N)
-            g_mat = G[name]
-            if g_mat is not None:
-                blk = blk @ g_mat
-            if name == "tau":  # column scale g S_j of link j = i + o
-                blk = blk * gS[np.clip(links + oi - w, 0, n - 1)][:, None, None]
-            elif name == "V":
-                blk = blk * self.l_ref
-            u = {"phi": 0, "dphi": 0, "ddphi": 0, "tau": 1, "V": 2}[name]
-            if part < 2:
-                blocks[:, oi, part, :, u] += blk * rs
-            elif part == 2:  # the X rows: the mean from the kinematics ...
-                blocks[:, oi, 2, 0, u] += blk[:, 0] / self.l_ref
-            else:  # ... the harmonics from f^x
-                blocks[:, oi, 2, 1:, u] -= blk[:, 1:] * rs
+        fill_blocks(d, live, kinds, b.harmonics, float(omega), p.g * p.S, self.row_scale,
+                    self.l_ref, w, blocks)  # fmt: skip
+        Dw = omega * b.D
         # the X rows' linear parts: X_i'' for the harmonics, X_i - X_{i-1} for the mean
         acc = (Dw @ Dw) * self.l_ref
         acc[0] = 0.0
