@@ -4,8 +4,8 @@ Prints, from one run:
 
 1. the cost of one Newton step (Jacobian assembly, banded LU, solve) per link against
    ``n`` at 5 harmonics: flat per link is the structure at work (O(n H^3) per step);
-2. continuation steps at n = 1000, 5 harmonics, their time per step and the time 200 would
-   take (target: 200 in under 10 s on this machine);
+2. 200 continuation steps at n = 1000, 5 harmonics (target: under 10 s on this machine),
+   with the factorisations and corrector steps they took;
 3. beside them at a small n, measured in the same run: a dense harmonic balance (scipy's
    ``root``, ``hybr``, on the same residual with its full Jacobian) and a DOP853 time
    integration (``simulate(..., nonlinear=True)``) from rest until the transient has decayed
@@ -35,6 +35,7 @@ from pendula.nonlinear._banded import assemble  # noqa: E402
 from pendula.nonlinear._setup import start  # noqa: E402
 from pendula.nonlinear.continuation import trace  # noqa: E402
 from pendula.nonlinear.floquet import multipliers  # noqa: E402
+from pendula.nonlinear.newton import Linearization  # noqa: E402
 from pendula.nonlinear.system import HBSystem  # noqa: E402
 from pendula.time.excitations import Harmonic  # noqa: E402
 
@@ -61,7 +62,7 @@ def newton_step(s: HBSystem, z: np.ndarray, w: float, a: float) -> tuple[float, 
     t1 = time.perf_counter()
     from pendula.nonlinear._banded import BandedLU
 
-    lu = BandedLU.factor(ab, kl)
+    lu = BandedLU.factor(ab, kl, overwrite=True)
     t2 = time.perf_counter()
     lu.solve(-s.residual(z, w, a))
     return t1 - t0, t2 - t1, time.perf_counter() - t2
@@ -69,7 +70,7 @@ def newton_step(s: HBSystem, z: np.ndarray, w: float, a: float) -> tuple[float, 
 
 def main() -> None:
     args = arguments(__doc__)
-    sizes = (20, 100) if args.smoke else (100, 1000, 10_000)
+    sizes = (20, 100) if args.smoke else (100, 1000, 10_000, 100_000)
     print(f"1. one Newton step, {H} harmonics (block {3 * (2 * H + 1)} unknowns per link):")
     for n in sizes:
         chain = chain_of(n)
@@ -83,18 +84,28 @@ def main() -> None:
               f"solve {sol * 1e3:.1f}), {tot / n * 1e6:.0f} us per link")  # fmt: skip
 
     n = 20 if args.smoke else 1000
-    steps = 5 if args.smoke else 20
+    steps = 5 if args.smoke else 200
     chain = chain_of(n)
     s = HBSystem.from_chain(chain, damping_of(chain), H)
     w0 = chain.modes(k=1).omega[0]
     z = start(s, 1.2 * w0, 1e-3).z
+    made = [0]
+    at = Linearization.at.__func__  # type: ignore[attr-defined]
+
+    def counting(cls, *a, **k):  # type: ignore[no-untyped-def]
+        made[0] += 1
+        return at(cls, *a, **k)
+
+    Linearization.at = classmethod(counting)  # type: ignore[method-assign, assignment]
     t0 = time.perf_counter()
     br = trace(s, z, 1.2 * w0, 100 * w0, "omega", 1e-3, ds_max=0.02, max_steps=steps, strict=False)
     dt = time.perf_counter() - t0
+    Linearization.at = classmethod(at)  # type: ignore[method-assign, assignment]
     k = len(br.omega) - 1
-    print(f"2. continuation, n={n}, {H} harmonics: {k} steps in {dt:.2f} s, "
-          f"{dt / k:.2f} s per step ({np.mean(br.iterations[1:]):.1f} Newton steps each); "
-          f"200 steps would take {200 * dt / k:.0f} s (target < 10 s)")  # fmt: skip
+    print(f"2. continuation, n={n}, {H} harmonics: {k} steps in {dt:.2f} s "
+          f"({dt / k * 1e3:.0f} ms a step; {made[0]} factorisations, "
+          f"{np.mean(br.iterations[1:]):.1f} corrector steps each); "
+          f"200 steps: {200 * dt / k:.1f} s (target < 10 s)")  # fmt: skip
 
     n = 4 if args.smoke else 10
     chain = chain_of(n)

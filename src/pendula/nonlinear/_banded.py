@@ -65,10 +65,12 @@ class BandedLU:
     bottom: NDArray[np.int64]
 
     @classmethod
-    def factor(cls, ab: Array, kl: int) -> BandedLU:
+    def factor(cls, ab: Array, kl: int, overwrite: bool = False) -> BandedLU:
+        """Factorise the band storage ``ab`` (in place with ``overwrite``, if it is a
+        Fortran-ordered float array; else a copy)."""
         from ._band_jit import extents, gbtrf
 
-        lu = np.array(ab, dtype=float, order="F")  # a copy: ``ab`` stays the matrix
+        lu = np.asfortranarray(ab, dtype=float) if overwrite else np.array(ab, order="F")
         scale = float(np.max(np.abs(lu))) if lu.size else 0.0
         piv, singular = gbtrf(lu, kl)
         top, bottom = extents(lu, kl, FLUSH * scale)

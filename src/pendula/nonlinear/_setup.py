@@ -67,7 +67,9 @@ def check_work(n: int, H: int, steps: float, parameter: str, remedy: str) -> Non
     ``steps`` continuation steps (at least) would take more than :data:`MAX_SECONDS`, by the
     estimate, naming ``parameter`` (the steps') or ``harmonics`` (the memory's)."""
     B = 3 * (2 * H + 1)
-    mem = 112.0 * n * B * B  # band storage 3 kl + 1 rows (kl < 3 B) and the blocks, float64
+    # the peak: the band storage (3 kl + 1 <= 6 B rows of n B columns, factorised in place)
+    # beside the blocks it is assembled from (3 B^2 a link), float64
+    mem = 72.0 * n * B * B
     if mem > MAX_BYTES:
         raise TooLargeError(
             f"harmonics: {H} harmonics of a {n}-link chain need about {mem / 1e9:.3g} GB for "

@@ -113,7 +113,7 @@ def _solve(
     prev = np.inf
     for _ in range(MAX_ITER):
         R = s.residual(z, omega, 0.0, kappa)
-        lu, _, _ = s.factor(z, omega, 0.0, kappa, pin=pin)
+        lu = s.factor(z, omega, 0.0, kappa, pin=pin)
         C = np.column_stack(
             (s.parameter_derivative(z, omega, 0.0, kappa, "omega"),
              s.parameter_derivative(z, omega, 0.0, kappa, "kappa"))

@@ -69,7 +69,7 @@ class Linearization:
     @classmethod
     def at(cls, system: HBSystem, z: Array, omega: float, amplitude: float, which: str
            ) -> Linearization:  # fmt: skip
-        lu, _, _ = system.factor(z, omega, amplitude)
+        lu = system.factor(z, omega, amplitude)
         if lu.singular:
             raise NoConvergence("singular Jacobian")
         dmu = system.parameter_derivative(z, omega, amplitude, 0.0, which)
@@ -131,7 +131,7 @@ def newton_fixed(
     prev = np.inf
     for it in range(1, max_iter + 1):
         R = system.residual(z, omega, amplitude)
-        lu, _, _ = system.factor(z, omega, amplitude)
+        lu = system.factor(z, omega, amplitude)
         if lu.singular:
             raise NoConvergence("singular Jacobian")
         dz = lu.solve(-R)

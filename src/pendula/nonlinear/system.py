@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from ..model.damping import Damping
 from ._banded import BandedLU, assemble
-from ._fourier import FourierBasis, product_matrices
+from ._fourier import FourierBasis
 from ._residual import ChainParameters
 
 __all__ = ["HBSystem"]
@@ -208,10 +208,11 @@ class HBSystem:
     def factor(
         self, z: Array, omega: float, amplitude: float, kappa: float = 0.0,
         pin: int | None = None, sigma: float = 1.0,
-    ) -> tuple[BandedLU, Array, int]:  # fmt: skip
+    ) -> BandedLU:  # fmt: skip
         """The factorised Jacobian (``sigma`` added on the diagonal at index ``pin``: see
-        :mod:`pendula.nonlinear.backbone`), with its band storage and half-bandwidth."""
+        :mod:`pendula.nonlinear.backbone`), factorised in its own band storage (the blocks
+        are freed first: the peak memory is the band and the blocks, ~72 n B^2 bytes)."""
         ab, kl = assemble(self.jacobian_blocks(z, omega, amplitude, kappa), self.width)
         if pin is not None:
             ab[2 * kl, pin] += sigma
-        return BandedLU.factor(ab, kl), ab, kl
+        return BandedLU.factor(ab, kl, overwrite=True)
