@@ -206,7 +206,7 @@ def fill_blocks(d, live, kinds, H, omega, gS, row_scale, l_ref, width, blocks):
                         for r in range(N):
                             Q[r, 0] = 0.0
                             for k in range(1, H + 1):
-                                f = -(k * omega) ** 2
+                                f = -((k * omega) ** 2)
                                 Q[r, 2 * k - 1] = f * P[r, 2 * k - 1]
                                 Q[r, 2 * k] = f * P[r, 2 * k]
                     else:
