@@ -77,6 +77,14 @@ def nonlinear(
     data: Annotated[Path, typer.Option(help="Data file to write (.nc or .csv).")] = Path(
         "nonlinear.nc"
     ),
+    edges: Annotated[
+        Path | None,
+        typer.Option(help="Also write the gap edges against amplitude (a figure) for the "
+                     "chain's band gap within --from..--to."),
+    ] = None,
+    edge_angle: Annotated[
+        float, typer.Option(help="Largest link angle of the --edges figure, rad.")
+    ] = 3e-3,
     as_json: Annotated[bool, typer.Option("--json", help="Print a JSON summary.")] = False,
     force: ForceOpt = False,
 ) -> None:
@@ -86,12 +94,19 @@ def nonlinear(
     continuation from --from to --to at each amplitude, through folds; writes the levels
     (unstable branches dashed) and the data, and prints the folds and the worst level of
     each amplitude. With --threshold-db it also finds the largest cart amplitude for which
-    the payload stays below that level over the whole range.
+    the payload stays below that level over the whole range. With --edges it writes the
+    gap's edges against amplitude: the backbones (free oscillations) of the finite chain's
+    modes on either side of its band gap, beside the infinite chain's Bloch lower edge.
     """
     from ..nonlinear import isolation_limit, nonlinear_frequency_response
 
+    outputs = [("--png", png, FIGURE_SUFFIXES), ("--data", data, DATA_SUFFIXES)]
+    if edges is not None:
+        outputs.append(("--edges", edges, FIGURE_SUFFIXES))
+    if not (np.isfinite(edge_angle) and 1e-4 < edge_angle < 1.0):
+        raise ParameterError("--edge-angle", "a link angle in (1e-4, 1) rad", edge_angle)
     check_outputs(
-        [("--png", png, FIGURE_SUFFIXES), ("--data", data, DATA_SUFFIXES)],
+        outputs,
         inputs=[chain_file],
         force=force,
     )
@@ -105,6 +120,7 @@ def nonlinear(
     if not 2 <= points <= 10_000:
         raise ParameterError("--points", "an integer from 2 to 10000", points)
     damping = make_damping(joint_damping, 0.0, 0.0, 0.0, drag)
+    gap_modes = None if edges is None else _gap_modes(chain, lo, hi, unit)
     resp = nonlinear_frequency_response(
         chain, np.linspace(lo, hi, points), amps, harmonics=harmonics, unit=unit,
         damping=damping,
@@ -117,6 +133,9 @@ def nonlinear(
 
     save_figure(resp.plot(), png)
     resp.save(data)
+    edge_rows = None
+    if edges is not None and gap_modes is not None:
+        edge_rows = _write_edges(chain, gap_modes, edge_angle, harmonics, unit, edges)
     worst, where = resp.worst(lo, hi)
     rows: list[dict[str, Any]] = [
         {
@@ -141,8 +160,8 @@ def nonlinear(
         }
     if as_json:
         print_json({"chain": chain.to_dict(), "unit": unit, "harmonics": harmonics,
-                    "amplitudes": rows, "isolation_limit": lim, "png": str(png),
-                    "data": str(data)})  # fmt: skip
+                    "amplitudes": rows, "isolation_limit": lim, "gap_edges": edge_rows,
+                    "png": str(png), "data": str(data)})  # fmt: skip
         return
     con = out_console()
     con.print(f"[bold]{chain.name or 'chain'}[/bold]: {chain.n} links, {harmonics} harmonics, "
@@ -157,4 +176,51 @@ def nonlinear(
                   + (f" (fails at {limit.failure_amplitude:.4g} m near "
                      f"{limit.failure_frequency:.4g} {unit})" if limit.failed else
                      " (no failure found up to half the chain's length)"))  # fmt: skip
-    con.print(f"wrote {png} and {data}")
+    if edge_rows is not None:
+        e = edge_rows
+        con.print(f"gap edges at {e['angles_rad'][-1]:.3g} rad: mode {e['lower_mode']} "
+                  f"{e['lower'][0]:.4g} -> {e['lower'][-1]:.4g}, mode {e['upper_mode']} "
+                  f"{e['upper'][0]:.4g} -> {e['upper'][-1]:.4g} {unit}")  # fmt: skip
+    con.print(f"wrote {png} and {data}" + (f" and {edges}" if edges is not None else ""))
+
+
+def _gap_modes(chain: Any, lo: float, hi: float, unit: str) -> tuple[int, int, int]:
+    """The gap (1-based) of the chain's lattice overlapping ``lo..hi`` (in ``unit``) and
+    the finite chain's modes on either side of its middle (1-based), else one line."""
+    from ..core.units import to_rad_s
+
+    lo, hi = (float(x) for x in to_rad_s([lo, hi], unit, chain.omega0))
+    gaps = [(i, g) for i, g in enumerate(chain.band_gaps(), start=1) if g[0] < hi and g[1] > lo]
+    if not gaps:
+        raise ParameterError("--edges", "a chain with a band gap within --from..--to")
+    k, (g_lo, g_hi) = gaps[0]
+    w = np.sort(chain.modes().omega)
+    below = int(np.count_nonzero(w < 0.5 * (g_lo + g_hi)))
+    if not 0 < below < w.size:
+        raise ParameterError("--edges", "a gap with modes on both sides")
+    return k, below, below + 1
+
+
+def _write_edges(chain: Any, modes: tuple[int, int, int], top: float, harmonics: int,
+                 unit: str, path: Path) -> dict[str, Any]:  # fmt: skip
+    from ..core.atomic import save_figure
+    from ..nonlinear import backbone
+    from ..plotting.nonlinear import plot_gap_edges
+
+    gap, m_lo, m_hi = modes
+    angles = np.geomspace(1e-4, top, 8)
+    low = backbone(chain, angles, mode=m_lo, harmonics=max(harmonics, 9), unit=unit)
+    high = backbone(chain, angles, mode=m_hi, harmonics=max(harmonics, 9), unit=unit)
+    bloch = None
+    try:
+        from ..nonlinear import bloch_gap_edges
+
+        bloch = bloch_gap_edges(chain, angles, gap=gap, harmonics=max(harmonics, 9), unit=unit)
+    except ParameterError:  # no repeating cell of two links or more: the finite chain alone
+        pass
+    save_figure(plot_gap_edges(low, high, bloch), path)
+    return {
+        "angles_rad": angles.tolist(), "lower_mode": m_lo, "upper_mode": m_hi,
+        "lower": low.frequencies.tolist(), "upper": high.frequencies.tolist(),
+        "bloch_lower": None if bloch is None else bloch.frequencies.tolist(),
+    }  # fmt: skip

@@ -11,10 +11,11 @@ from ._common import axes, freq_label, line_colors
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..nonlinear.backbone import Backbone
+    from ..nonlinear.bloch import BlochGapEdges
     from ..nonlinear.isolation import IsolationLimit
     from ..nonlinear.response import NonlinearResponse
 
-__all__ = ["plot_nonlinear_response", "plot_backbone", "plot_isolation_limit"]
+__all__ = ["plot_nonlinear_response", "plot_backbone", "plot_isolation_limit", "plot_gap_edges"]
 
 
 def _runs(mask: np.ndarray) -> list[slice]:
@@ -78,5 +79,32 @@ def plot_isolation_limit(lim: IsolationLimit, ax: Any = None) -> Any:
     ax.set_title(f"isolation over {lim.band[0]:g}-{lim.band[1]:g} {lim.unit}")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_gap_edges(
+    low: Backbone, high: Backbone, bloch: BlochGapEdges | None = None, ax: Any = None
+) -> Any:
+    """The finite chain's gap edges against amplitude (the backbones of the modes on either
+    side of the gap, the gap between them shaded) and, if given, the infinite chain's Bloch
+    lower edge and linear upper edge. Returns the figure."""
+    fig, ax = axes(ax, figsize=(6, 4))
+    ax.fill_between(low.amplitudes, low.frequencies, high.frequencies, color="0.88",
+                    label="gap of the finite chain")  # fmt: skip
+    ax.semilogx(low.amplitudes, low.frequencies, "o-", ms=3, label=f"mode {low.mode} (lower edge)")
+    ax.semilogx(high.amplitudes, high.frequencies, "s-", ms=3,
+                label=f"mode {high.mode} (upper edge)")  # fmt: skip
+    if bloch is not None:
+        scale = bloch.frequencies[0] / bloch.lower[0]
+        ax.semilogx(bloch.amplitudes, bloch.frequencies, "k--", lw=1,
+                    label="infinite chain: Bloch lower edge")  # fmt: skip
+        ax.axhline(bloch.linear[1] * scale, color="k", ls=":", lw=1,
+                   label="infinite chain: linear upper edge")  # fmt: skip
+    ax.set_xlabel("largest link angle, rad")
+    ax.set_ylabel(freq_label(low.unit))
+    ax.set_title("gap edges against amplitude")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
     fig.tight_layout()
     return fig
