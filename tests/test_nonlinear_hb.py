@@ -536,9 +536,10 @@ def test_cli_edges_writes_the_gap_edges_against_amplitude(tmp_path):  # type: ig
     lo, hi = chain.band_gaps().Omega[0]
     w = np.sort(chain.modes().omega) / chain.omega0
     below = int(np.count_nonzero(w < 0.5 * (lo + hi)))
+    out = [str(tmp_path / name) for name in ("nl.png", "nl.nc", "edges.png")]
     common = ["nonlinear", str(chain_file), "--unit", "Omega", "--points", "4", "--harmonics",
-              "3", "--amplitudes", "1mm", "--png", str(tmp_path / "nl.png"),
-              "--data", str(tmp_path / "nl.nc"), "--edges", str(tmp_path / "edges.png")]  # fmt: skip
+              "3", "--amplitudes", "1mm", "--png", out[0], "--data", out[1], "--edges",
+              out[2]]  # fmt: skip
     res = CliRunner().invoke(app, [*common, "--from", f"{lo * 1.05}", "--to", f"{hi * 0.95}",
                                    "--edge-angle", "0.002", "--json"])  # fmt: skip
     assert res.exit_code == 0, res.output
