@@ -79,8 +79,10 @@ def nonlinear(
     ),
     edges: Annotated[
         Path | None,
-        typer.Option(help="Also write the gap edges against amplitude (a figure) for the "
-                     "chain's band gap within --from..--to."),
+        typer.Option(
+            help="Also write the gap edges against amplitude (a figure) for the "
+            "chain's band gap within --from..--to."
+        ),
     ] = None,
     edge_angle: Annotated[
         float, typer.Option(help="Largest link angle of the --edges figure, rad.")
