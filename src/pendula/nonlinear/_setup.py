@@ -25,10 +25,11 @@ MAX_HARMONICS = 60
 #: Largest estimated run time of one call, s, and memory of its banded Jacobian, bytes.
 MAX_SECONDS = 3600.0
 MAX_BYTES = 12e9  # half of this 24 GiB machine
-# A Newton step costs about this per link and per B^3 (B = 3 (2H + 1) unknowns a link):
-# 1 ms a link at H = 5 (B^3 = 35937) measured on this 2-core machine (bench_nonlinear_hb),
-# and a continuation step at least one Newton step.
-_SECONDS_PER_LINK_B3 = 3e-8
+# A Newton step (a Jacobian and its factorisation) costs about this per link and per B^3
+# (B = 3 (2H + 1) unknowns a link): 0.36-0.43 ms a link at H = 5 (B^3 = 35937) measured on
+# this 2-core machine at load 2 (bench_nonlinear_hb), rounded up; a continuation step costs
+# less (its chord corrector factorises once every several steps), so this bounds it.
+_SECONDS_PER_LINK_B3 = 1.2e-8
 
 
 def check_chain(chain: Any) -> None:
