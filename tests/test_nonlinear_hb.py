@@ -554,3 +554,19 @@ def test_cli_edges_writes_the_gap_edges_against_amplitude(tmp_path):  # type: ig
     res = CliRunner().invoke(app, [*common, "--from", f"{0.2 * lo}", "--to", f"{0.5 * lo}",
                                    "--force"])  # fmt: skip
     assert res.exit_code != 0 and "--edges" in res.output and "Traceback" not in res.output
+
+
+@pytest.mark.parametrize("joints", [0.0, 0.01])
+def test_jacobian_in_chunks_equals_the_whole(monkeypatch, joints):  # type: ignore[no-untyped-def]
+    """The pointwise derivatives taken over chunks of links (with a halo of 2w links each
+    side, whose rows are dropped) give the same Jacobian, to the last bit, as one pass over
+    the chain: every row's residuals reach only w neighbours (7-link chunks of a 50-link
+    chain with joint dampers, w = 2, cut everywhere a chunk can)."""
+    import pendula.nonlinear.system as system
+
+    chain = Chain.periodic(50, masses=[1.0, 0.25], lengths=0.02, payload=10.0)
+    s = HBSystem.from_chain(chain, Damping(drag=0.05, joints=joints), 3)
+    z = np.random.default_rng(0).normal(size=s.size) * 1e-2
+    whole = s.jacobian_blocks(z, 3.0, 1e-3)
+    monkeypatch.setattr(system, "CHUNK", 7)
+    assert np.array_equal(s.jacobian_blocks(z, 3.0, 1e-3), whole)

@@ -138,12 +138,14 @@ def gbtrs(lu, kl, ipiv, top, bottom, b):
 
 
 @nb.njit(cache=True)
-def fill_blocks(d, live, kinds, H, omega, gS, row_scale, l_ref, width, blocks):
+def fill_blocks(d, live, kinds, H, omega, gS, row_scale, l_ref, width, first, blocks):
     # adds E_plus diag(d[i, part, v, o]) E G into the blocks (n, nc, 3, N, 3, N) for every
     # live (part, v, o): the AFT product's matrix in its Toeplitz-plus-Hankel form from the
     # samples' DFT (see pendula.nonlinear._fourier.product_matrices), G the identity, the
-    # rate or the acceleration (kinds 0, 1, 2; 3 the tension, 4 the velocity)
+    # rate or the acceleration (kinds 0, 1, 2; 3 the tension, 4 the velocity); row i of d
+    # and blocks is link first + i of the chain (gS and row_scale are the whole chain's)
     n = d.shape[0]
+    n_all = gS.shape[0]
     M = d.shape[4]
     N = 2 * H + 1
     cs = np.empty((2 * H + 1, M))
@@ -216,13 +218,13 @@ def fill_blocks(d, live, kinds, H, omega, gS, row_scale, l_ref, width, blocks):
                     scale = 1.0
                     u = 0
                     if kind == 3:
-                        jl = min(max(i + oi - width, 0), n - 1)
+                        jl = min(max(first + i + oi - width, 0), n_all - 1)
                         scale = gS[jl]
                         u = 1
                     elif kind == 4:
                         scale = l_ref
                         u = 2
-                    rs = row_scale[i]
+                    rs = row_scale[first + i]
                     if part < 2:
                         for r in range(N):
                             for c in range(N):

@@ -33,6 +33,9 @@ __all__ = ["HBSystem"]
 Array = NDArray[np.float64]
 
 _H = 1e-30  # complex step: exact first derivatives (no subtraction), any size above 1e-300
+#: Links whose pointwise derivatives are taken together: their arrays stay in the caches,
+#: and the cost per link stays flat however long the chain.
+CHUNK = 1024
 
 
 @dataclass
@@ -161,9 +164,39 @@ class HBSystem:
         return np.asarray(self.residual(z.astype(complex), *args).imag / h)
 
     # ------------------------------------------------------------------ Jacobian
+    def _pointwise(self, base: list[Any], lo: int, hi: int, xdd: Any, kappa: float, nv: int,
+                   colours: int) -> Array:  # fmt: skip
+        """Pointwise derivatives ``d[i, part, var, o + w, t]`` of the time residuals (Rn,
+        Rd, l sin phi, f^x) of links ``lo .. hi - 1`` with respect to variable ``var`` of
+        link ``i + o``, by complex steps on every ``(2w + 1)``-th link at once (the rows
+        next to ``lo`` and ``hi - 1`` see a cut chain: the caller drops them)."""
+        from . import _residual_jit as jit
+
+        p = self.params
+        w = self.width
+        nc = 2 * w + 1
+        M = self.basis.samples
+        sub = slice(lo, hi)
+        drag = np.asarray(p.drag[sub] + kappa * p.m[sub], dtype=complex)
+        args = (p.l[sub], p.m[sub], (p.g * p.S)[sub], p.joints[sub], drag)
+        links = np.arange(lo, hi)  # colours by the global index: the same in every chunk
+        d = np.zeros((hi - lo, 4, nv, nc, M))
+        for vi in range(nv):
+            for colour in range(colours):
+                pert = [np.array(s[sub]) for s in base]  # copies: base stays
+                pert[vi][links % nc == colour] += 1j * _H
+                res = jit.time_residual(*args, *pert, np.asarray(xdd, dtype=complex))
+                parts = np.stack(res, axis=1).imag / _H
+                for oi in range(nc):
+                    rows = (links + oi - w) % nc == colour
+                    d[rows, :, vi, oi] = parts[rows]
+        return d
+
     def jacobian_blocks(self, z: Array, omega: float, amplitude: float, kappa: float = 0.0
                         ) -> Array:  # fmt: skip
         """Blocks ``(n, 2w + 1, 3N, 3N)``: block ``[i, o + w]`` is ``dR_i / dz_{i+o}``."""
+        from ._band_jit import fill_blocks
+
         b = self.basis
         n, N, w, M = self.n, self.N, self.width, self.basis.samples
         nc = 2 * w + 1
@@ -174,28 +207,18 @@ class HBSystem:
         names = ["phi", "dphi", "ddphi", "tau"]
         if np.any(p.drag) or kappa:
             names.append("V")
-        # pointwise derivatives d[i, part, var, o + w, t] of row i's four time residuals
-        # (Rn, Rd, l sin phi, f^x) with respect to variable var of link i + o
-        d = np.zeros((n, 4, len(names), nc, M))
-        links = np.arange(n)
-        for vi in range(len(names)):
-            for colour in range(colours):
-                pert = [s.copy() for s in base]
-                pert[vi][links % nc == colour] += 1j * _H
-                res = self._time_residual(tuple(pert), xdd, kappa)
-                parts = np.stack(res, axis=1).imag / _H
-                for oi in range(nc):
-                    rows = (links + oi - w) % nc == colour
-                    d[rows, :, vi, oi] = parts[rows]
-        # E_plus diag(d) E G for every (part, variable, offset) that is not zero, added
-        # into its block (in numba: the DFT of each derivative's samples, O(N^2) a block)
-        from ._band_jit import fill_blocks
-
-        live = np.any(d != 0, axis=(0, 4))
         kinds = np.array([{"phi": 0, "dphi": 1, "ddphi": 2, "tau": 3, "V": 4}[k] for k in names])
         blocks = np.zeros((n, nc, 3, N, 3, N))
-        fill_blocks(d, live, kinds, b.harmonics, float(omega), p.g * p.S, self.row_scale,
-                    self.l_ref, w, blocks)  # fmt: skip
+        halo = 2 * w  # row i's residuals reach links i - w .. i + w
+        for a in range(0, n, CHUNK):
+            e = min(a + CHUNK, n)
+            lo, hi = max(a - halo, 0), min(e + halo, n)
+            d = self._pointwise(base, lo, hi, xdd, kappa, len(names), colours)[a - lo : e - lo]
+            # E_plus diag(d) E G for every (part, variable, offset) that is not zero, added
+            # into its block (in numba: the DFT of each derivative's samples, O(N^2) a block)
+            live = np.any(d != 0, axis=(0, 4))
+            fill_blocks(d, live, kinds, b.harmonics, float(omega), p.g * p.S, self.row_scale,
+                        self.l_ref, w, a, blocks[a:e])  # fmt: skip
         Dw = omega * b.D
         # the X rows' linear parts: X_i'' for the harmonics, X_i - X_{i-1} for the mean
         acc = (Dw @ Dw) * self.l_ref
