@@ -198,7 +198,7 @@ class HBSystem:
         from ._band_jit import fill_blocks
 
         b = self.basis
-        n, N, w, M = self.n, self.N, self.width, self.basis.samples
+        n, N, w = self.n, self.N, self.width
         nc = 2 * w + 1
         colours = min(nc, n)  # fewer links than colours: each link its own
         p = self.params
