@@ -32,10 +32,18 @@ def test_product_matrices_equal_the_dense_aft_product():
     assert np.abs(product_matrices(p, 6) - dense).max() < 1e-13
 
 
-@pytest.mark.parametrize("damped", [False, True])
-def test_banded_jacobian_equals_the_dense_derivative(damped):
+@pytest.mark.parametrize(
+    "damping, kappa",
+    [("none", 0.0), ("joints+drag", 0.0), ("drag", 0.0), ("joints", 0.0), ("none", 0.2)],
+)
+def test_banded_jacobian_equals_the_dense_derivative(damping, kappa):
+    """Every path of the Jacobian (the rates, accelerations and velocities in closed form,
+    the angles and tensions by complex steps; joint dampers' rates by steps; the unfolding
+    drag kappa) against the complex-step derivative of the whole residual."""
     chain = Chain([1.0, 0.5, 2.0, 0.7, 1.2], [0.5, 0.3, 0.4, 0.6, 0.2], payload=3.0)
-    d = Damping(joints=0.3, drag=[0.1, 0.2, 0.3, 0.4, 0.5]) if damped else Damping()
+    drag = [0.1, 0.2, 0.3, 0.4, 0.5]
+    d = {"none": Damping(), "joints+drag": Damping(joints=0.3, drag=drag),
+         "drag": Damping(drag=drag), "joints": Damping(joints=0.3)}[damping]  # fmt: skip
     s = HBSystem.from_chain(chain, d, 3)
     z = np.random.default_rng(1).normal(size=s.size) * 0.1
     w, a = 3.0, 0.05
@@ -43,8 +51,8 @@ def test_banded_jacobian_equals_the_dense_derivative(damped):
     for j in range(s.size):  # complex step on the full residual, column by column
         e = np.zeros(s.size, complex)
         e[j] = 1e-30j
-        dense[:, j] = s.residual(z + e, w, a).imag / 1e-30
-    ab, kl = assemble(s.jacobian_blocks(z, w, a), s.width)
+        dense[:, j] = s.residual(z + e, w, a, kappa).imag / 1e-30
+    ab, kl = assemble(s.jacobian_blocks(z, w, a, kappa), s.width)
     banded = np.column_stack([band_matvec(ab, kl, col) for col in np.eye(s.size)])
     # the same derivatives by two routes, entries O(1): rounding only
     assert np.abs(dense - banded).max() < 1e-13 * np.abs(dense).max()

@@ -181,7 +181,24 @@ class HBSystem:
         args = (p.l[sub], p.m[sub], (p.g * p.S)[sub], p.joints[sub], drag)
         links = np.arange(lo, hi)  # colours by the global index: the same in every chunk
         d = np.zeros((hi - lo, 4, nv, nc, M))
-        for vi in range(nv):
+        # the rates, accelerations and velocities enter linearly (or as l phi'^2): their
+        # derivatives in closed form, the angles' and tensions' (and with joint dampers the
+        # rates') by complex steps
+        phi = base[0][sub].real
+        c, sn = np.cos(phi), np.sin(phi)
+        ll = p.l[sub, None]
+        d[:, 0, 2, w] = -ll  # d Rn_i / d phi_i''
+        if nv > 4:  # d / d V: the drag -b_j V_j / m_j on f^x_j, j = i (and i - 1 in dx_i)
+            bm = (drag.real / p.m[sub])[:, None]
+            d[:, 3, 4, w] = -bm
+            d[:, 0, 4, w] = c * bm
+            d[:, 1, 4, w] = sn * bm
+            d[1:, 0, 4, w - 1] = -c[1:] * bm[:-1]
+            d[1:, 1, 4, w - 1] = -sn[1:] * bm[:-1]
+        stepped = [0, 3] if not p.has_joints else [0, 1, 3]
+        if not p.has_joints:
+            d[:, 1, 1, w] = 2.0 * ll * base[1][sub].real  # d Rd_i / d phi_i' = 2 l phi'
+        for vi in stepped:
             for colour in range(colours):
                 pert = [np.array(s[sub]) for s in base]  # copies: base stays
                 pert[vi][links % nc == colour] += 1j * _H
