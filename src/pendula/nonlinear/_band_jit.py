@@ -35,7 +35,7 @@ def band_storage(blocks, width, kl):
     return abT.T
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def gbtrf(ab, kl):
     # in place; returns (pivots, singular)
     P = ab.shape[1]
@@ -71,14 +71,16 @@ def gbtrf(ab, kl):
                 ab[r0, c] = tmp
         if km > 0:
             inv = 1.0 / ab[kv, j]
-            for t in range(1, km + 1):
-                ab[kv + t, j] *= inv
+            mult = ab[kv + 1 : kv + 1 + km, j]  # slices: no negative-index checks in the
+            for t in range(km):  # inner loops, which then vectorise
+                mult[t] *= inv
             for c in range(j + 1, ju + 1):
                 u = ab[kv + j - c, c]
                 if u != 0.0:
                     base = kv + j - c
-                    for t in range(1, km + 1):
-                        ab[base + t, c] -= ab[kv + t, j] * u
+                    dst = ab[base + 1 : base + 1 + km, c]
+                    for t in range(km):
+                        dst[t] -= mult[t] * u
     return ipiv, singular
 
 
@@ -110,11 +112,11 @@ def extents(lu, kl, floor):
     return top, bottom
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def gbtrs(lu, kl, ipiv, top, bottom, b):
     # solves in place for every row of b (k, P): each right-hand side contiguous, both
     # substitutions run down the factors' columns (contiguous in Fortran order) within
-    # their nonzero extents, so the inner loops are plain axpys over what is stored
+    # their nonzero extents, as slices (no negative-index checks: the loops vectorise)
     P = lu.shape[1]
     kv = 2 * kl
     for col in range(b.shape[0]):
@@ -127,14 +129,20 @@ def gbtrs(lu, kl, ipiv, top, bottom, b):
                 x[j] = tmp
             xj = x[j]
             if xj != 0.0:
-                for t in range(1, bottom[j] - kv + 1):
-                    x[j + t] -= lu[kv + t, j] * xj
+                m = bottom[j] - kv
+                c = lu[kv + 1 : kv + 1 + m, j]
+                xs = x[j + 1 : j + 1 + m]
+                for t in range(m):
+                    xs[t] -= c[t] * xj
         for j in range(P - 1, -1, -1):
             xj = x[j] / lu[kv, j]
             x[j] = xj
             if xj != 0.0:
-                for r in range(j - kv + top[j], j):
-                    x[r] -= lu[kv + r - j, j] * xj
+                m = kv - top[j]
+                c = lu[top[j] : kv, j]
+                xs = x[j - m : j]
+                for r in range(m):
+                    xs[r] -= c[r] * xj
 
 
 @nb.njit(cache=True)
