@@ -27,11 +27,11 @@ def band_storage(blocks, width, kl):
             j = i + oi - width
             if j < 0 or j >= n:
                 continue
-            for a in range(B):
-                r = i * B + a
-                for b in range(B):
-                    c = j * B + b
-                    abT[c, 2 * kl + r - c] = blocks[i, oi, a, b]
+            for b in range(B):  # a column of the block: a run of one row of abT
+                c = j * B + b
+                row = abT[c]
+                for a in range(B):
+                    row[2 * kl + i * B + a - c] = blocks[i, oi, a, b]
     return abT.T
 
 
