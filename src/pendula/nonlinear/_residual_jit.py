@@ -68,15 +68,19 @@ def time_residual(l, m, gS, joints, drag, phi, dphi, ddphi, tau, V, xdd):
     # (Rn, Rd, l sin phi, f^x) at every sample (n, M); ``drag`` includes kappa m_i
     n, M = phi.shape
     dt = phi.dtype
-    s = np.sin(phi)
-    c = np.cos(phi)
+    s = np.empty((n, M), dtype=dt)
+    c = np.empty((n, M), dtype=dt)
     fx = np.zeros((n, M), dtype=dt)
     fy = np.zeros((n, M), dtype=dt)
     for i in range(n):
         for t in range(M):
-            fx[i, t] = (gS[i] + tau[i, t]) * s[i, t]
+            # from the half angle: two transcendentals, and 1 - cos = 2 h^2 exactly
             h = np.sin(0.5 * phi[i, t])
-            fy[i, t] = tau[i, t] * c[i, t] - 2.0 * gS[i] * h * h  # g S (1 - cos) exactly
+            q = np.cos(0.5 * phi[i, t])
+            s[i, t] = 2.0 * h * q
+            c[i, t] = 1.0 - 2.0 * h * h
+            fx[i, t] = (gS[i] + tau[i, t]) * s[i, t]
+            fy[i, t] = tau[i, t] * c[i, t] - 2.0 * gS[i] * h * h  # g S (1 - cos)
     # the rod below pulls back: subtract link i + 1's terms
     gx = np.empty((n, M), dtype=dt)
     gy = np.empty((n, M), dtype=dt)
