@@ -6,6 +6,9 @@ the controls into :class:`~pendula.explore.state.Settings`, computes
 :data:`LIVE_LINKS` links are redrawn in the callback; longer ones in a worker thread while
 the page shows a loading indicator (the latest setting wins). A bad value shows the
 library's message in the page's error box (``pe-error``) and leaves the views as they were.
+The steady-states button balances the nonlinear chain over the band of interest
+(:mod:`.steady`) in a worker thread and overlays the payload's level on the response
+until the chain or another view setting changes.
 
 The page's stable CSS classes are listed in :mod:`pendula.explore.controls`.
 """
@@ -16,6 +19,7 @@ import asyncio
 import html
 import tempfile
 import time
+from collections.abc import Callable, Coroutine
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +35,7 @@ from .compute import Views, cached_views
 from .controls import Page
 from .motion import Animation, burst_animation, deflection
 from .state import MAX_LINKS, MAX_UPLOAD_BYTES, Settings, check_size, declared_links
+from .steady import HARMONICS, SteadyStates, cached_steady_states, check_steady
 from .tables import gap_edges_html, summary_html
 
 __all__ = ["Explorer", "LIVE_LINKS"]
@@ -81,12 +86,16 @@ class Explorer(Page):
         self.file.param.watch(self._file_loaded, "value")
         self.pick_input.param.watch(self._picked, "value")
         self.burst.on_click(self._simulate)
+        self.steady.on_click(self._steady_pressed)
+        self.view_settings: Settings | None = None
+        self.steady_states: SteadyStates | None = None
+        self._steady_views: Views | None = None
         self.player.param.watch(self._frame, "value")
         self.cached = False
         # computed when the page is shown (at once outside a server), not when it is served
         pn.state.onload(self._changed)
 
-    def _show_error(self, exc: BaseException | str | None) -> None:
+    def _show_error(self, exc: BaseException | str | None, what: str = "Not redrawn") -> None:
         if exc is None:
             self.error.visible = False
             self.error.object = ""
@@ -94,7 +103,7 @@ class Explorer(Page):
             self.error.object = (
                 '<div class="pe-error-text" style="color: #a00; background: #fdecea; '
                 'border: 1px solid #e0a0a0; padding: 6px 10px; border-radius: 4px">'
-                f"{html.escape(f'Not redrawn: {exc}')}</div>"
+                f"{html.escape(f'{what}: {exc}')}</div>"
             )
             self.error.visible = True
 
@@ -129,6 +138,7 @@ class Explorer(Page):
                 views: Views | BaseException = await loop.run_in_executor(None, self._views, s)
             except (PendulaError, TypeError, ValueError) as exc:
                 views = exc
+            done = s
             if self._pending is None:
                 break
             s, self._pending = self._pending, None
@@ -138,7 +148,7 @@ class Explorer(Page):
             if isinstance(views, BaseException):
                 self._show_error(views)
             else:
-                self._apply(views)
+                self._apply(views, done)
 
     def _views(self, s: Settings) -> Views:
         views, self.cached = cached_views(s)
@@ -150,17 +160,19 @@ class Explorer(Page):
         except (PendulaError, TypeError, ValueError) as exc:
             self._show_error(exc)
             return
-        self._apply(views)
+        self._apply(views, s)
 
-    def _apply(self, views: Views) -> None:
+    def _apply(self, views: Views, settings: Settings) -> None:
         t0 = time.perf_counter()
         with pn.io.hold():  # one message to the browser for the whole redraw
-            self._apply_views(views, t0)
+            self._apply_views(views, settings, t0)
 
-    def _apply_views(self, views: Views, t0: float) -> None:
+    def _apply_views(self, views: Views, settings: Settings, t0: float) -> None:
         self._show_error(None)
         self.views = views
+        self.view_settings = settings
         self.fig.update(views)
+        self._steady_offer(views, settings)
         pick = self.pick_input.value
         if not (pick and views.view[0] <= pick <= views.view[1]):
             pick = float(np.mean(views.gaps[-1])) if views.gaps else float(np.mean(views.band))
@@ -174,6 +186,79 @@ class Explorer(Page):
             f'<span class="pe-status-text"><span class="pe-redraws" data-count="{self.redraws}">'
             f"redraw {self.redraws}</span>: {views.chain.n} links, computed in {ms:.0f} ms on "
             f"the server{how}</span>"
+        )
+
+    # ------------------------------------------------------------------ steady states
+    def _steady_offer(self, views: Views, settings: Settings) -> None:
+        """After a redraw: drop an overlay of other views and say what the button does
+        (or, disabled, why not)."""
+        if views is self._steady_views:
+            return
+        self.steady_states, self._steady_views = None, None
+        self.fig.clear_steady()
+        try:
+            check_steady(settings)
+        except PendulaError as exc:
+            self.steady.disabled = True
+            self._steady_caption(f"no steady states here: {exc}")
+            return
+        self.steady.disabled = False
+        self._steady_caption(
+            f"nonlinear steady states over the band of interest at cart amplitude A "
+            f"({HARMONICS} harmonics, joint dampers and drag)"
+        )
+
+    def _steady_pressed(self, event: Any = None) -> None:
+        job = self._steady_job()
+        if job is not None:
+            pn.state.execute(job)
+
+    def _steady_job(self) -> Callable[[], Coroutine[Any, Any, None]] | None:
+        """The press's work for the server's event loop (None when there is nothing to do)."""
+        v, s = self.views, self.view_settings
+        if v is None or s is None or self.steady.loading:
+            return None
+        amplitude = self.steady_amplitude.value
+        self.steady.loading = True
+        self._steady_caption("balancing...")
+
+        async def run() -> None:
+            await self._steady_async(s, amplitude, v)
+
+        return run
+
+    async def _steady_async(self, s: Settings, amplitude: float | None, v: Views) -> None:
+        loop = asyncio.get_running_loop()
+        try:
+            result, cached = await loop.run_in_executor(None, cached_steady_states, s, amplitude)
+        except (PendulaError, TypeError, ValueError) as exc:
+            with pn.io.unlocked():
+                self.steady.loading = False
+                self._show_error(exc, "No steady states")
+                self._steady_caption(f"not computed: {exc}")
+            return
+        with pn.io.unlocked():
+            self.steady.loading = False
+            if v is self.views:  # not when the views changed meanwhile
+                self._show_steady(result, v, cached)
+
+    def _show_steady(self, steady: SteadyStates, views: Views, cached: bool = False) -> None:
+        self._show_error(None)
+        self.steady_states, self._steady_views = steady, views
+        self.fig.set_steady(steady)
+        unit = "Hz" if steady.unit == "hz" else "Omega"
+        folds = (
+            "folds at " + ", ".join(f"{f:.4g}" for f in steady.folds)
+            if steady.folds.size
+            else "no folds"
+        )
+        how = "from the server's cache" if cached else f"in {steady.seconds:.1f} s"
+        stab = "" if steady.stability_known else "; stability not computed"
+        self._steady_caption(
+            f"nonlinear, A = {steady.amplitude:.3g} m: worst {steady.worst_db:.1f} dB at "
+            f"{unit} = {steady.worst_frequency:.4f} in the band of interest (linear "
+            f"{views.band_worst_db:.1f} dB); {folds}{stab}; {steady.frequencies.size} "
+            f"points, {steady.harmonics} harmonics, {how}"
         )
 
     # ------------------------------------------------------------------ picking

@@ -8,7 +8,9 @@ download buttons' files. Stable CSS classes for tests and styling: ``pe-source``
 (``pe-gap-edges-value``), ``pe-table``, ``pe-frf``, ``pe-poles``, ``pe-deflected``,
 ``pe-deflected-caption`` (``pe-deflected-text``), ``pe-pick``, ``pe-animation``,
 ``pe-animation-caption`` (``pe-animation-text``), ``pe-burst``, ``pe-player``,
-``pe-save-chain``, ``pe-save-figures``, ``pe-save-data``, ``pe-save-csv``.
+``pe-save-chain``, ``pe-save-figures``, ``pe-save-data``, ``pe-save-csv``, and the
+nonlinear steady states' ``pe-steady-amplitude``, ``pe-steady`` (the button) and
+``pe-steady-caption`` (``pe-steady-text``).
 """
 
 from __future__ import annotations
@@ -99,6 +101,19 @@ class Page:
         self.burst = w.Button(
             label="Simulate tone burst", color="primary", css_classes=["pe-burst"]
         )
+        self.steady_amplitude = w.FloatInput(
+            label="cart amplitude A (m)",
+            value=0.001,
+            start=0.0,
+            width=150,
+            css_classes=["pe-steady-amplitude"],
+        )
+        self.steady = w.Button(
+            label="Steady states (harmonic balance)", css_classes=["pe-steady"], width=250
+        )
+        self.steady_caption = pn.pane.HTML(
+            "", css_classes=["pe-steady-caption"], width=560, height=40
+        )
         self.player = w.Player(
             label="frame",
             start=0,
@@ -187,7 +202,12 @@ class Page:
         )
         plots = pn.Row(
             pn.pane.Bokeh(f.bands),
-            pn.Column(pn.pane.Bokeh(f.frf), css_classes=["pe-frf"]),
+            pn.Column(
+                pn.pane.Bokeh(f.frf),
+                pn.Row(self.steady_amplitude, self.steady),
+                self.steady_caption,
+                css_classes=["pe-frf"],
+            ),
             pn.Column(pn.pane.Bokeh(f.poles), css_classes=["pe-poles"]),
         )
         shapes = pn.Row(
@@ -247,6 +267,9 @@ class Page:
             box.visible = src == "pattern"
         for box in (self.n, self.rho, self.mass, self.length):
             box.visible = src != "file"
+
+    def _steady_caption(self, text: str) -> None:
+        self.steady_caption.object = f'<span class="pe-steady-text">{html.escape(text)}</span>'
 
     def _caption(self, text: str) -> None:
         self.anim_caption.object = f'<span class="pe-animation-text">{html.escape(text)}</span>'

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 from bokeh import plotting as _plotting
+from bokeh.core.properties import value
 from bokeh.models import (
     BasicTicker,
     BasicTickFormatter,
@@ -23,6 +24,7 @@ from bokeh.models.annotations import Span
 
 from .compute import Views
 from .motion import Animation, Deflection
+from .steady import SteadyStates
 
 # figure() takes the plot's properties as keyword arguments, which mypy 1.x cannot see in
 # bokeh's annotations (it reports each as an unexpected argument); typed loosely on purpose.
@@ -139,9 +141,31 @@ class Figures:
             color="#b2182b",
             legend_label="natural frequencies",
         )
+        # the nonlinear steady states (harmonic balance): stable or not known solid,
+        # unstable dashed; NaN breaks the line between runs
+        self.nl_src = ColumnDataSource(_empty("f", "db"))
+        self.nl_unstable_src = ColumnDataSource(_empty("f", "db"))
+        self.nl_line = self.frf.line(
+            "f", "db", source=self.nl_src, line_width=2, color="#e08214", legend_label="nonlinear"
+        )
+        self.nl_dashed = self.frf.line(
+            "f",
+            "db",
+            source=self.nl_unstable_src,
+            line_width=2,
+            color="#e08214",
+            line_dash="dashed",
+            legend_label="nonlinear, unstable",
+        )
         self.frf.legend.location = "bottom_left"
         self.frf.legend.background_fill_alpha = 0.6
         self.frf.y_range = DataRange1d(renderers=[line], range_padding=0.08)
+        self._nl_items = [
+            item
+            for item in self.frf.legend[0].items
+            if any(r in (self.nl_line, self.nl_dashed) for r in item.renderers)
+        ]
+        self.clear_steady()
         self.pick = Span(location=0.0, dimension="height", line_color="#762a83", line_width=2)
         self.frf.add_layout(self.pick)
 
@@ -258,6 +282,31 @@ class Figures:
         else:
             self.pole_src.data = _empty("re", "im")
             self.eq_src.data = _empty("re", "im")
+
+    def set_steady(self, steady: SteadyStates) -> None:
+        """Overlay the nonlinear steady states on the response, with their legend entry."""
+        db = np.maximum(steady.db, _FLOOR)
+        f = steady.frequencies
+        if steady.stability_known:
+            solid = np.where(steady.stable, db, np.nan)
+            dashed = np.where(steady.stable, np.nan, db)
+        else:
+            solid, dashed = db, np.full(db.size, np.nan)
+        self.nl_src.data = {"f": f, "db": solid}
+        self.nl_unstable_src.data = {"f": f, "db": dashed}
+        label = f"nonlinear, A = {steady.amplitude:.3g} m"
+        solid_item, dashed_item = self._nl_items
+        solid_item.label = value(label)
+        solid_item.visible = True
+        dashed_item.label = value(label + ", unstable")
+        dashed_item.visible = bool(np.isfinite(dashed).any())
+
+    def clear_steady(self) -> None:
+        """Remove the nonlinear overlay and its legend entries."""
+        self.nl_src.data = _empty("f", "db")
+        self.nl_unstable_src.data = _empty("f", "db")
+        for item in self._nl_items:
+            item.visible = False
 
     def update_shape(self, shape: Deflection) -> None:
         self.pick.location = shape.frequency
