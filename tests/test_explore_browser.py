@@ -5,8 +5,9 @@ page shows, moves the mu slider and checks the new edges against
 ``Chain.from_ratios(...).band_gaps()`` to the shown precision, enters a bad value and
 checks the message, clicks the frequency response and checks that the deflected chain
 follows, saves the chain file through the page and reads it back, runs the tone-burst
-animation, and measures the redraw time (from the control change to the updated page)
-for n = 40, 1000 and 10^5. Screenshots go to ``artifacts/screenshots/``, the timings to
+animation, presses the steady-states button (harmonic balance) and measures the redraw
+time (from the control change to the updated page) for n = 40, 1000 and 10^5.
+Screenshots go to ``artifacts/screenshots/``, the timings to
 ``artifacts/explore_timings.json`` (no speed is asserted).
 """
 
@@ -274,3 +275,35 @@ def test_redraw_times_in_the_browser(page):
     ARTIFACTS.mkdir(exist_ok=True)
     (ARTIFACTS / "explore_timings.json").write_text(json.dumps(timings, indent=2) + "\n")
     print("redraw times (ms, in the browser):", json.dumps(timings))
+
+
+def test_steady_states_button(page):
+    """The harmonic-balance overlay at n = 15 (case II) and at the cap: click, wait for
+    the caption; a longer chain disables the button and says why. The time from the click
+    to the caption is printed (not asserted)."""
+    from pendula.explore.steady import MAX_LINKS
+
+    n_box = page.locator(".pe-n input").first
+    caption = page.locator(".pe-steady-caption")
+    times = {}
+    for n in (15, MAX_LINKS):
+        k = redraws(page)
+        set_box(page, n_box, str(n))
+        wait_redraw(page, k + 1)
+        t0 = time.perf_counter()
+        page.locator(".pe-steady button").click()
+        page.wait_for_function(
+            "el => (el.shadowRoot || el).textContent.includes('worst')",
+            arg=caption.element_handle(), polling="raf",
+        )  # fmt: skip
+        times[n] = round(time.perf_counter() - t0, 2)
+        text = page.locator(".pe-steady-text").inner_text()
+        assert re.search(r"nonlinear, A = 0\.001 m: worst -?[\d.]+ dB at Omega = [\d.]+", text)
+        assert not page.locator(".pe-error").is_visible()
+        page.screenshot(path=str(SHOTS / f"explore-steady-n{n}.png"), full_page=True)
+    k = redraws(page)
+    set_box(page, n_box, str(MAX_LINKS + 1))
+    wait_redraw(page, k + 1)
+    assert page.locator(".pe-steady button").is_disabled()
+    assert f"at most {MAX_LINKS} links" in page.locator(".pe-steady-text").inner_text()
+    print("steady states, click to caption (s):", times)

@@ -115,7 +115,7 @@ def steady_states(
     ``points`` frequencies spanning the band, the page's joint dampers and drag.
 
     >>> s = steady_states(Settings(n=6, band=(1.5, 2.5)), 1e-3, points=5)
-    >>> s.frequencies[0], s.frequencies[-1]
+    >>> round(float(s.frequencies[0]), 9), round(float(s.frequencies[-1]), 9)
     (1.5, 2.5)
     """
     t0 = time.perf_counter()
