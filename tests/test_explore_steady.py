@@ -100,3 +100,38 @@ def test_refusals_are_one_line():
         assert p.error.visible and "No steady states: " in p.error.object
         assert message in p.error.object and "\n" not in p.error.object
         assert len(p.fig.nl_src.data["f"]) == 0 and not p.steady.loading
+
+
+def test_no_steady_state_is_one_line_in_the_error_box():
+    # half a metre of cart motion at the low end of a 6-link chain's band: the branch from
+    # rest folds back before it reaches the first frequency (NoConvergence)
+    p = Explorer()
+    p.n.value = 6
+    p.band_lo.value, p.band_hi.value = 0.2, 1.0
+    p.steady_amplitude.value = 0.5
+    press(p)
+    text = p.error.object
+    assert p.error.visible and "No steady states: harmonic balance at cart amplitude 0.5 m" in text
+    assert "\n" not in text and "Traceback" not in text
+    assert "not computed" in p.steady_caption.object and not p.steady.loading
+
+
+def test_unstable_parts_are_dashed():
+    # the page does not compute the stability (a minute at 15 links); the figure draws what
+    # a result with known stability says: stable points solid, unstable dashed
+    from pendula.explore.figures import Figures
+    from pendula.explore.steady import SteadyStates
+
+    f = np.array([1.0, 1.1, 1.2, 1.15, 1.3])
+    db = np.array([-10.0, -5.0, -1.0, -3.0, -20.0])
+    stable = np.array([True, True, False, False, True])
+    s = SteadyStates(0.01, "Omega", f, db, np.array([1.2]), True, stable, -1.0, 1.2, 3)
+    fig = Figures()
+    fig.set_steady(s)
+    solid, dashed = fig.nl_src.data["db"], fig.nl_unstable_src.data["db"]
+    np.testing.assert_array_equal(np.isnan(solid), ~stable)
+    np.testing.assert_array_equal(np.isnan(dashed), stable)
+    assert all(item.visible for item in fig._nl_items)
+    assert fig._nl_items[1].label.value == "nonlinear, A = 0.01 m, unstable"
+    fig.clear_steady()
+    assert len(fig.nl_src.data["f"]) == 0 and not any(i.visible for i in fig._nl_items)
