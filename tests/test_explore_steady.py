@@ -135,3 +135,18 @@ def test_unstable_parts_are_dashed():
     assert fig._nl_items[1].label.value == "nonlinear, A = 0.01 m, unstable"
     fig.clear_steady()
     assert len(fig.nl_src.data["f"]) == 0 and not any(i.visible for i in fig._nl_items)
+
+
+def test_a_press_keeps_another_controls_message():
+    p = Explorer()
+    p.n.value = 10
+    p.steady_amplitude.value = None
+    press(p)
+    assert "No steady states" in p.error.object
+    p.steady_amplitude.value = 1e-3
+    p.mu.value = -1.0  # a bad value: the views (and the press's settings) stay
+    press(p)
+    assert p.error.visible and "Not redrawn: mu must be" in p.error.object
+    assert len(p.fig.nl_src.data["f"]) > 0
+    p.mu.value = 0.25  # back to the press's settings: the same views, the overlay stays
+    assert not p.error.visible and len(p.fig.nl_src.data["f"]) > 0

@@ -42,6 +42,8 @@ __all__ = ["Explorer", "LIVE_LINKS"]
 
 #: Longest chain redrawn inside the callback; longer ones are computed in a thread.
 LIVE_LINKS = 2000
+#: The error box's prefix for the steady states' errors.
+STEADY_ERROR = "No steady states"
 
 
 class Explorer(Page):
@@ -62,6 +64,7 @@ class Explorer(Page):
         self.redraws = 0
         self._busy = False
         self._quiet = False
+        self._error_what: str | None = None
         self._pending: Settings | None = None
         controls = [
             self.source,
@@ -96,6 +99,7 @@ class Explorer(Page):
         pn.state.onload(self._changed)
 
     def _show_error(self, exc: BaseException | str | None, what: str = "Not redrawn") -> None:
+        self._error_what = None if exc is None else what
         if exc is None:
             self.error.visible = False
             self.error.object = ""
@@ -234,8 +238,9 @@ class Explorer(Page):
         except (PendulaError, TypeError, ValueError) as exc:
             with pn.io.unlocked():
                 self.steady.loading = False
-                self._show_error(exc, "No steady states")
-                self._steady_caption(f"not computed: {exc}")
+                if v is self.views:  # not when the views changed meanwhile
+                    self._show_error(exc, STEADY_ERROR)
+                    self._steady_caption(f"not computed: {exc}")
             return
         with pn.io.unlocked():
             self.steady.loading = False
@@ -243,7 +248,8 @@ class Explorer(Page):
                 self._show_steady(result, v, cached)
 
     def _show_steady(self, steady: SteadyStates, views: Views, cached: bool = False) -> None:
-        self._show_error(None)
+        if self._error_what == STEADY_ERROR:  # another control's message stays
+            self._show_error(None)
         self.steady_states, self._steady_views = steady, views
         self.fig.set_steady(steady)
         unit = "Hz" if steady.unit == "hz" else "Omega"
