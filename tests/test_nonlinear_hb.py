@@ -578,3 +578,25 @@ def test_jacobian_in_chunks_equals_the_whole(monkeypatch, joints):  # type: igno
     whole = s.jacobian_blocks(z, 3.0, 1e-3)
     monkeypatch.setattr(system, "CHUNK", 7)
     assert np.array_equal(s.jacobian_blocks(z, 3.0, 1e-3), whole)
+
+
+@pytest.mark.parametrize(
+    "damping", [Damping(), Damping(drag=0.05), Damping(drag=0.05, joints=0.01)]
+)
+def test_reduced_solve_equals_the_full_band(monkeypatch, damping):  # type: ignore[no-untyped-def]
+    """The Jacobian with the horizontal harmonics eliminated link by link solves as the full
+    banded LU does: two backward-stable solves of one system, apart by the condition number
+    times rounding (~1e4 x 1e-16 here; 1e-10 leaves a hundredfold margin). The chains'
+    Jacobians have the structure the reduction needs, so it is the one used."""
+    import pendula.nonlinear.system as system
+    from pendula.nonlinear._reduced import ReducedLU
+
+    chain = Chain.periodic(30, masses=[1.0, 0.25], lengths=0.03, payload=10.0)
+    s = HBSystem.from_chain(chain, damping, 3)
+    rng = np.random.default_rng(0)
+    z, r = rng.normal(size=s.size) * 1e-2, rng.normal(size=(s.size, 2))
+    reduced = s.factor(z, 3.0, 1e-3)
+    assert isinstance(reduced, ReducedLU)
+    monkeypatch.setattr(system, "REDUCE", False)
+    full = s.factor(z, 3.0, 1e-3).solve(r)
+    assert np.abs(reduced.solve(r) - full).max() < 1e-10 * np.abs(full).max()

@@ -244,3 +244,29 @@ def fill_blocks(d, live, kinds, H, omega, gS, row_scale, l_ref, width, first, bl
                         for r in range(1, N):
                             for c in range(N):
                                 blocks[i, oi, 2, r, u, c] -= Q[r, c] * scale * rs
+
+
+@nb.njit(cache=True)
+def batched_matmul(A, B, out, sign):
+    # out[i] += sign * A[i] @ B[i] for stacks of small matrices (i over links)
+    n, p, q = A.shape
+    r = B.shape[2]
+    for i in range(n):
+        for a in range(p):
+            for c in range(r):
+                acc = 0.0
+                for b in range(q):
+                    acc += A[i, a, b] * B[i, b, c]
+                out[i, a, c] += sign * acc
+
+
+@nb.njit(cache=True)
+def batched_matvec(A, x, out, sign):
+    # out[i] += sign * A[i] @ x[i]
+    n, p, q = A.shape
+    for i in range(n):
+        for a in range(p):
+            acc = 0.0
+            for b in range(q):
+                acc += A[i, a, b] * x[i, b]
+            out[i, a] += sign * acc

@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 from ..model.damping import Damping
 from ._banded import BandedLU, assemble
 from ._fourier import FourierBasis
+from ._reduced import ReducedLU, reduce_blocks
 from ._residual import ChainParameters
 
 __all__ = ["HBSystem"]
@@ -36,6 +37,8 @@ _H = 1e-30  # complex step: exact first derivatives (no subtraction), any size a
 #: Links whose pointwise derivatives are taken together: their arrays stay in the caches,
 #: and the cost per link stays flat however long the chain.
 CHUNK = 1024
+#: Factorise the Jacobian with the horizontal harmonics eliminated (False: the full band).
+REDUCE = True
 
 
 @dataclass
@@ -248,11 +251,18 @@ class HBSystem:
     def factor(
         self, z: Array, omega: float, amplitude: float, kappa: float = 0.0,
         pin: int | None = None, sigma: float = 1.0,
-    ) -> BandedLU:  # fmt: skip
+    ) -> BandedLU | ReducedLU:  # fmt: skip
         """The factorised Jacobian (``sigma`` added on the diagonal at index ``pin``: see
-        :mod:`pendula.nonlinear.backbone`), factorised in its own band storage (the blocks
-        are freed first: the peak memory is the band and the blocks, ~72 n B^2 bytes)."""
-        ab, kl = assemble(self.jacobian_blocks(z, omega, amplitude, kappa), self.width)
+        :mod:`pendula.nonlinear.backbone`): the horizontal harmonics eliminated link by link
+        (:mod:`pendula.nonlinear._reduced`), else the full band; factorised in its own band
+        storage (peak memory the band and the blocks, ~72 n B^2 bytes)."""
+        blocks = self.jacobian_blocks(z, omega, amplitude, kappa)
         if pin is not None:
-            ab[2 * kl, pin] += sigma
+            B = 3 * self.N
+            blocks[pin // B, self.width, pin % B, pin % B] += sigma
+        reduced = reduce_blocks(blocks, self.width, self.N) if REDUCE else None
+        if reduced is not None:
+            return reduced
+        ab, kl = assemble(blocks, self.width)
+        del blocks
         return BandedLU.factor(ab, kl, overwrite=True)

@@ -1,0 +1,142 @@
+"""The harmonic-balance Jacobian with the masses' horizontal harmonics eliminated (internal).
+
+Each link's unknowns are its angle and tension (``q``, ``2N`` coefficients) and its mass's
+horizontal position: the mean ``X_0`` and the harmonics ``X_h`` (``N - 1``). The horizontal
+harmonics enter only their own link's force balance ``X_i'' = f_i^x`` (whose block in
+``X_h`` is ``X''`` and the drag's ``D X``: the link's own, block-diagonal per harmonic) and,
+through the drag, the angle and tension equations of links ``i`` and ``i + 1``; the means
+only the kinematic rows ``X_i - X_{i-1} + <l sin phi_i> = 0``. So ``X_h`` is eliminated link
+by link (a Schur complement ``A - B D^-1 C`` that keeps the block band, ``2N`` unknowns a
+link instead of ``3N``), the reduced band is factorised (``(2/3)^3`` of the work, ``(2/3)^2``
+of a solve), and ``X_h``, then ``X_0`` (a running sum), follow by substitution.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._banded import BandedLU, assemble
+
+__all__ = ["ReducedLU", "reduce_blocks"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass
+class ReducedLU:
+    """A factorised Jacobian through its reduction: :meth:`solve` as the full matrix's."""
+
+    lu: BandedLU
+    N: int
+    width: int
+    G: Array  # (nc, n, N - 1, 2N): D_i^-1 C[i, o]
+    Dinv: Array  # (n, N - 1, N - 1)
+    Bx: Array  # (nc, n, 2N, N - 1)
+    E0q: Array  # (n, nc, 2N): the mean rows' angle and tension coefficients
+    E0x: Array  # (n, nc, N - 1): and their horizontal harmonics'
+
+    @property
+    def singular(self) -> bool:
+        return self.lu.singular
+
+    def solve(self, rhs: Array) -> Array:
+        b = np.asarray(rhs, dtype=float)
+        one = b.ndim == 1
+        b2 = b.reshape(b.shape[0], -1)
+        out = np.column_stack([self._solve1(b2[:, k]) for k in range(b2.shape[1])])
+        return out[:, 0] if one else out
+
+    def _solve1(self, r: Array) -> Array:
+        N, w = self.N, self.width
+        n = self.G.shape[1]
+        nc = 2 * w + 1
+        from ._band_jit import batched_matvec as mv
+
+        R = r.reshape(n, 3 * N)
+        rq, r0, rx = R[:, : 2 * N], R[:, 2 * N], np.ascontiguousarray(R[:, 2 * N + 1 :])
+        g = np.zeros((n, N - 1))
+        mv(self.Dinv, rx, g, 1.0)  # D_j^-1 r_X(j)
+        rr = np.array(rq)
+        for oi in range(nc):
+            o = oi - w
+            lo, hi = max(0, -o), min(n, n - o)
+            if lo < hi:
+                mv(self.Bx[oi, lo:hi], g[lo + o : hi + o], rr[lo:hi], -1.0)
+        q = self.lu.solve(rr.reshape(-1)).reshape(n, 2 * N)
+        xh = g.copy()
+        for oi in range(nc):
+            o = oi - w
+            lo, hi = max(0, -o), min(n, n - o)
+            if lo < hi:
+                mv(self.G[oi, lo:hi], q[lo + o : hi + o], xh[lo:hi], -1.0)
+        s = r0.copy()
+        for oi in range(nc):
+            o = oi - w
+            lo, hi = max(0, -o), min(n, n - o)
+            if lo < hi:
+                s[lo:hi] -= np.einsum("ia,ia->i", self.E0q[lo:hi, oi], q[lo + o : hi + o])
+                s[lo:hi] -= np.einsum("ia,ia->i", self.E0x[lo:hi, oi], xh[lo + o : hi + o])
+        x0 = np.cumsum(s)  # X_0(i) - X_0(i - 1) = s_i, X_0(-1) the cart's (in r)
+        return np.concatenate((q, x0[:, None], xh), axis=1).reshape(-1)
+
+
+def reduce_blocks(blocks: Array, width: int, N: int) -> ReducedLU | None:
+    """The reduction of the Jacobian's blocks (n, 2w + 1, 3N, 3N), factorised; None where
+    the blocks lack the structure it relies on (then factorise the full band)."""
+    n, nc = blocks.shape[:2]
+    w = width
+    Q = slice(0, 2 * N)
+    XH = slice(2 * N + 1, 3 * N)
+    X0 = 2 * N
+    others = [oi for oi in range(nc) if oi != w]
+    # the structure: X_h only in its own rows' diagonal block, the means only in the
+    # kinematic rows with coefficients +1 (own) and -1 (the link above)
+    if others and np.any(blocks[:, others][:, :, XH, XH]):
+        return None
+    if np.any(blocks[:, :, :, X0][:, :, np.r_[0 : 2 * N, 2 * N + 1 : 3 * N]]):
+        return None
+    c0 = blocks[:, :, X0, X0]
+    expect = np.zeros_like(c0)
+    expect[:, w] = 1.0
+    expect[1:, w - 1] = -1.0
+    if not np.array_equal(c0, expect):
+        return None
+    Dx = blocks[:, w, XH, XH]
+    try:
+        Dinv = np.linalg.inv(Dx)
+    except np.linalg.LinAlgError:
+        return None
+    from ._band_jit import batched_matmul as mm
+
+    Bx = np.ascontiguousarray(blocks[:, :, Q, XH].transpose(1, 0, 2, 3))  # (nc, n, 2N, N-1)
+    Cx = np.ascontiguousarray(blocks[:, :, XH, Q].transpose(1, 0, 2, 3))
+    G = np.zeros_like(Cx)
+    for oi in range(nc):
+        mm(Dinv, Cx[oi], G[oi], 1.0)
+    red = np.ascontiguousarray(blocks[:, :, Q, Q].transpose(1, 0, 2, 3))  # (nc, n, 2N, 2N)
+    for o1 in range(nc):  # row i, X of link i + o1 - w, q of link i + o1 + o2 - 2w
+        d1 = o1 - w
+        if not np.any(Bx[o1]):
+            continue
+        for o2 in range(nc):
+            d2 = o2 - w
+            d = d1 + d2
+            lo, hi = max(0, -d1), min(n, n - d1)
+            if lo >= hi:
+                continue
+            if abs(d) > w:
+                prod = np.zeros((hi - lo, 2 * N, 2 * N))
+                mm(Bx[o1, lo:hi], G[o2, lo + d1 : hi + d1], prod, 1.0)
+                if np.any(prod):
+                    return None
+                continue
+            mm(Bx[o1, lo:hi], G[o2, lo + d1 : hi + d1], red[d + w, lo:hi], -1.0)
+    red = red.transpose(1, 0, 2, 3)
+    ab, kl = assemble(red, w)
+    return ReducedLU(
+        BandedLU.factor(ab, kl, overwrite=True), N, w, G, Dinv, Bx,
+        blocks[:, :, X0, Q].copy(), blocks[:, :, X0, XH].copy(),
+    )  # fmt: skip
