@@ -13,13 +13,24 @@ the banded matrix and are eliminated through a few extra right-hand sides.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["BandedLU", "assemble", "bordered_solve", "band_matvec"]
+__all__ = ["BandedLU", "Factors", "assemble", "bordered_solve", "band_matvec"]
 
 Array = NDArray[np.float64]
+
+
+class Factors(Protocol):
+    """A factorised Jacobian: :class:`BandedLU` or the reduced one of
+    :mod:`pendula.nonlinear._reduced`."""
+
+    @property
+    def singular(self) -> bool: ...
+
+    def solve(self, rhs: Array) -> Array: ...
 
 
 def assemble(blocks: Array, width: int) -> tuple[Array, int]:
@@ -87,7 +98,7 @@ class BandedLU:
 
 
 def bordered_solve(
-    lu: BandedLU, C: Array, Bt: Array, D: Array, f: Array, g: Array
+    lu: Factors, C: Array, Bt: Array, D: Array, f: Array, g: Array
 ) -> tuple[Array, Array]:
     """Solve ``[[A, C], [Bt, D]] [x, y] = [f, g]`` by block elimination with ``A``
     factorised in ``lu`` (``C`` is (P, k), ``Bt`` (k, P), ``D`` (k, k))."""

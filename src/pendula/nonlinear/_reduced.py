@@ -106,7 +106,7 @@ def reduce_blocks(blocks: Array, width: int, N: int) -> ReducedLU | None:
         return None
     Dx = blocks[:, w, XH, XH]
     try:
-        Dinv = np.linalg.inv(Dx)
+        Dinv = np.asarray(np.linalg.inv(Dx), dtype=float)
     except np.linalg.LinAlgError:
         return None
     from ._band_jit import batched_matmul as mm

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..core.errors import PendulaError
-from ._banded import BandedLU
+from ._banded import Factors
 from .system import HBSystem
 
 __all__ = [
@@ -62,7 +62,7 @@ class Linearization:
     """The factorised Jacobian at one point, ``dR/dmu`` there and ``J^-1 dR/dmu``: every
     bordered solve with it costs one banded solve."""
 
-    lu: BandedLU
+    lu: Factors
     dmu: Array
     y: Array
 
@@ -94,7 +94,7 @@ class Solved:
 
     z: Array
     iterations: int
-    lu: BandedLU | None = None  # the last Jacobian's factors (one step before z)
+    lu: Factors | None = None  # the last Jacobian's factors (one step before z)
     lin: Linearization | None = None  # the corrector's last linearisation
     refactored: int = 0  # fresh factorisations the corrector made
 
