@@ -111,6 +111,8 @@ _LAZY: dict[str, tuple[str, str | None]] = {
     # nonlinear steady states (harmonic balance)
     "NonlinearResponse": ("nonlinear.response", "NonlinearResponse"),
     "nonlinear_frequency_response": ("nonlinear.response", "nonlinear_frequency_response"),
+    "AmplitudeResponse": ("nonlinear.amplitude", "AmplitudeResponse"),
+    "nonlinear_amplitude_response": ("nonlinear.amplitude", "nonlinear_amplitude_response"),
     "IsolationLimit": ("nonlinear.isolation", "IsolationLimit"),
     "isolation_limit": ("nonlinear.isolation", "isolation_limit"),
     "Backbone": ("nonlinear.backbone", "Backbone"),

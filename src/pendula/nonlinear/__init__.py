@@ -13,6 +13,8 @@ block-banded Jacobian (:mod:`pendula.nonlinear.system`, :mod:`pendula.nonlinear.
 - :func:`nonlinear_frequency_response`: branches of steady states against frequency at
   several amplitudes, by pseudo-arclength continuation through folds, with the payload's
   fundamental and total levels and the Floquet stability of each point;
+- :func:`nonlinear_amplitude_response`: the branch against the cart's amplitude at one
+  frequency, by continuation in the amplitude through folds;
 - :func:`isolation_limit`: the largest cart amplitude with the payload below a level over
   a band;
 - :func:`backbone`: free oscillations of a mode against amplitude.
@@ -22,16 +24,19 @@ period of a pendulum (complete elliptic integral), long nonlinear simulations (l
 stability), and a dense harmonic balance of the angle equations.
 """
 
+from .amplitude import AmplitudeResponse, nonlinear_amplitude_response
 from .backbone import Backbone, backbone
 from .isolation import IsolationLimit, isolation_limit
 from .response import NonlinearBranch, NonlinearResponse, nonlinear_frequency_response
 
 __all__ = [
+    "AmplitudeResponse",
     "Backbone",
     "IsolationLimit",
     "NonlinearBranch",
     "NonlinearResponse",
     "backbone",
     "isolation_limit",
+    "nonlinear_amplitude_response",
     "nonlinear_frequency_response",
 ]

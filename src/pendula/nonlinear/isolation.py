@@ -7,10 +7,18 @@ traced by continuation across the band (:mod:`pendula.nonlinear.response`). The 
 doubled from a small start until the worst level exceeds the threshold, then bisected
 (geometrically) until the bracket is narrower than ``rtol``. The chain's nonlinearity
 softens its modes, so the worst level need not grow monotonically with amplitude; the search
-reports the first failure it brackets, from below. An amplitude whose branch cannot be
-traced across the band (Newton or the continuation gives up, e.g. past a fold that never
-returns into the band) counts as a failure: isolation is not shown there (its worst level
-is NaN).
+reports the first failure it brackets, from below.
+
+A fold inside the band counts as a failure too (``folds="fail"``, the default): a slow sweep
+up the band follows the branch to the fold and jumps there, to a state the continuation from
+the band's lower end has not shown (in the examples' gaps the branch beyond such a fold
+climbs out of the gap and into slack rods, ``min_tension < 0``, and does not come back into
+the band within thousands of steps). The branch is then traced only up to its first fold
+(with a step budget doubled from :data:`CHUNK`), which also keeps a failing amplitude cheap.
+``folds="include"`` instead takes every solution on the traced branch, folds and all, into
+the worst level. An amplitude whose branch cannot be traced across the band (Newton or the
+continuation gives up) counts as a failure: isolation is not shown there (its worst level is
+NaN).
 """
 
 from __future__ import annotations
@@ -26,14 +34,29 @@ from ..core.errors import ParameterError
 from ..core.results import Result
 from ..core.units import check_unit, to_rad_s
 from ..model.damping import Damping
-from ._setup import check_chain, check_damping, check_harmonics, check_output, check_work
+from ._setup import (
+    check_chain,
+    check_damping,
+    check_harmonics,
+    check_output,
+    check_work,
+)  # fmt: skip
+from ._setup import start as start_point
+from .continuation import Branch, trace
 from .newton import NoConvergence
-from .response import trace_branch
+from .response import NonlinearBranch, branch_levels, trace_branch
 from .system import HBSystem
 
-__all__ = ["IsolationLimit", "isolation_limit"]
+__all__ = ["IsolationLimit", "isolation_limit", "CHUNK", "FOLD_RULES"]
 
 Array = NDArray[np.float64]
+
+#: The first step budget while looking for the first fold in the band (then doubled).
+CHUNK = 25
+#: What a fold inside the band means: a failure (the sweep jumps) or more solutions to count.
+FOLD_RULES = ("fail", "include")
+#: At most this many continuation steps across the band (as the frequency response's).
+MAX_STEPS = 2000
 
 
 @dataclass(frozen=True, repr=False)
@@ -56,7 +79,12 @@ class IsolationLimit(Result):
     unit : str
     threshold_db : float
     tried, worst_db, worst_frequency : ndarray
-        Every amplitude evaluated (m), its worst level (dB) and where (``unit``).
+        Every amplitude evaluated (m), its worst level (dB; up to the first fold with
+        ``folds="fail"``) and where (``unit``; the fold's frequency where it folded).
+    folded : ndarray of bool
+        Per amplitude tried, whether its branch folds inside the band.
+    folds : str
+        The rule for a fold inside the band (``"fail"`` or ``"include"``).
     """
 
     amplitude: float
@@ -70,6 +98,8 @@ class IsolationLimit(Result):
     tried: Array
     worst_db: Array
     worst_frequency: Array
+    folded: NDArray[np.bool_]
+    folds: str = "fail"
 
     def __repr__(self) -> str:
         where = (
@@ -92,11 +122,12 @@ class IsolationLimit(Result):
                 "worst_db": ("amplitude", self.worst_db[order], {"units": "dB re cart"}),
                 "worst_frequency": ("amplitude", self.worst_frequency[order],
                                     {"units": self.unit}),
+                "folded": ("amplitude", self.folded[order]),
             },
             coords={"amplitude": ("amplitude", self.tried[order], {"units": "m"})},
             attrs={"limit_m": self.amplitude, "threshold_db": self.threshold_db,
                    "band": list(self.band), "frequency_unit": self.unit,
-                   "output": self.output, "failed": self.failed},
+                   "output": self.output, "failed": self.failed, "folds": self.folds},
         )  # fmt: skip
 
     def plot(self, ax: Any = None) -> Any:
@@ -118,6 +149,7 @@ def isolation_limit(
     stop: float | None = None,
     rtol: float = 0.02,
     points: int = 40,
+    folds: str = "fail",
 ) -> IsolationLimit:
     """The largest cart amplitude with the payload below ``threshold_db`` over ``band``.
 
@@ -140,6 +172,9 @@ def isolation_limit(
         Relative width of the final bracket, in (0, 1).
     points : int
         Continuation steps across the band at least (the step bound), >= 2.
+    folds : {"fail", "include"}
+        A fold of the branch inside the band is a failure (the default: a sweep jumps
+        there), or its other solutions count in the worst level.
 
     Examples
     --------
@@ -173,6 +208,8 @@ def isolation_limit(
     if rt >= 1:
         raise ParameterError("rtol", "in (0, 1)", rtol)
     npts = v.positive_int("points", points, minimum=2)
+    if folds not in FOLD_RULES:
+        raise ParameterError("folds", "'fail' or 'include'", folds)
     # doubling from start to stop, then bisection to rtol: branches of npts steps each
     traces = 1 + np.log2(a1 / a0) + np.log2(max(2.0, np.log(2.0) / rt))
     check_work(chain.n, H, traces * npts, "points", "use fewer points or harmonics")
@@ -181,15 +218,20 @@ def isolation_limit(
     tried: list[float] = []
     worst: list[float] = []
     where: list[float] = []
+    folded: list[bool] = []
 
     def level(a: float) -> tuple[float, float]:
         try:
-            b = trace_branch(system, w_lo, w_hi, a, 1.0 / npts, output, unit, chain.omega0,
-                             False, 0.0)  # fmt: skip
+            if folds == "fail":
+                b = _up_to_fold(system, w_lo, w_hi, a, 1.0 / npts, output, unit, chain.omega0)
+            else:
+                b = trace_branch(system, w_lo, w_hi, a, 1.0 / npts, output, unit,
+                                 chain.omega0, False, 0.0)  # fmt: skip
         except NoConvergence:  # not traced across the band: isolation not shown, a failure
             tried.append(a)
             worst.append(np.nan)
             where.append(np.nan)
+            folded.append(False)
             return np.inf, np.nan
         inside = (b.omega >= w_lo * (1 - 1e-12)) & (b.omega <= w_hi * (1 + 1e-12))
         tot = np.where(inside, b.total_db, -np.inf)
@@ -197,8 +239,13 @@ def isolation_limit(
         # where it first exceeds the threshold along the branch (else the worst point)
         over = np.flatnonzero(tot > thr)
         first = int(over[0]) if over.size else k
+        fold = b.folds.size > 0
         tried.append(a)
         worst.append(float(tot[k]))
+        folded.append(fold)
+        if fold and folds == "fail" and not over.size:  # jumps at the fold: fails there
+            where.append(float(b.frequencies[b.folds[0]]))
+            return np.inf, where[-1]
         where.append(float(b.frequencies[first]))
         return float(tot[k]), float(b.frequencies[first])
 
@@ -212,9 +259,11 @@ def isolation_limit(
         ok = a
         a = min(2 * a, a1) if a < a1 else 2 * a1
     if fail is None:
-        return _result(a1, False, np.nan, np.nan, lo, hi, unit, thr, output, tried, worst, where)
+        return _result(a1, False, np.nan, np.nan, lo, hi, unit, thr, output, tried, worst, where,
+                       folded, folds)  # fmt: skip
     if ok is None:
-        return _result(0.0, True, fail, where[-1], lo, hi, unit, thr, output, tried, worst, where)
+        return _result(0.0, True, fail, where[-1], lo, hi, unit, thr, output, tried, worst, where,
+                       folded, folds)  # fmt: skip
     while fail / ok > 1 + rt:
         mid = float(np.sqrt(ok * fail))
         lev, _ = level(mid)
@@ -223,15 +272,41 @@ def isolation_limit(
         else:
             ok = mid
     k = tried.index(fail)
-    return _result(ok, True, fail, where[k], lo, hi, unit, thr, output, tried, worst, where)
+    return _result(ok, True, fail, where[k], lo, hi, unit, thr, output, tried, worst, where,
+                   folded, folds)  # fmt: skip
 
 
 def _result(amp: float, failed: bool, fa: float, ff: float, lo: float, hi: float, unit: str,
             thr: float, output: str, tried: list[float], worst: list[float],
-            where: list[float]) -> IsolationLimit:  # fmt: skip
+            where: list[float], folded: list[bool], folds: str) -> IsolationLimit:  # fmt: skip
     return IsolationLimit(
         amplitude=float(amp), failed=failed, failure_amplitude=float(fa),
         failure_frequency=float(ff), band=(lo, hi), unit=unit, threshold_db=thr,
         output=output, tried=np.asarray(tried), worst_db=np.asarray(worst),
-        worst_frequency=np.asarray(where),
+        worst_frequency=np.asarray(where), folded=np.asarray(folded, dtype=bool), folds=folds,
     )  # fmt: skip
+
+
+def _up_to_fold(
+    system: HBSystem, w_lo: float, w_hi: float, amplitude: float, ds_max: float, output: str,
+    unit: str, omega0: float,
+) -> NonlinearBranch:  # fmt: skip
+    """The branch from ``w_lo`` towards ``w_hi`` up to the point after its first fold, else
+    across the band. Traced with a step budget doubled from :data:`CHUNK` (each run retraces
+    the same path from the start: a restart midway would rescale the frequency's share of
+    the arclength to the rest of the band), so a fold costs at most twice its steps."""
+    first = start_point(system, w_lo, amplitude)
+    steps = CHUNK
+    while True:
+        br = trace(system, first.z, w_lo, w_hi, "omega", amplitude, ds_max=ds_max,
+                   max_steps=steps, strict=False)  # fmt: skip
+        if br.folds.size:
+            keep = int(br.folds[0]) + 2
+            cut = Branch(br.z[:keep], br.omega[:keep], br.amplitude[:keep],
+                         br.direction[:keep], br.iterations[:keep])  # fmt: skip
+            return branch_levels(system, cut, amplitude, output, unit, omega0, False, 0.0)
+        if br.omega[-1] == w_hi:
+            return branch_levels(system, br, amplitude, output, unit, omega0, False, 0.0)
+        if steps >= MAX_STEPS:
+            raise NoConvergence(f"the branch did not reach {w_hi:g} in {MAX_STEPS} steps")
+        steps = min(2 * steps, MAX_STEPS)

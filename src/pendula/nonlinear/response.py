@@ -34,7 +34,7 @@ from ._setup import (
     payload_levels,
     start,
 )  # fmt: skip
-from .continuation import trace
+from .continuation import Branch, trace
 from .newton import NoConvergence
 from .system import HBSystem
 
@@ -209,6 +209,15 @@ def trace_branch(
             f"harmonic balance at cart amplitude {amplitude:g} m: {exc} (try more harmonics, "
             "a smaller amplitude or a narrower range)"
         ) from None
+    return branch_levels(system, br, amplitude, output, unit, omega0, stability, top)
+
+
+def branch_levels(
+    system: HBSystem, br: Branch, amplitude: float, output: str, unit: str, omega0: float,
+    stability: bool, top: float,
+) -> NonlinearBranch:  # fmt: skip
+    """The payload's levels, the tensions and (``stability``) the multipliers of the points
+    of a traced branch at a fixed amplitude."""
     k = len(br.z)
     harm = np.empty((k, system.basis.harmonics + 1), dtype=complex)
     fund = np.empty(k)

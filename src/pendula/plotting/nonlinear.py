@@ -10,11 +10,17 @@ import numpy as np
 from ._common import axes, freq_label, line_colors
 
 if TYPE_CHECKING:  # pragma: no cover
+    from ..nonlinear.amplitude import AmplitudeResponse
     from ..nonlinear.backbone import Backbone
     from ..nonlinear.isolation import IsolationLimit
     from ..nonlinear.response import NonlinearResponse
 
-__all__ = ["plot_nonlinear_response", "plot_backbone", "plot_isolation_limit"]
+__all__ = [
+    "plot_nonlinear_response",
+    "plot_amplitude_response",
+    "plot_backbone",
+    "plot_isolation_limit",
+]
 
 
 def _runs(mask: np.ndarray) -> list[slice]:
@@ -48,6 +54,30 @@ def plot_nonlinear_response(resp: NonlinearResponse, ax: Any = None, total: bool
     ax.set_title("nonlinear response (dashed: unstable, x: fold)")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def plot_amplitude_response(resp: AmplitudeResponse, ax: Any = None, total: bool = True) -> Any:
+    """Level (dB) against the cart's amplitude (log scale); where the stability is known,
+    unstable stretches dashed; folds marked with a cross. Returns the figure."""
+    fig, ax = axes(ax, figsize=(6, 4))
+    y = resp.total_db if total else resp.fundamental_db
+    a = resp.amplitudes
+    if resp.stability_known:
+        for sl in _runs(resp.stable):
+            st = bool(resp.stable[sl.stop - 1])
+            ax.semilogx(a[sl], y[sl], color="C0", ls="-" if st else "--")
+    else:
+        ax.semilogx(a, y, color="C0")
+    if resp.folds.size:
+        ax.plot(a[resp.folds], y[resp.folds], "x", color="C3", ms=7, label="fold")
+        ax.legend(fontsize=8)
+    ax.set_xlabel("cart amplitude, m")
+    what = "total" if total else "fundamental"
+    ax.set_ylabel(f"payload {resp.output} / cart ({what}), dB")
+    ax.set_title(f"at {resp.frequency:.4g} {resp.unit} (dashed: unstable, x: fold)")
+    ax.grid(True, alpha=0.3)
     fig.tight_layout()
     return fig
 

@@ -1,0 +1,137 @@
+"""Continuation in the cart's amplitude at a fixed frequency (nonlinear_amplitude_response)
+against the linear FRF and the frequency continuation, and the isolation limit's fold rule."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pendula
+from pendula import Chain, Damping, ParameterError
+from pendula.nonlinear import (
+    nonlinear_amplitude_response,
+    nonlinear_frequency_response,
+)
+from pendula.nonlinear._setup import start
+from pendula.nonlinear.continuation import trace
+from pendula.nonlinear.newton import newton_fixed
+from pendula.nonlinear.system import HBSystem
+
+G = 9.81
+PENDULUM = Chain.uniform(1, mass=1.0, length=1.0)
+DRAG = Damping(drag=0.1)
+W1 = np.sqrt(G)
+
+
+@pytest.mark.parametrize("Om", [0.5, 2.5, 4.0], ids=["band", "gap", "above"])
+def test_small_amplitude_equals_the_linear_frf(Om):
+    chain = Chain.from_ratios(4, mu=0.25, rho=10)
+    d = Damping(joints=0.05, drag=0.02)
+    r = nonlinear_amplitude_response(chain, Om, [1e-9, 1e-8], harmonics=3, unit="Omega",
+                                     damping=d)  # fmt: skip
+    lin = chain.frequency_response([Om * chain.omega0], output="acceleration", damping=d)
+    # angles <= 1e-7 rad: the nonlinear terms are ~1e-14 of the linear ones
+    assert np.max(np.abs(r.fundamental / abs(lin.response[0, 0]) - 1)) < 1e-9
+    assert np.max(np.abs(r.total / r.fundamental - 1)) < 1e-9  # no higher harmonics yet
+    assert r.folds.size == 0 and r.stable.all() and r.amplitudes[-1] == 1e-8
+
+
+@pytest.fixture(scope="module")
+def amplitude_branch():
+    """The pendulum at 0.95 w1 (inside the fold pair of its 3 cm frequency response) from
+    1 mm to 5 cm of cart motion: up the lower branch, back along the middle, up the upper."""
+    return nonlinear_amplitude_response(PENDULUM, 0.95 * W1, np.linspace(1e-3, 0.05, 50),
+                                        harmonics=11, damping=DRAG)  # fmt: skip
+
+
+def test_amplitude_branch_folds_where_the_frequency_response_has_three_solutions(
+    amplitude_branch,
+):
+    r = amplitude_branch
+    assert r.folds.size == 2
+    a_up, a_down = r.fold_amplitudes
+    assert a_down < 0.03 < a_up  # 3 cm is between the folds: three solutions there
+    # the stability changes exactly at the folds (a multiplier crosses +1 there)
+    middle = np.zeros(r.amplitudes.size, dtype=bool)
+    middle[r.folds[0] + 1 : r.folds[1] + 1] = True
+    assert np.array_equal(~r.stable, middle)
+    # the frequency continuation at 3 cm: its fold pair brackets 0.95 w1
+    s = HBSystem.from_chain(PENDULUM, DRAG, 11)
+    w = 0.95 * W1
+    w_lo = 0.92 * W1
+    fb = trace(s, start(s, w_lo, 0.03).z, w_lo, 0.99 * W1, "omega", 0.03, ds_max=0.05)
+    om = np.asarray(fb.omega)
+    assert fb.folds.size == 2 and om[fb.folds[1]] < w < om[fb.folds[0]]
+    # the amplitude branch crosses 3 cm three times, the frequency branch 0.95 w1 three
+    # times: each crossing's nearest point, polished by Newton at (0.95 w1, 3 cm), is the
+    # same solution from both continuations, in the same order (lower, middle, upper)
+    a = r.amplitudes
+    cross = np.flatnonzero((a[:-1] - 0.03) * (a[1:] - 0.03) <= 0)
+    assert cross.size == 3
+    via_amp = [newton_fixed(s, r.states[k if abs(a[k] - 0.03) < abs(a[k + 1] - 0.03) else k + 1],
+                            w, 0.03).z for k in cross]  # fmt: skip
+    fcross = np.flatnonzero((om[:-1] - w) * (om[1:] - w) <= 0)
+    assert fcross.size == 3
+    via_freq = [newton_fixed(s, fb.z[k if abs(om[k] - w) < abs(om[k + 1] - w) else k + 1],
+                             w, 0.03).z for k in fcross]  # fmt: skip
+    for za, zf in zip(via_amp, via_freq, strict=True):
+        # both polished to Newton's ~1e-12: the same root, so 1e-9 is rounding with margin
+        assert np.abs(za - zf).max() < 1e-9 * np.abs(zf).max()
+    scale = max(np.abs(z).max() for z in via_amp)
+    pairs = ((0, 1), (1, 2), (0, 2))
+    assert min(np.abs(via_amp[i] - via_amp[j]).max() for i, j in pairs) > 0.1 * scale
+
+
+def test_amplitude_and_frequency_responses_meet_on_the_lower_branch():
+    """Both public continuations ending exactly at (0.95 w1, 3 cm) (the amplitude one from
+    1 mm, the frequency one from 0.92 w1) arrive on the lower solution there: the payload's
+    harmonics agree to Newton's convergence."""
+    w = 0.95 * W1
+    ra = nonlinear_amplitude_response(PENDULUM, w, [1e-3, 0.03], harmonics=11, damping=DRAG,
+                                      stability=False)  # fmt: skip
+    rf = nonlinear_frequency_response(PENDULUM, [0.92 * W1, w], [0.03], harmonics=11,
+                                      damping=DRAG, stability=False).branches[0]  # fmt: skip
+    assert ra.amplitudes[-1] == 0.03 and rf.omega[-1] == w
+    ca, cf = ra.harmonics_payload[-1], rf.harmonics[-1]
+    assert np.abs(ca - cf).max() < 1e-9 * np.abs(cf).max()
+    assert ra.folds.size == 0 and rf.folds.size == 0  # below both folds on either path
+
+
+def test_public_api_exports_and_plots(amplitude_branch, tmp_path):
+    r = amplitude_branch
+    assert pendula.nonlinear_amplitude_response is nonlinear_amplitude_response
+    assert pendula.AmplitudeResponse is type(r)
+    assert "2 folds" in repr(r) and "hz" not in repr(r)
+    ds = r.to_xarray()
+    assert ds.sizes["point"] == r.amplitudes.size and ds.sizes["harmonic"] == 12
+    assert int(ds["fold"].sum()) == 2 and ds.attrs["frequency"] == pytest.approx(0.95 * W1)
+    fig = r.plot()
+    fig.savefig(tmp_path / "amp.png")
+    assert (tmp_path / "amp.png").stat().st_size > 1000
+    assert r.states.shape == (r.amplitudes.size, HBSystem.from_chain(PENDULUM, DRAG, 11).size)
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"frequency": 0.0}, "frequency"),
+        ({"frequency": float("nan")}, "frequency"),
+        ({"amplitudes": [0.01]}, "amplitudes"),
+        ({"amplitudes": [0.02, 0.01]}, "amplitudes"),
+        ({"amplitudes": [-0.01, 0.01]}, "amplitudes"),
+        ({"amplitudes": [0.01, 2.0]}, "amplitudes"),
+        ({"harmonics": 0}, "harmonics"),
+        ({"harmonics": 61}, "harmonics"),
+        ({"unit": "furlongs"}, "unit"),
+        ({"output": "angle"}, "output"),
+        ({"stability": "yes"}, "stability"),
+        ({"damping": {"alpha": 0.1}}, "damping"),
+        ({"samples": 3}, "samples"),
+    ],
+)
+def test_bad_inputs_name_the_parameter(kwargs, name):
+    args = {"frequency": 3.0, "amplitudes": [1e-3, 1e-2], **kwargs}
+    with pytest.raises(ParameterError, match=name):
+        nonlinear_amplitude_response(PENDULUM, **args)
+    with pytest.raises(ParameterError, match="chain"):
+        nonlinear_amplitude_response("crane", 3.0, [1e-3, 1e-2])
