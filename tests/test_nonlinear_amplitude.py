@@ -9,6 +9,7 @@ import pytest
 import pendula
 from pendula import Chain, Damping, ParameterError
 from pendula.nonlinear import (
+    isolation_limit,
     nonlinear_amplitude_response,
     nonlinear_frequency_response,
 )
@@ -135,3 +136,29 @@ def test_bad_inputs_name_the_parameter(kwargs, name):
         nonlinear_amplitude_response(PENDULUM, **args)
     with pytest.raises(ParameterError, match="chain"):
         nonlinear_amplitude_response("crane", 3.0, [1e-3, 1e-2])
+
+
+def test_isolation_limit_fails_at_the_first_fold_in_the_band():
+    """Over a band holding the pendulum's bent resonance the level never reaches +60 dB,
+    so only the fold decides: below the limit the frequency response crosses the band with
+    no fold, above it (the failing amplitude) it folds where the limit says."""
+    band = (0.9 * W1, 0.99 * W1)
+    kw = {"harmonics": 7, "damping": DRAG, "start": 5e-3, "stop": 0.03, "points": 20}
+    lim = isolation_limit(PENDULUM, band, 60.0, rtol=0.05, **kw)
+    assert lim.failed and 5e-3 < lim.amplitude < lim.failure_amplitude < 0.03
+    k = int(np.flatnonzero(lim.tried == lim.failure_amplitude)[0])
+    assert lim.folded[k] and not lim.folded[lim.tried == lim.amplitude].any()
+    assert np.all(lim.worst_db < 60.0)
+    grid = np.linspace(*band, 21)
+    below, above = nonlinear_frequency_response(
+        PENDULUM, grid, [lim.amplitude, lim.failure_amplitude], harmonics=7, damping=DRAG,
+        stability=False,
+    ).branches  # fmt: skip
+    assert below.folds.size == 0 and above.folds.size > 0
+    # the same continuation (steps bounded by the grid's spacing, as the limit's points)
+    assert lim.failure_frequency == pytest.approx(above.fold_frequencies[0], rel=1e-9)
+    # the old rule: the S-shaped branch's every solution counts, all below +60 dB
+    incl = isolation_limit(PENDULUM, band, 60.0, rtol=0.5, folds="include", **kw)
+    assert not incl.failed and incl.amplitude == 0.03 and incl.folded[-1]
+    with pytest.raises(ParameterError, match="folds"):
+        isolation_limit(PENDULUM, band, 60.0, folds="jump")
