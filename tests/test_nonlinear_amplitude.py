@@ -162,3 +162,37 @@ def test_isolation_limit_fails_at_the_first_fold_in_the_band():
     assert not incl.failed and incl.amplitude == 0.03 and incl.folded[-1]
     with pytest.raises(ParameterError, match="folds"):
         isolation_limit(PENDULUM, band, 60.0, folds="jump")
+
+
+def test_cli_at_traces_in_amplitude(tmp_path):
+    """``pendula nonlinear --at F`` is the amplitude response at F over the range of
+    --amplitudes: the pendulum at 0.95 w1 (0.4736 Hz here) folds twice between 1 mm and
+    5 cm, at the API's fold amplitudes; bad --at values are one line naming it."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from pendula.cli.app import _register, app
+
+    _register()
+    chain_file = tmp_path / "p.toml"
+    chain_file.write_text("[pattern]\nn = 1\nmasses = [1.0]\nlengths = [1.0]\n")
+    f = float(0.95 * W1 / (2 * np.pi))
+    args = ["nonlinear", str(chain_file), "--unit", "hz", "--drag", "0.1", "--harmonics", "7",
+            "--amplitudes", "1mm,5cm", "--png", str(tmp_path / "a.png"),
+            "--data", str(tmp_path / "a.nc")]  # fmt: skip
+    res = CliRunner().invoke(app, [*args, "--at", repr(f), "--json"])
+    assert res.exit_code == 0, res.output
+    row = json.loads(res.output)["amplitude_response"]
+    api = nonlinear_amplitude_response(PENDULUM, f, [1e-3, 0.05], harmonics=7, unit="hz",
+                                       damping=DRAG)  # fmt: skip
+    assert row["folds_m"] == pytest.approx(api.fold_amplitudes.tolist(), rel=1e-12)
+    assert len(row["folds_m"]) == 2 and row["unstable_points"] > 0
+    assert (tmp_path / "a.png").stat().st_size > 0 and (tmp_path / "a.nc").stat().st_size > 0
+    for bad, extra in (("0", []), ("-1", []), (repr(f), ["--threshold-db", "20"])):
+        r = CliRunner().invoke(app, [*args, "--at", bad, "--force", *extra])
+        assert r.exit_code == 2 and "--at" in r.output, r.output
+    r = CliRunner().invoke(app, [*args[:-4], "--amplitudes", "1mm", "--png",
+                                 str(tmp_path / "b.png"), "--data", str(tmp_path / "b.nc"),
+                                 "--at", "0.46"])  # fmt: skip
+    assert r.exit_code == 2 and "--amplitudes" in r.output, r.output

@@ -71,6 +71,13 @@ def nonlinear(
         float | None,
         typer.Option(help="Also find the isolation limit over --from..--to below this (dB)."),
     ] = None,
+    at: Annotated[
+        float | None,
+        typer.Option(
+            help="Instead, trace in amplitude at this one frequency (in --unit), "
+            "from the smallest to the largest of --amplitudes."
+        ),
+    ] = None,
     png: Annotated[Path, typer.Option(help="Figure to write (.png, .pdf, .svg).")] = Path(
         "nonlinear.png"
     ),
@@ -86,7 +93,9 @@ def nonlinear(
     continuation from --from to --to at each amplitude, through folds; writes the levels
     (unstable branches dashed) and the data, and prints the folds and the worst level of
     each amplitude. With --threshold-db it also finds the largest cart amplitude for which
-    the payload stays below that level over the whole range.
+    the payload stays below that level over the whole range. With --at F it traces the
+    steady state at the one frequency F against the cart's amplitude instead (from the
+    smallest to the largest of --amplitudes, through folds: where the shake's level jumps).
     """
     from ..nonlinear import isolation_limit, nonlinear_frequency_response
 
@@ -98,6 +107,12 @@ def nonlinear(
     amps = parse_lengths(amplitudes)
     thr = None if threshold_db is None else finite("--threshold-db", threshold_db)
     chain = load(chain_file)
+    if at is not None:
+        if thr is not None:
+            raise ParameterError("--at", "not with --threshold-db (one frequency, no band)", at)
+        _amplitude_response(chain, at, amps, unit, harmonics, joint_damping, drag, png, data,
+                            as_json)  # fmt: skip
+        return
     lo = frequency_option("--from", f_from, unit, chain.omega0)
     hi = frequency_option("--to", f_to, unit, chain.omega0)
     if not 0 < lo < hi:
@@ -157,4 +172,46 @@ def nonlinear(
                   + (f" (fails at {limit.failure_amplitude:.4g} m near "
                      f"{limit.failure_frequency:.4g} {unit})" if limit.failed else
                      " (no failure found up to half the chain's length)"))  # fmt: skip
+    con.print(f"wrote {png} and {data}")
+
+
+def _amplitude_response(chain: Any, at: float, amps: list[float], unit: str, harmonics: int,
+                        joint_damping: float, drag: str, png: Path, data: Path,
+                        as_json: bool) -> None:  # fmt: skip
+    """``--at F``: the steady state at one frequency against the cart's amplitude."""
+    from ..core.atomic import save_figure
+    from ..nonlinear import nonlinear_amplitude_response
+
+    f = frequency_option("--at", at, unit, chain.omega0)
+    if f <= 0:
+        raise ParameterError("--at", "a frequency > 0", at)
+    grid = sorted(set(amps))
+    if len(grid) < 2:
+        raise ParameterError("--amplitudes", "at least 2 different amplitudes with --at", amps)
+    damping = make_damping(joint_damping, 0.0, 0.0, 0.0, drag)
+    resp = nonlinear_amplitude_response(chain, f, grid, harmonics=harmonics, unit=unit,
+                                        damping=damping)  # fmt: skip
+    save_figure(resp.plot(), png)
+    resp.save(data)
+    k = int(np.argmax(resp.total))
+    row = {
+        "frequency": resp.frequency,
+        "points": int(resp.amplitudes.size),
+        "folds_m": [float(a) for a in resp.fold_amplitudes],
+        "unstable_points": int((~resp.stable).sum()) if resp.stability_known else None,
+        "worst_total_db": float(resp.total_db[k]),
+        "worst_at_m": float(resp.amplitudes[k]),
+        "min_tension_ratio": float(resp.min_tension.min()),
+    }
+    if as_json:
+        print_json({"chain": chain.to_dict(), "unit": unit, "harmonics": harmonics,
+                    "amplitude_response": row, "png": str(png), "data": str(data)})  # fmt: skip
+        return
+    con = out_console()
+    folds = ", ".join(f"{a:.4g} m" for a in row["folds_m"]) or "none"
+    unst = "" if row["unstable_points"] is None else f", {row['unstable_points']} unstable points"
+    con.print(f"[bold]{chain.name or 'chain'}[/bold]: {chain.n} links, {harmonics} harmonics, "
+              f"at {f:g} {unit}, A {grid[0]:g}..{grid[-1]:g} m")  # fmt: skip
+    con.print(f"  worst {row['worst_total_db']:.2f} dB at A = {row['worst_at_m']:.4g} m; "
+              f"folds at {folds}{unst}")  # fmt: skip
     con.print(f"wrote {png} and {data}")
