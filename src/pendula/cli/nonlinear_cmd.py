@@ -194,10 +194,11 @@ def _amplitude_response(chain: Any, at: float, amps: list[float], unit: str, har
     save_figure(resp.plot(), png)
     resp.save(data)
     k = int(np.argmax(resp.total))
-    row = {
+    folds_m = [float(a) for a in resp.fold_amplitudes]
+    row: dict[str, Any] = {
         "frequency": resp.frequency,
         "points": int(resp.amplitudes.size),
-        "folds_m": [float(a) for a in resp.fold_amplitudes],
+        "folds_m": folds_m,
         "unstable_points": int((~resp.stable).sum()) if resp.stability_known else None,
         "worst_total_db": float(resp.total_db[k]),
         "worst_at_m": float(resp.amplitudes[k]),
@@ -208,7 +209,7 @@ def _amplitude_response(chain: Any, at: float, amps: list[float], unit: str, har
                     "amplitude_response": row, "png": str(png), "data": str(data)})  # fmt: skip
         return
     con = out_console()
-    folds = ", ".join(f"{a:.4g} m" for a in row["folds_m"]) or "none"
+    folds = ", ".join(f"{a:.4g} m" for a in folds_m) or "none"
     unst = "" if row["unstable_points"] is None else f", {row['unstable_points']} unstable points"
     con.print(f"[bold]{chain.name or 'chain'}[/bold]: {chain.n} links, {harmonics} harmonics, "
               f"at {f:g} {unit}, A {grid[0]:g}..{grid[-1]:g} m")  # fmt: skip
