@@ -196,3 +196,39 @@ def test_cli_at_traces_in_amplitude(tmp_path):
                                  str(tmp_path / "b.png"), "--data", str(tmp_path / "b.nc"),
                                  "--at", "0.46"])  # fmt: skip
     assert r.exit_code == 2 and "--amplitudes" in r.output, r.output
+
+
+@pytest.mark.slow
+def test_crane_isolation_limit_is_where_the_upper_edge_fold_enters_the_band():
+    """docs/nonlinear.md: the crane example over 12-18 Hz (drag 0.02 m_i) keeps -20 dB up
+    to 7.2 mm (7.198-7.218 mm at 5 harmonics, bisected to 0.5 %); the level is not what
+    fails (it stays below -90 dB), a fold entering at the band's top is; at the fold the
+    time-domain monodromy has a multiplier crossing +1 (a saddle-node, not an artefact of
+    the continuation)."""
+    from pathlib import Path
+
+    from pendula import load_chain
+    from pendula.core.units import to_rad_s
+    from pendula.nonlinear.floquet import multipliers
+
+    crane = load_chain(Path(__file__).parents[1] / "examples" / "crane.toml")
+    d = Damping(drag=0.02 * crane.point_masses)
+    lim = isolation_limit(crane, (12.0, 18.0), -20.0, unit="hz", harmonics=5, damping=d,
+                          start=6e-3, stop=8e-3, rtol=0.01)  # fmt: skip
+    assert lim.failed and lim.amplitude < 7.218e-3 and lim.failure_amplitude > 7.198e-3
+    assert lim.failure_frequency > 17.9  # the fold comes in from above
+    ok = lim.tried <= lim.amplitude
+    assert not lim.folded[ok].any() and lim.folded[lim.tried >= lim.failure_amplitude].all()
+    assert np.all(lim.worst_db[ok] < -90)
+    s = HBSystem.from_chain(crane, d, 5)
+    w_lo, w_hi = (float(x) for x in to_rad_s([12.0, 18.0], "hz", crane.omega0))
+    a = 7.6e-3  # the fold at 17.8 Hz
+    br = trace(s, start(s, w_lo, a).z, w_lo, w_hi, "omega", a, ds_max=1 / 40, max_steps=150,
+               strict=False)  # fmt: skip
+    k = int(br.folds[0])
+    top = float(crane.modes().omega[-1])
+    before, after = (float(np.max(np.abs(multipliers(s, br.z[i], br.omega[i], a, top))))
+                     for i in (k - 1, k + 2))  # fmt: skip
+    # the drag leaves |mu| = exp(-0.01 T) ~ 0.9995 on the stable side; past the fold one
+    # multiplier is real and beyond 1 (measured 1.21 two steps on)
+    assert before < 1 < after
