@@ -148,7 +148,7 @@ def test_isolation_limit_fails_at_the_first_fold_in_the_band():
     assert lim.failed and 5e-3 < lim.amplitude < lim.failure_amplitude < 0.03
     k = int(np.flatnonzero(lim.tried == lim.failure_amplitude)[0])
     assert lim.folded[k] and not lim.folded[lim.tried == lim.amplitude].any()
-    assert np.all(lim.worst_db < 60.0)
+    assert np.all(lim.worst_db < 60.0) and lim.failed_at_fold
     grid = np.linspace(*band, 21)
     below, above = nonlinear_frequency_response(
         PENDULUM, grid, [lim.amplitude, lim.failure_amplitude], harmonics=7, damping=DRAG,
@@ -216,7 +216,8 @@ def test_crane_isolation_limit_is_where_the_upper_edge_fold_enters_the_band():
     lim = isolation_limit(crane, (12.0, 18.0), -20.0, unit="hz", harmonics=5, damping=d,
                           start=6e-3, stop=8e-3, rtol=0.01)  # fmt: skip
     assert lim.failed and lim.amplitude < 7.218e-3 and lim.failure_amplitude > 7.198e-3
-    assert lim.failure_frequency > 17.9  # the fold comes in from above
+    assert lim.failure_frequency > 17.9 and lim.failed_at_fold  # it comes in from above
+    assert "(a fold)" in repr(lim)
     ok = lim.tried <= lim.amplitude
     assert not lim.folded[ok].any() and lim.folded[lim.tried >= lim.failure_amplitude].all()
     assert np.all(lim.worst_db[ok] < -90)

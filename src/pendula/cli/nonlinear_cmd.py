@@ -153,6 +153,7 @@ def nonlinear(
             "failed": limit.failed,
             "failure_m": limit.failure_amplitude if limit.failed else None,
             "failure_at": limit.failure_frequency if limit.failed else None,
+            "failure_is_fold": limit.failed_at_fold,
         }
     if as_json:
         print_json({"chain": chain.to_dict(), "unit": unit, "harmonics": harmonics,
@@ -170,7 +171,9 @@ def nonlinear(
     if limit is not None:
         con.print(f"isolation limit below {limit.threshold_db:g} dB: {limit.amplitude:.4g} m"
                   + (f" (fails at {limit.failure_amplitude:.4g} m near "
-                     f"{limit.failure_frequency:.4g} {unit})" if limit.failed else
+                     f"{limit.failure_frequency:.4g} {unit}"
+                     + (", a fold: the response jumps there)" if limit.failed_at_fold else ")")
+                     if limit.failed else
                      " (no failure found up to half the chain's length)"))  # fmt: skip
     con.print(f"wrote {png} and {data}")
 

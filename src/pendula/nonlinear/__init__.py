@@ -19,9 +19,11 @@ block-banded Jacobian (:mod:`pendula.nonlinear.system`, :mod:`pendula.nonlinear.
   a band;
 - :func:`backbone`: free oscillations of a mode against amplitude.
 
-Checks (``tests/test_nonlinear_hb.py``): the linear FRF at small amplitude, the exact
-period of a pendulum (complete elliptic integral), long nonlinear simulations (levels and
-stability), and a dense harmonic balance of the angle equations.
+Checks (``tests/test_nonlinear_hb.py``, ``tests/test_nonlinear_steady.py``,
+``tests/test_nonlinear_amplitude.py``): the linear FRF at small amplitude, the exact period
+of a pendulum (complete elliptic integral), long nonlinear simulations that reach the steady
+state from rest or a perturbed start (levels and stability), a dense harmonic balance of the
+angle equations, and the amplitude continuation against the frequency continuation.
 """
 
 from .amplitude import AmplitudeResponse, nonlinear_amplitude_response

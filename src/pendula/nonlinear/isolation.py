@@ -101,10 +101,16 @@ class IsolationLimit(Result):
     folded: NDArray[np.bool_]
     folds: str = "fail"
 
+    @property
+    def failed_at_fold(self) -> bool:
+        """Whether the failing amplitude failed by a fold inside the band (not the level)."""
+        hit = self.folded[self.tried == self.failure_amplitude]
+        return bool(self.failed and hit.size and hit[0])
+
     def __repr__(self) -> str:
         where = (
             f", fails at {self.failure_amplitude:.4g} m near {self.failure_frequency:.4g}"
-            f" {self.unit}"
+            f" {self.unit}" + (" (a fold)" if self.failed_at_fold else "")
             if self.failed
             else " (no failure found)"
         )
