@@ -308,8 +308,9 @@ def _up_to_fold(
                    max_steps=steps, strict=False)  # fmt: skip
         if br.folds.size:
             keep = int(br.folds[0]) + 2
-            cut = Branch(br.z[:keep], br.omega[:keep], br.amplitude[:keep],
-                         br.direction[:keep], br.iterations[:keep])  # fmt: skip
+            cut = Branch(z=br.z[:keep], omega=br.omega[:keep], amplitude=br.amplitude[:keep],
+                         direction=br.direction[:keep],
+                         iterations=br.iterations[:keep])  # fmt: skip
             return branch_levels(system, cut, amplitude, output, unit, omega0, False, 0.0)
         if br.omega[-1] == w_hi:
             return branch_levels(system, br, amplitude, output, unit, omega0, False, 0.0)
