@@ -138,6 +138,7 @@ def test_bad_inputs_name_the_parameter(kwargs, name):
         nonlinear_amplitude_response("crane", 3.0, [1e-3, 1e-2])
 
 
+@pytest.mark.slow
 def test_isolation_limit_fails_at_the_first_fold_in_the_band():
     """Over a band holding the pendulum's bent resonance the level never reaches +60 dB,
     so only the fold decides: below the limit the frequency response crosses the band with

@@ -51,7 +51,7 @@ __all__ = ["IsolationLimit", "isolation_limit", "CHUNK", "FOLD_RULES"]
 
 Array = NDArray[np.float64]
 
-#: The first step budget while looking for the first fold in the band (then doubled).
+#: The smallest first step budget while looking for the first fold (then doubled).
 CHUNK = 25
 #: What a fold inside the band means: a failure (the sweep jumps) or more solutions to count.
 FOLD_RULES = ("fail", "include")
@@ -300,9 +300,12 @@ def _up_to_fold(
     """The branch from ``w_lo`` towards ``w_hi`` up to the point after its first fold, else
     across the band. Traced with a step budget doubled from :data:`CHUNK` (each run retraces
     the same path from the start: a restart midway would rescale the frequency's share of
-    the arclength to the rest of the band), so a fold costs at most twice its steps."""
+    the arclength to the rest of the band), so a fold costs at most twice its steps
+    beyond the first budget."""
     first = start_point(system, w_lo, amplitude)
-    steps = CHUNK
+    # a crossing takes at least 1 / ds_max steps (the frequency's share of a step is at most
+    # ds_max of the band): a budget of three times that crosses most bands at once
+    steps = max(CHUNK, int(3 / ds_max))
     while True:
         br = trace(system, first.z, w_lo, w_hi, "omega", amplitude, ds_max=ds_max,
                    max_steps=steps, strict=False)  # fmt: skip
