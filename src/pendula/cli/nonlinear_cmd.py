@@ -71,6 +71,13 @@ def nonlinear(
         float | None,
         typer.Option(help="Also find the isolation limit over --from..--to below this (dB)."),
     ] = None,
+    at: Annotated[
+        float | None,
+        typer.Option(
+            help="Instead, trace in amplitude at this one frequency (in --unit), "
+            "from the smallest to the largest of --amplitudes."
+        ),
+    ] = None,
     png: Annotated[Path, typer.Option(help="Figure to write (.png, .pdf, .svg).")] = Path(
         "nonlinear.png"
     ),
@@ -99,6 +106,9 @@ def nonlinear(
     the payload stays below that level over the whole range. With --edges it writes the
     gap's edges against amplitude: the backbones (free oscillations) of the finite chain's
     modes on either side of its band gap, beside the infinite chain's Bloch lower edge.
+    With --at F it traces the steady state at the one frequency F against the cart's
+    amplitude instead (from the smallest to the largest of --amplitudes, through folds:
+    where the shake's level jumps).
     """
     from ..nonlinear import isolation_limit, nonlinear_frequency_response
 
@@ -115,6 +125,14 @@ def nonlinear(
     amps = parse_lengths(amplitudes)
     thr = None if threshold_db is None else finite("--threshold-db", threshold_db)
     chain = load(chain_file)
+    if at is not None:
+        if thr is not None:
+            raise ParameterError("--at", "not with --threshold-db (one frequency, no band)", at)
+        if edges is not None:
+            raise ParameterError("--at", "not with --edges (one frequency, no band)", at)
+        _amplitude_response(chain, at, amps, unit, harmonics, joint_damping, drag, png, data,
+                            as_json)  # fmt: skip
+        return
     lo = frequency_option("--from", f_from, unit, chain.omega0)
     hi = frequency_option("--to", f_to, unit, chain.omega0)
     if not 0 < lo < hi:
@@ -159,6 +177,7 @@ def nonlinear(
             "failed": limit.failed,
             "failure_m": limit.failure_amplitude if limit.failed else None,
             "failure_at": limit.failure_frequency if limit.failed else None,
+            "failure_is_fold": limit.failed_at_fold,
         }
     if as_json:
         print_json({"chain": chain.to_dict(), "unit": unit, "harmonics": harmonics,
@@ -176,7 +195,9 @@ def nonlinear(
     if limit is not None:
         con.print(f"isolation limit below {limit.threshold_db:g} dB: {limit.amplitude:.4g} m"
                   + (f" (fails at {limit.failure_amplitude:.4g} m near "
-                     f"{limit.failure_frequency:.4g} {unit})" if limit.failed else
+                     f"{limit.failure_frequency:.4g} {unit}"
+                     + (", a fold: the response jumps there)" if limit.failed_at_fold else ")")
+                     if limit.failed else
                      " (no failure found up to half the chain's length)"))  # fmt: skip
     if edge_rows is not None:
         e = edge_rows
@@ -226,3 +247,46 @@ def _write_edges(chain: Any, modes: tuple[int, int, int], top: float, harmonics:
         "lower": low.frequencies.tolist(), "upper": high.frequencies.tolist(),
         "bloch_lower": None if bloch is None else bloch.frequencies.tolist(),
     }  # fmt: skip
+
+
+def _amplitude_response(chain: Any, at: float, amps: list[float], unit: str, harmonics: int,
+                        joint_damping: float, drag: str, png: Path, data: Path,
+                        as_json: bool) -> None:  # fmt: skip
+    """``--at F``: the steady state at one frequency against the cart's amplitude."""
+    from ..core.atomic import save_figure
+    from ..nonlinear import nonlinear_amplitude_response
+
+    f = frequency_option("--at", at, unit, chain.omega0)
+    if f <= 0:
+        raise ParameterError("--at", "a frequency > 0", at)
+    grid = sorted(set(amps))
+    if len(grid) < 2:
+        raise ParameterError("--amplitudes", "at least 2 different amplitudes with --at", amps)
+    damping = make_damping(joint_damping, 0.0, 0.0, 0.0, drag)
+    resp = nonlinear_amplitude_response(chain, f, grid, harmonics=harmonics, unit=unit,
+                                        damping=damping)  # fmt: skip
+    save_figure(resp.plot(), png)
+    resp.save(data)
+    k = int(np.argmax(resp.total))
+    folds_m = [float(a) for a in resp.fold_amplitudes]
+    row: dict[str, Any] = {
+        "frequency": resp.frequency,
+        "points": int(resp.amplitudes.size),
+        "folds_m": folds_m,
+        "unstable_points": int((~resp.stable).sum()) if resp.stability_known else None,
+        "worst_total_db": float(resp.total_db[k]),
+        "worst_at_m": float(resp.amplitudes[k]),
+        "min_tension_ratio": float(resp.min_tension.min()),
+    }
+    if as_json:
+        print_json({"chain": chain.to_dict(), "unit": unit, "harmonics": harmonics,
+                    "amplitude_response": row, "png": str(png), "data": str(data)})  # fmt: skip
+        return
+    con = out_console()
+    folds = ", ".join(f"{a:.4g} m" for a in folds_m) or "none"
+    unst = "" if row["unstable_points"] is None else f", {row['unstable_points']} unstable points"
+    con.print(f"[bold]{chain.name or 'chain'}[/bold]: {chain.n} links, {harmonics} harmonics, "
+              f"at {f:g} {unit}, A {grid[0]:g}..{grid[-1]:g} m")  # fmt: skip
+    con.print(f"  worst {row['worst_total_db']:.2f} dB at A = {row['worst_at_m']:.4g} m; "
+              f"folds at {folds}{unst}")  # fmt: skip
+    con.print(f"wrote {png} and {data}")

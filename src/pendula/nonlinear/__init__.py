@@ -13,6 +13,8 @@ block-banded Jacobian (:mod:`pendula.nonlinear.system`, :mod:`pendula.nonlinear.
 - :func:`nonlinear_frequency_response`: branches of steady states against frequency at
   several amplitudes, by pseudo-arclength continuation through folds, with the payload's
   fundamental and total levels and the Floquet stability of each point;
+- :func:`nonlinear_amplitude_response`: the branch against the cart's amplitude at one
+  frequency, by continuation in the amplitude through folds;
 - :func:`isolation_limit`: the largest cart amplitude with the payload below a level over
   a band;
 - :func:`backbone`: free oscillations of a mode against amplitude;
@@ -20,11 +22,14 @@ block-banded Jacobian (:mod:`pendula.nonlinear.system`, :mod:`pendula.nonlinear.
   Bloch waves of the infinite periodic chain (one cell, Bloch closure) against amplitude,
   the weakly nonlinear shift and the gap's edges.
 
-Checks (``tests/test_nonlinear_hb.py``): the linear FRF at small amplitude, the exact
-period of a pendulum (complete elliptic integral), long nonlinear simulations (levels and
-stability), and a dense harmonic balance of the angle equations.
+Checks (``tests/test_nonlinear_hb.py``, ``tests/test_nonlinear_steady.py``,
+``tests/test_nonlinear_amplitude.py``): the linear FRF at small amplitude, the exact period
+of a pendulum (complete elliptic integral), long nonlinear simulations that reach the steady
+state from rest or a perturbed start (levels and stability), a dense harmonic balance of the
+angle equations, and the amplitude continuation against the frequency continuation.
 """
 
+from .amplitude import AmplitudeResponse, nonlinear_amplitude_response
 from .backbone import Backbone, backbone
 from .bloch import (
     BlochGapEdges,
@@ -38,6 +43,7 @@ from .isolation import IsolationLimit, isolation_limit
 from .response import NonlinearBranch, NonlinearResponse, nonlinear_frequency_response
 
 __all__ = [
+    "AmplitudeResponse",
     "Backbone",
     "BlochGapEdges",
     "IsolationLimit",
@@ -48,6 +54,7 @@ __all__ = [
     "backbone",
     "bloch_gap_edges",
     "isolation_limit",
+    "nonlinear_amplitude_response",
     "nonlinear_dispersion",
     "nonlinear_frequency_response",
     "weak_bloch_dispersion",
