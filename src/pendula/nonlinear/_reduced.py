@@ -33,7 +33,7 @@ class ReducedLU:
     N: int
     width: int
     G: Array  # (nc, n, N - 1, 2N): D_i^-1 C[i, o]
-    Dinv: Array  # (n, N - 1, N - 1)
+    D: Array  # (n, N - 1, N - 1): each link's block of its horizontal harmonics
     Bx: Array  # (nc, n, 2N, N - 1)
     E0q: Array  # (n, nc, 2N): the mean rows' angle and tension coefficients
     E0x: Array  # (n, nc, N - 1): and their horizontal harmonics'
@@ -57,8 +57,7 @@ class ReducedLU:
 
         R = r.reshape(n, 3 * N)
         rq, r0, rx = R[:, : 2 * N], R[:, 2 * N], np.ascontiguousarray(R[:, 2 * N + 1 :])
-        g = np.zeros((n, N - 1))
-        mv(self.Dinv, rx, g, 1.0)  # D_j^-1 r_X(j)
+        g = np.linalg.solve(self.D, rx[..., None])[..., 0]  # D_j^-1 r_X(j), 10 x 10 each
         rr = np.array(rq)
         for oi in range(nc):
             o = oi - w
@@ -91,6 +90,8 @@ def reduce_blocks(blocks: Array, width: int, N: int) -> ReducedLU | None:
     Q = slice(0, 2 * N)
     XH = slice(2 * N + 1, 3 * N)
     X0 = 2 * N
+    from ._band_jit import batched_matmul as mm
+
     others = [oi for oi in range(nc) if oi != w]
     # the structure: X_h only in its own rows' diagonal block, the means only in the
     # kinematic rows with coefficients +1 (own) and -1 (the link above)
@@ -104,18 +105,13 @@ def reduce_blocks(blocks: Array, width: int, N: int) -> ReducedLU | None:
     expect[1:, w - 1] = -1.0
     if not np.array_equal(c0, expect):
         return None
-    Dx = blocks[:, w, XH, XH]
-    try:
-        Dinv = np.asarray(np.linalg.inv(Dx), dtype=float)
-    except np.linalg.LinAlgError:
-        return None
-    from ._band_jit import batched_matmul as mm
-
+    Dx = np.ascontiguousarray(blocks[:, w, XH, XH])
     Bx = np.ascontiguousarray(blocks[:, :, Q, XH].transpose(1, 0, 2, 3))  # (nc, n, 2N, N-1)
     Cx = np.ascontiguousarray(blocks[:, :, XH, Q].transpose(1, 0, 2, 3))
-    G = np.zeros_like(Cx)
-    for oi in range(nc):
-        mm(Dinv, Cx[oi], G[oi], 1.0)
+    try:  # G = D^-1 C by small solves (N - 1 unknowns a link)
+        G = np.ascontiguousarray(np.linalg.solve(Dx[None], Cx))
+    except np.linalg.LinAlgError:
+        return None
     red = np.ascontiguousarray(blocks[:, :, Q, Q].transpose(1, 0, 2, 3))  # (nc, n, 2N, 2N)
     for o1 in range(nc):  # row i, X of link i + o1 - w, q of link i + o1 + o2 - 2w
         d1 = o1 - w
@@ -136,7 +132,8 @@ def reduce_blocks(blocks: Array, width: int, N: int) -> ReducedLU | None:
             mm(Bx[o1, lo:hi], G[o2, lo + d1 : hi + d1], red[d + w, lo:hi], -1.0)
     red = red.transpose(1, 0, 2, 3)
     ab, kl = assemble(red, w)
+    del red
     return ReducedLU(
-        BandedLU.factor(ab, kl, overwrite=True), N, w, G, Dinv, Bx,
+        BandedLU.factor(ab, kl, overwrite=True), N, w, G, Dx, Bx,
         blocks[:, :, X0, Q].copy(), blocks[:, :, X0, XH].copy(),
     )  # fmt: skip
