@@ -79,8 +79,8 @@ class ReducedLU:
                 s[lo:hi] -= np.einsum("ia,ia->i", self.E0q[lo:hi, oi], q[lo + o : hi + o])
                 s[lo:hi] -= np.einsum("ia,ia->i", self.E0x[lo:hi, oi], xh[lo + o : hi + o])
         x0 = np.cumsum(s)  # X_0(i) - X_0(i - 1) = s_i, X_0(-1) the cart's (in r)
-        out: Array = np.concatenate((q, x0[:, None], xh), axis=1).reshape(-1)
-        return out
+        out = np.concatenate((q, x0[:, None], xh), axis=1).reshape(-1)
+        return np.asarray(out, dtype=np.float64)
 
 
 def reduce_blocks(blocks: Array, width: int, N: int) -> ReducedLU | None:
