@@ -270,3 +270,107 @@ def batched_matvec(A, x, out, sign):
             for b in range(q):
                 acc += A[i, a, b] * x[i, b]
             out[i, a] += sign * acc
+
+
+@nb.njit(cache=True, error_model="numpy")
+def small_lu(D):
+    # LU with partial pivoting of each of the small matrices D (n, m, m), in place; returns
+    # the pivots (n, m) and whether one was singular
+    n, m, _ = D.shape
+    piv = np.empty((n, m), dtype=np.int64)
+    singular = False
+    for i in range(n):
+        A = D[i]
+        for j in range(m):
+            p = j
+            best = abs(A[j, j])
+            for r in range(j + 1, m):
+                if abs(A[r, j]) > best:
+                    best = abs(A[r, j])
+                    p = r
+            piv[i, j] = p
+            if best == 0.0:
+                singular = True
+                continue
+            if p != j:
+                for c in range(m):
+                    tmp = A[j, c]
+                    A[j, c] = A[p, c]
+                    A[p, c] = tmp
+            for r in range(j + 1, m):
+                f = A[r, j] / A[j, j]
+                A[r, j] = f
+                for c in range(j + 1, m):
+                    A[r, c] -= f * A[j, c]
+    return piv, singular
+
+
+@nb.njit(cache=True, error_model="numpy")
+def small_solve(LU, piv, x):
+    # solves each LU[i] y = x[i] in place for every column of x[i] (x (n, m, k))
+    n, m, _ = LU.shape
+    k = x.shape[2]
+    for i in range(n):
+        A = LU[i]
+        y = x[i]
+        for j in range(m):
+            p = piv[i, j]
+            if p != j:
+                for c in range(k):
+                    tmp = y[j, c]
+                    y[j, c] = y[p, c]
+                    y[p, c] = tmp
+        for j in range(m):
+            for r in range(j + 1, m):
+                f = A[r, j]
+                for c in range(k):
+                    y[r, c] -= f * y[j, c]
+        for j in range(m - 1, -1, -1):
+            for c in range(k):
+                acc = y[j, c]
+                for b in range(j + 1, m):
+                    acc -= A[j, b] * y[b, c]
+                y[j, c] = acc / A[j, j]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def reduce_rhs(Bx, g, rq, width):
+    # rq[i] -= sum_o Bx[o, i] @ g[i + o - width] (in place)
+    nc, n, p, q = Bx.shape
+    for oi in range(nc):
+        o = oi - width
+        for i in range(max(0, -o), min(n, n - o)):
+            for a in range(p):
+                acc = 0.0
+                for b in range(q):
+                    acc += Bx[oi, i, a, b] * g[i + o, b]
+                rq[i, a] -= acc
+
+
+@nb.njit(cache=True, error_model="numpy")
+def back_substitute(G, E0q, E0x, q, g, r0, width):
+    # the horizontal harmonics xh = g - sum_o G[o] q[i + o] and the means by a running sum
+    nc, n, p, m = G.shape
+    xh = g.copy()
+    for oi in range(nc):
+        o = oi - width
+        for i in range(max(0, -o), min(n, n - o)):
+            for a in range(p):
+                acc = 0.0
+                for b in range(m):
+                    acc += G[oi, i, a, b] * q[i + o, b]
+                xh[i, a] -= acc
+    x0 = np.empty(n)
+    run = 0.0
+    for i in range(n):
+        s = r0[i]
+        for oi in range(nc):
+            j = i + oi - width
+            if 0 <= j < n:
+                for b in range(m):
+                    s -= E0q[i, oi, b] * q[j, b]
+                for b in range(p):
+                    s -= E0x[i, oi, b] * xh[j, b]
+        run += s
+        x0[i] = run
+    return xh, x0

@@ -33,7 +33,8 @@ class ReducedLU:
     N: int
     width: int
     G: Array  # (nc, n, N - 1, 2N): D_i^-1 C[i, o]
-    D: Array  # (n, N - 1, N - 1): each link's block of its horizontal harmonics
+    D: Array  # (n, N - 1, N - 1): each link's block of its horizontal harmonics, LU
+    Dpiv: NDArray[np.int64]
     Bx: Array  # (nc, n, 2N, N - 1)
     E0q: Array  # (n, nc, 2N): the mean rows' angle and tension coefficients
     E0x: Array  # (n, nc, N - 1): and their horizontal harmonics'
@@ -50,35 +51,18 @@ class ReducedLU:
         return out[:, 0] if one else out
 
     def _solve1(self, r: Array) -> Array:
+        from ._band_jit import back_substitute, reduce_rhs, small_solve
+
         N, w = self.N, self.width
         n = self.G.shape[1]
-        nc = 2 * w + 1
-        from ._band_jit import batched_matvec as mv
-
         R = r.reshape(n, 3 * N)
-        rq, r0, rx = R[:, : 2 * N], R[:, 2 * N], np.ascontiguousarray(R[:, 2 * N + 1 :])
-        g = np.linalg.solve(self.D, rx[..., None])[..., 0]  # D_j^-1 r_X(j), 10 x 10 each
-        rr = np.array(rq)
-        for oi in range(nc):
-            o = oi - w
-            lo, hi = max(0, -o), min(n, n - o)
-            if lo < hi:
-                mv(self.Bx[oi, lo:hi], g[lo + o : hi + o], rr[lo:hi], -1.0)
-        q = self.lu.solve(rr.reshape(-1)).reshape(n, 2 * N)
-        xh = g.copy()
-        for oi in range(nc):
-            o = oi - w
-            lo, hi = max(0, -o), min(n, n - o)
-            if lo < hi:
-                mv(self.G[oi, lo:hi], q[lo + o : hi + o], xh[lo:hi], -1.0)
-        s = r0.copy()
-        for oi in range(nc):
-            o = oi - w
-            lo, hi = max(0, -o), min(n, n - o)
-            if lo < hi:
-                s[lo:hi] -= np.einsum("ia,ia->i", self.E0q[lo:hi, oi], q[lo + o : hi + o])
-                s[lo:hi] -= np.einsum("ia,ia->i", self.E0x[lo:hi, oi], xh[lo + o : hi + o])
-        x0 = np.cumsum(s)  # X_0(i) - X_0(i - 1) = s_i, X_0(-1) the cart's (in r)
+        g = np.array(R[:, 2 * N + 1 :, None])
+        small_solve(self.D, self.Dpiv, g)  # D_j^-1 r_X(j)
+        g = g[:, :, 0]
+        rq = np.array(R[:, : 2 * N])
+        reduce_rhs(self.Bx, g, rq, w)
+        q = self.lu.solve(rq.reshape(-1)).reshape(n, 2 * N)
+        xh, x0 = back_substitute(self.G, self.E0q, self.E0x, q, g, np.array(R[:, 2 * N]), w)
         out = np.concatenate((q, x0[:, None], xh), axis=1).reshape(-1)
         return np.asarray(out, dtype=np.float64)
 
@@ -109,10 +93,15 @@ def reduce_blocks(blocks: Array, width: int, N: int) -> ReducedLU | None:
     Dx = np.ascontiguousarray(blocks[:, w, XH, XH])
     Bx = np.ascontiguousarray(blocks[:, :, Q, XH].transpose(1, 0, 2, 3))  # (nc, n, 2N, N-1)
     Cx = np.ascontiguousarray(blocks[:, :, XH, Q].transpose(1, 0, 2, 3))
-    try:  # G = D^-1 C by small solves (N - 1 unknowns a link)
-        G = np.ascontiguousarray(np.linalg.solve(Dx[None], Cx))
-    except np.linalg.LinAlgError:
+    from ._band_jit import small_lu, small_solve
+
+    Dlu = Dx.copy()
+    Dpiv, singular = small_lu(Dlu)  # each link's (N - 1) x (N - 1) block
+    if singular:
         return None
+    G = Cx.copy()  # D^-1 C
+    for oi in range(nc):
+        small_solve(Dlu, Dpiv, G[oi])
     red = np.ascontiguousarray(blocks[:, :, Q, Q].transpose(1, 0, 2, 3))  # (nc, n, 2N, 2N)
     for o1 in range(nc):  # row i, X of link i + o1 - w, q of link i + o1 + o2 - 2w
         d1 = o1 - w
@@ -135,6 +124,6 @@ def reduce_blocks(blocks: Array, width: int, N: int) -> ReducedLU | None:
     ab, kl = assemble(red, w)
     del red
     return ReducedLU(
-        BandedLU.factor(ab, kl, overwrite=True), N, w, G, Dx, Bx,
+        BandedLU.factor(ab, kl, overwrite=True), N, w, G, Dlu, Dpiv, Bx,
         blocks[:, :, X0, Q].copy(), blocks[:, :, X0, XH].copy(),
     )  # fmt: skip

@@ -15,7 +15,7 @@ from ..core._numba import load_numba
 
 nb = load_numba()
 
-__all__ = ["synthesise", "analyse", "time_residual", "derivative_coefficients"]
+__all__ = ["synthesise", "analyse", "time_residual", "derivative_coefficients", "samples"]
 
 
 @nb.njit(cache=True)
@@ -133,3 +133,39 @@ def time_residual(l, m, gS, joints, drag, phi, dphi, ddphi, tau, V, xdd):
             Rd[i, t] = -dx * s[i, t] - dy * c[i, t] + l[i] * dphi[i, t] * dphi[i, t]
             Rs[i, t] = l[i] * s[i, t]
     return Rn, Rd, Rs, gx
+
+
+@nb.njit(cache=True)
+def samples(Z, omega, E):
+    # the time samples (n, M) of phi, phi', phi'', tau and X' from the coefficients Z
+    # (n, 3, N) of (phi, tau, X), at frequency omega, in one pass
+    n = Z.shape[0]
+    N = Z.shape[2]
+    M = E.shape[0]
+    H = (N - 1) // 2
+    dt = Z.dtype
+    out = np.zeros((5, n, M), dtype=dt)
+    for i in range(n):
+        for t in range(M):
+            p0 = Z[i, 0, 0] * E[t, 0]
+            t0 = Z[i, 1, 0] * E[t, 0]
+            p1 = 0.0 * p0
+            p2 = 0.0 * p0
+            v = 0.0 * p0
+            for k in range(1, H + 1):
+                c = E[t, 2 * k - 1]
+                sn = E[t, 2 * k]
+                a = Z[i, 0, 2 * k - 1]
+                b = Z[i, 0, 2 * k]
+                kw = k * omega
+                p0 += a * c + b * sn
+                p1 += kw * (b * c - a * sn)
+                p2 -= kw * kw * (a * c + b * sn)
+                t0 += Z[i, 1, 2 * k - 1] * c + Z[i, 1, 2 * k] * sn
+                v += kw * (Z[i, 2, 2 * k] * c - Z[i, 2, 2 * k - 1] * sn)
+            out[0, i, t] = p0
+            out[1, i, t] = p1
+            out[2, i, t] = p2
+            out[3, i, t] = t0
+            out[4, i, t] = v
+    return out

@@ -116,18 +116,11 @@ class HBSystem:
         dt = np.result_type(z, omega, float)
         om = dt.type(omega)
         E = self.basis.E
-        phi, tau, X = (np.ascontiguousarray(a, dtype=dt) for a in self.split(z))
-        dphi = jit.derivative_coefficients(phi, om)
-        dX = jit.derivative_coefficients(X, om)
-        return (
-            jit.synthesise(phi, E),
-            jit.synthesise(dphi, E),
-            jit.synthesise(jit.derivative_coefficients(dphi, om), E),
-            jit.synthesise(tau, E),
-            jit.synthesise(dX, E),
-            X,
-            jit.derivative_coefficients(dX, om),
-        )
+        phi, tau, X = self.split(z)
+        S = jit.samples(np.ascontiguousarray(np.stack((phi, tau, X), axis=1), dtype=dt), om, E)
+        X = np.ascontiguousarray(X, dtype=dt)
+        Xdd = jit.derivative_coefficients(jit.derivative_coefficients(X, om), om)
+        return (S[0], S[1], S[2], S[3], S[4], X, Xdd)
 
     def _time_residual(self, samples: tuple[Any, ...], xdd: Any, kappa: Any) -> tuple[Any, ...]:
         from . import _residual_jit as jit
