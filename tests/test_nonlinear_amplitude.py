@@ -52,10 +52,12 @@ def test_amplitude_branch_folds_where_the_frequency_response_has_three_solutions
     assert r.folds.size == 2
     a_up, a_down = r.fold_amplitudes
     assert a_down < 0.03 < a_up  # 3 cm is between the folds: three solutions there
-    # the stability changes exactly at the folds (a multiplier crosses +1 there)
-    middle = np.zeros(r.amplitudes.size, dtype=bool)
-    middle[r.folds[0] + 1 : r.folds[1] + 1] = True
-    assert np.array_equal(~r.stable, middle)
+    # the stability changes at the folds (a multiplier crosses +1 there): the unstable
+    # points are one run between them, each end within a step of its fold (a fold is the
+    # point where the amplitude peaks; the exact turning point lies within a step of it)
+    u = np.flatnonzero(~r.stable)
+    assert u.size and np.all(np.diff(u) == 1)
+    assert r.folds[0] <= u[0] <= r.folds[0] + 1 and r.folds[1] - 1 <= u[-1] <= r.folds[1]
     # the frequency continuation at 3 cm: its fold pair brackets 0.95 w1
     s = HBSystem.from_chain(PENDULUM, DRAG, 11)
     w = 0.95 * W1

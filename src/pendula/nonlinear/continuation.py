@@ -3,15 +3,17 @@
 The branch is followed in the scaled space ``(z / |z|, mu / |mu_end - mu_start|)`` (``z``
 the harmonic coefficients, re-scaled at every point so that the step measures a *relative*
 change of the response; ``mu`` the frequency or the cart's amplitude). The first predictor
-is the tangent (the Jacobian bordered by ``dR/dmu``), every later one the secant through
-the last two points, which turns with the branch round a fold, where the frequency (or
-amplitude) reverses. The corrector is a chord method on the equations bordered by the
-arclength condition (:func:`pendula.nonlinear.newton.newton_bordered`): the factorised
-Jacobian of an earlier point is kept while its steps converge fast, so that where the
-branch is straight a continuation step costs a few residuals and banded solves,
-O(n H^2), and the O(n H^3) factorisation is made only where the branch bends. Steps grow
-by 1.5 after a fast convergence (at most :data:`FAST` steps, no new factorisation) and
-halve after a failure. A fold is a point where the parameter reaches a local extreme.
+is the tangent (the Jacobian bordered by ``dR/dmu``), every later one the polynomial through
+the last (up to :data:`ORDER` + 1) points in arclength, which turns with the branch round a
+fold, where the frequency (or amplitude) reverses; the step's direction (the arclength
+condition's normal) is the secant through the last two. The corrector is a chord method on
+the equations bordered by the arclength condition
+(:func:`pendula.nonlinear.newton.newton_bordered`): the factorised Jacobian of an earlier
+point is kept while its steps converge fast, so that where the branch is straight a
+continuation step costs a few residuals and banded solves, O(n H^2), and the O(n H^3)
+factorisation is made only where the branch bends. Steps grow by 1.5 after a fast
+convergence (at most :data:`FAST` steps, no new factorisation) and halve after a failure.
+A fold is a point where the parameter reaches a local extreme.
 """
 
 from __future__ import annotations
@@ -66,6 +68,8 @@ SLOW = 8
 #: At most this many corrector steps, no new factorisation: the step grows (a chord's
 #: steps shrink at least four-fold each, so 5 take a predictor's 1e-3 error below 1e-12).
 FAST = 7
+#: The predictor's polynomial degree: through the last ORDER + 1 points.
+ORDER = 3
 
 
 def _tangent(
@@ -83,15 +87,18 @@ def _tangent(
     return tz_s / norm, tmu_s / norm
 
 
-def _parabola(d0: float, d1: float, ds: float) -> tuple[float, float, float]:
-    """Weights of the three last points (at arclengths ``-d0 - d1``, ``-d1``, 0) in the
-    parabola through them at ``ds``: the predictor, whose error is third order in the step
-    (the secant's is second), so that the chord corrector needs fewer steps."""
-    s0, s1 = -d0 - d1, -d1
-    w0 = (ds - s1) * ds / ((s0 - s1) * s0)
-    w1 = (ds - s0) * ds / ((s1 - s0) * s1)
-    w2 = (ds - s0) * (ds - s1) / (s0 * s1)
-    return w0, w1, w2
+def _extrapolation(gaps: list[float], ds: float) -> NDArray[np.float64]:
+    """Weights of the last points (the newest last; ``gaps`` the arclengths between them) in
+    the polynomial through them at ``ds`` beyond the newest: a predictor whose error is of
+    order ``len(gaps) + 1`` in the step (the secant's is second), so that the chord corrector
+    needs fewer steps."""
+    s = np.concatenate((-np.cumsum(np.asarray(gaps[::-1]))[::-1], [0.0]))
+    w = np.ones(s.size)
+    for j in range(s.size):
+        for m in range(s.size):
+            if m != j:
+                w[j] *= (ds - s[m]) / (s[j] - s[m])
+    return w
 
 
 def trace(
@@ -118,16 +125,17 @@ def trace(
         tz, tmu = -tz, -tmu
     br.add(z, *pack(mu), tmu, 0)
     ds = ds_max / 4 if ds0 is None else ds0
-    z_last, mu_last, dist, have_last = z, mu, 0.0, False
-    back: tuple[Array, float, float, float] | None = None  # the point before and distances
+    # the last points and the arclengths between them, for the predictor
+    hist_z: list[Array] = [z]
+    hist_mu: list[float] = [mu]
+    gaps: list[float] = []
     for _ in range(max_steps):
         zp = z + ds * tz * zs
         mup = mu + ds * tmu * ms
-        if back is not None:  # the parabola through the last three points
-            zb, mub, d0, d1 = back
-            w0, w1, w2 = _parabola(d0, d1, ds)
-            zp = w0 * zb + w1 * z_last + w2 * z
-            mup = w0 * mub + w1 * mu_last + w2 * mu
+        if gaps:  # the polynomial through the last (up to) ORDER + 1 points
+            wts = _extrapolation(gaps, ds)
+            zp = np.sum([wj * zj for wj, zj in zip(wts, hist_z, strict=True)], axis=0)
+            mup = float(sum(wj * mj for wj, mj in zip(wts, hist_mu, strict=True)))
         if (mup - end) * direction >= 0 and tmu * direction > 0:
             frac = (end - mu) / (mup - mu)
             try:
@@ -157,9 +165,8 @@ def trace(
         sz, smu = (sol.z - z) / zs, (mu_new - mu) / ms
         norm = float(np.sqrt(sz @ sz + smu**2))
         tz, tmu = sz / norm, smu / norm
-        if have_last:
-            back = (z_last, mu_last, dist, norm)
-        z_last, mu_last, dist, have_last = z, mu, norm, True
+        hist_z, hist_mu, gaps = hist_z[-ORDER:] + [sol.z], hist_mu[-ORDER:] + [mu_new], (
+            gaps[-(ORDER - 1) :] if ORDER > 1 else []) + [norm]  # fmt: skip
         z, mu = sol.z, mu_new
         if (mu - mu0) * direction < -ms:  # folded back a whole range's length: give up
             raise NoConvergence(f"the branch turned back past {mu0 - direction * ms:g}")
