@@ -55,14 +55,17 @@ def damping_of(chain: Chain) -> Damping:
 
 
 def newton_step(s: HBSystem, z: np.ndarray, w: float, a: float) -> tuple[float, float, float]:
-    """Seconds of one Newton step's parts: Jacobian, LU, solve."""
+    """Seconds of one Newton step's parts: the Jacobian's blocks, their factorisation (the
+    horizontal harmonics eliminated, the reduced band's LU: what ``HBSystem.factor`` does)
+    and a solve."""
+    from pendula.nonlinear._reduced import reduce_blocks
+
     t0 = time.perf_counter()
     blocks = s.jacobian_blocks(z, w, a)
-    ab, kl = assemble(blocks, s.width)
     t1 = time.perf_counter()
-    from pendula.nonlinear._banded import BandedLU
-
-    lu = BandedLU.factor(ab, kl, overwrite=True)
+    lu = reduce_blocks(blocks, s.width, s.N)
+    assert lu is not None
+    del blocks
     t2 = time.perf_counter()
     lu.solve(-s.residual(z, w, a))
     return t1 - t0, t2 - t1, time.perf_counter() - t2
@@ -80,8 +83,8 @@ def main() -> None:
         newton_step(s, z, w, 1e-3)  # compile
         jac, lu, sol = newton_step(s, z, w, 1e-3)
         tot = jac + lu + sol
-        print(f"   n={label(n)}: {tot * 1e3:.1f} ms (Jacobian {jac * 1e3:.1f}, LU {lu * 1e3:.1f}, "
-              f"solve {sol * 1e3:.1f}), {tot / n * 1e6:.0f} us per link")  # fmt: skip
+        print(f"   n={label(n)}: {tot * 1e3:.1f} ms (Jacobian {jac * 1e3:.1f}, reduced LU "
+              f"{lu * 1e3:.1f}, solve {sol * 1e3:.1f}), {tot / n * 1e6:.0f} us per link")  # fmt: skip
 
     n = 20 if args.smoke else 1000
     steps = 5 if args.smoke else 200
