@@ -84,7 +84,8 @@ def main() -> None:
         jac, lu, sol = newton_step(s, z, w, 1e-3)
         tot = jac + lu + sol
         print(f"   n={label(n)}: {tot * 1e3:.1f} ms (Jacobian {jac * 1e3:.1f}, reduced LU "
-              f"{lu * 1e3:.1f}, solve {sol * 1e3:.1f}), {tot / n * 1e6:.0f} us per link")  # fmt: skip
+              f"{lu * 1e3:.1f}, solve {sol * 1e3:.1f}), "
+              f"{tot / n * 1e6:.0f} us per link")  # fmt: skip
 
     n = 20 if args.smoke else 1000
     steps = 5 if args.smoke else 200
