@@ -69,7 +69,8 @@ class AmplitudeResponse(Result):
     stable : ndarray of bool
         ``max_multiplier < 1 + TOL`` (False where not computed: see ``stability_known``).
     folds : ndarray of int
-        Point indices just before a fold (the amplitude reverses after them).
+        Point indices of the folds: where the amplitude reaches a local extreme along
+        the branch (the turning point lies within a step of them).
     min_tension : ndarray
         Per point, the smallest rod tension over the period and the links relative to its
         static value (1 at rest; at or below 0 the rods would go slack).
