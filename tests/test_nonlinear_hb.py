@@ -600,3 +600,30 @@ def test_reduced_solve_equals_the_full_band(monkeypatch, damping):  # type: igno
     monkeypatch.setattr(system, "REDUCE", False)
     full = s.factor(z, 3.0, 1e-3).solve(r)
     assert np.abs(reduced.solve(r) - full).max() < 1e-10 * np.abs(full).max()
+
+
+def test_chord_does_not_stop_on_an_accidentally_small_rate():  # type: ignore[no-untyped-def]
+    """The review's reproducer: R = z - z*, a kept factorisation whose chord contracts the
+    error's components by 0 and 0.2, a start error (1e-3, 1e-9). The second step's ratio to
+    the first is 1.6e-7 (the fast component gone), which a measured-rate estimate took for
+    the rate and stopped with 4e-11 left, 40 tol; bounded by the admissible rate RATE the
+    error left at the stop is below tol."""
+    from pendula.nonlinear.newton import TOL, Linearization, newton_bordered
+
+    zstar = np.array([1.0, 1.0])
+
+    class System:
+        def residual(self, z, omega, amplitude):  # type: ignore[no-untyped-def]
+            return z - zstar
+
+    class Old:
+        singular = False
+
+        def solve(self, r):  # type: ignore[no-untyped-def]
+            return np.asarray(r) * np.array([1.0, 0.8])  # J_old^-1: contractions 0, 0.2
+
+    lin = Linearization(Old(), np.zeros(2), np.zeros(2))  # type: ignore[arg-type]
+    z0 = zstar + np.array([1e-3, 1e-9])
+    sol, _ = newton_bordered(System(), z0, 1.0, "omega", 0.0, np.zeros(2), 1.0, 1.0,  # type: ignore[arg-type]
+                             lin)  # fmt: skip
+    assert np.abs(sol.z - zstar).max() <= TOL

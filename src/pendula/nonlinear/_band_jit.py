@@ -95,7 +95,7 @@ def extents(lu, kl, floor):
     bottom = np.empty(P, dtype=np.int64)
     for j in range(P):
         for r in range(kv + kl + 1):
-            if abs(lu[r, j]) < floor:
+            if r != kv and abs(lu[r, j]) < floor:  # never a pivot: a tiny one stays
                 lu[r, j] = 0.0
         t = kv
         for r in range(kv):

@@ -158,13 +158,23 @@ def trace(
                 raise
             continue
         assert sol.lin is not None
-        lin = sol.lin
-        if sol.iterations > SLOW and sol.refactored == 0:  # factorise at the new point
-            lin = Linearization.at(system, sol.z, *pack(mu_new), which)
         # the secant is the next direction (the old factorisation's tangent would be stale)
         sz, smu = (sol.z - z) / zs, (mu_new - mu) / ms
         norm = float(np.sqrt(sz @ sz + smu**2))
+        if norm == 0.0 or float(sz @ tz + smu * tmu) <= 0.0:
+            # the corrector landed behind the point (the branch turned by more than a right
+            # angle within the step): a shorter step, or the branch would be retraced
+            ds *= 0.5
+            if ds < ds_min:
+                raise NoConvergence("the branch turns back within the smallest step")
+            continue
         tz, tmu = sz / norm, smu / norm
+        lin = sol.lin
+        if sol.iterations > SLOW and sol.refactored == 0:  # factorise at the new point
+            try:
+                lin = Linearization.at(system, sol.z, *pack(mu_new), which)
+            except NoConvergence:  # a singular Jacobian there: keep the old one
+                pass
         hist_z, hist_mu, gaps = hist_z[-ORDER:] + [sol.z], hist_mu[-ORDER:] + [mu_new], (
             gaps[-(ORDER - 1) :] if ORDER > 1 else []) + [norm]  # fmt: skip
         z, mu = sol.z, mu_new

@@ -94,7 +94,8 @@ class Solved:
 
     z: Array
     iterations: int
-    lu: Factors | None = None  # the last Jacobian's factors (one step before z)
+    lu: Factors | None = None  # the last Jacobian's factors (for a chord: possibly made
+    # several branch points back; Newton's: one step before z)
     lin: Linearization | None = None  # the corrector's last linearisation
     refactored: int = 0  # fresh factorisations the corrector made
 
@@ -176,11 +177,13 @@ def newton_bordered(
         z = z + dz
         mu = mu + dmu
         step = max(relative_step(dz, z), abs(dmu) / max(abs(mu), 1e-300))
-        # a chord converges linearly: with the rate q = step / prev measured (at most
-        # RATE), the error left after this step is at most q / (1 - q) of it
-        q = step / prev  # 0 at the first step: no rate measured yet
-        left = step * q / (1.0 - q) if 0.0 < q <= RATE else step
-        if left <= tol or (fresh and converged(step, prev, tol)):
+        # a chord converges linearly, at a rate of at most RATE (slower steps renew the
+        # factorisation below), so the error left after this step is at most
+        # RATE / (1 - RATE) of it. The rate is the admissible worst, not the one measured:
+        # a measured ratio of two steps can be small by accident while a slower component
+        # of the error remains (the review's reproducer: 4e-11 left, 40 tol)
+        done = step * RATE / (1.0 - RATE) <= tol
+        if done or (fresh and converged(step, prev, tol)):
             return Solved(z, it, lin.lu, lin, refactored), mu
         slow = step > RATE * prev
         if slow and fresh and diverging(step, prev, it):
