@@ -13,7 +13,7 @@ import pendula
 from pendula import Chain, Damping, ParameterError, simulate
 from pendula.nonlinear import backbone, isolation_limit, nonlinear_frequency_response
 from pendula.nonlinear._banded import assemble, band_matvec
-from pendula.nonlinear._fourier import FourierBasis, product_matrices
+from pendula.nonlinear._fourier import FourierBasis
 from pendula.nonlinear._setup import start
 from pendula.nonlinear.continuation import trace
 from pendula.nonlinear.floquet import initial_state, is_stable, multipliers
@@ -24,12 +24,22 @@ G = 9.81
 
 
 # ---------------------------------------------------------------------- building blocks
-def test_product_matrices_equal_the_dense_aft_product():
+def test_blocks_hold_the_dense_aft_product():
+    """The Jacobian's blocks hold ``E_plus diag(p) E`` in its Toeplitz-plus-Hankel form from
+    the samples' DFT (``fill_blocks``): against the dense triple product."""
+    from pendula.nonlinear._band_jit import fill_blocks
+
     b = FourierBasis.make(6)
     p = np.random.default_rng(0).normal(size=(4, b.samples))
     dense = np.einsum("am,km,mb->kab", b.E_plus, p, b.E)
+    d = np.zeros((4, 4, 1, 3, b.samples))  # links, part, variable, offset, samples
+    d[:, 0, 0, 1] = p  # the angle rows' derivative by the link's own angle (no G, no scale)
+    live = np.zeros((4, 1, 3), dtype=bool)
+    live[0, 0, 1] = True
+    blocks = np.zeros((4, 3, 3, b.size, 3, b.size))
+    fill_blocks(d, live, np.array([0]), 6, 1.0, np.ones(4), np.ones(4), 1.0, 1, 0, blocks)
     # both are sums of M products of O(1) terms: rounding ~ M eps
-    assert np.abs(product_matrices(p, 6) - dense).max() < 1e-13
+    assert np.abs(blocks[:, 1, 0, :, 0, :] - dense).max() < 1e-13
 
 
 @pytest.mark.parametrize(

@@ -149,7 +149,9 @@ def gbtrs(lu, kl, ipiv, top, bottom, b):
 def fill_blocks(d, live, kinds, H, omega, gS, row_scale, l_ref, width, first, blocks):
     # adds E_plus diag(d[i, part, v, o]) E G into the blocks (n, nc, 3, N, 3, N) for every
     # live (part, v, o): the AFT product's matrix in its Toeplitz-plus-Hankel form from the
-    # samples' DFT (see pendula.nonlinear._fourier.product_matrices), G the identity, the
+    # samples' DFT (the quadrature (1/M) sum_t p_t e^{i (k - j) theta_t} is the discrete
+    # Fourier coefficient p_{j-k} exactly: p cos k theta has the complex coefficients
+    # (p_{j-k} + p_{j+k}) / 2, p sin k theta (p_{j-k} - p_{j+k}) / 2i), G the identity, the
     # rate or the acceleration (kinds 0, 1, 2; 3 the tension, 4 the velocity); row i of d
     # and blocks is link first + i of the chain (gS and row_scale are the whole chain's)
     n = d.shape[0]
@@ -258,18 +260,6 @@ def batched_matmul(A, B, out, sign):
                 for b in range(q):
                     acc += A[i, a, b] * B[i, b, c]
                 out[i, a, c] += sign * acc
-
-
-@nb.njit(cache=True)
-def batched_matvec(A, x, out, sign):
-    # out[i] += sign * A[i] @ x[i]
-    n, p, q = A.shape
-    for i in range(n):
-        for a in range(p):
-            acc = 0.0
-            for b in range(q):
-                acc += A[i, a, b] * x[i, b]
-            out[i, a] += sign * acc
 
 
 @nb.njit(cache=True, error_model="numpy")

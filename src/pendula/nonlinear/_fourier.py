@@ -70,38 +70,3 @@ class FourierBasis:
         out[..., 0] = c[..., 0]
         out[..., 1:] = c[..., 1::2] - 1j * c[..., 2::2]
         return out
-
-
-def product_matrices(samples: Array, harmonics: int) -> Array:
-    """``E_plus diag(p) E`` for every row of ``samples`` (..., M): the matrix that maps the
-    coefficients of ``q`` to those of the AFT product ``p q``, in ``O(N^2)`` each.
-
-    The quadrature ``(1/M) sum_t p(theta_t) e^{i (k - j) theta_t}`` is the discrete
-    Fourier coefficient ``p_hat_{j-k}`` exactly, so the matrix is the Toeplitz-plus-Hankel
-    form of ``p_hat`` (``p cos k theta`` has the complex coefficients
-    ``(p_{j-k} + p_{j+k}) / 2``, ``p sin k theta`` has ``(p_{j-k} - p_{j+k}) / 2i``),
-    identical to the dense product up to rounding.
-    """
-    H = int(harmonics)
-    M = samples.shape[-1]
-    ph = np.fft.rfft(samples, axis=-1) / M  # p_hat_m, m = 0 .. M/2
-    j = np.arange(H + 1)[:, None]
-    k = np.arange(H + 1)[None, :]
-    dm = j - k  # -H .. H
-    Tm = ph[..., np.abs(dm)]
-    Tm = np.where(dm < 0, np.conj(Tm), Tm)
-    Tp = ph[..., j + k]
-    N = 2 * H + 1
-    out = np.zeros(samples.shape[:-1] + (N, N))
-    cos_c = 0.5 * (Tm + Tp)  # column k = cos k theta (k = 0: the constant)
-    sin_c = -0.5j * (Tm - Tp)  # column k = sin k theta
-    ccol = np.concatenate(([0], 2 * np.arange(1, H + 1) - 1))
-    scol = 2 * np.arange(1, H + 1)
-    # rows: a_0 = Re c_0, a_j = 2 Re c_j, b_j = -2 Im c_j
-    out[..., 0, ccol] = cos_c[..., 0, :].real
-    out[..., 0, scol] = sin_c[..., 0, 1:].real
-    out[..., 1::2, :][..., ccol] = 2 * cos_c[..., 1:, :].real
-    out[..., 2::2, :][..., ccol] = -2 * cos_c[..., 1:, :].imag
-    out[..., 1::2, :][..., scol] = 2 * sin_c[..., 1:, 1:].real
-    out[..., 2::2, :][..., scol] = -2 * sin_c[..., 1:, 1:].imag
-    return out

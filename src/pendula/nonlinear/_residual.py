@@ -1,4 +1,5 @@
-"""The chain's nonlinear equations in a local form, for harmonic balance (internal).
+"""The chain's nonlinear equations in a local form, for harmonic balance (internal): their
+derivation and the chain's numbers; :mod:`pendula.nonlinear._residual_jit` evaluates them.
 
 Unknowns per link ``i`` (1 = top): the angle ``phi_i``, the rod's tension beyond its static
 value ``tau_i = T_i - g S_i`` and the absolute horizontal position ``X_i`` of mass ``i``
@@ -25,24 +26,19 @@ residual couples link ``i`` to its neighbours only (to the second neighbours thr
 joint dampers' rates): the harmonic-balance Jacobian is block-banded.
 The static part is removed exactly (``g S_i (cos phi_i - 1) = -2 g S_i sin^2(phi_i / 2)``),
 so that nothing of size ``g S_i`` cancels at small amplitude. Every operation is analytic:
-the same code runs on complex arrays for the complex-step derivatives.
+the same kernel runs on complex arrays for the complex-step derivatives.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["ChainParameters", "time_residual", "VARIABLES"]
+__all__ = ["ChainParameters"]
 
 Array = NDArray[np.float64]
-
-#: The time-domain inputs of :func:`time_residual`, in order.
-VARIABLES = ("phi", "dphi", "ddphi", "tau", "V")
-
 
 @dataclass(frozen=True)
 class ChainParameters:
@@ -62,56 +58,3 @@ class ChainParameters:
     @property
     def has_joints(self) -> bool:
         return bool(np.any(self.joints))
-
-
-def _up(a: Any) -> Any:
-    """``a[k + 1]`` with zero below the last link."""
-    out = np.zeros_like(a)
-    out[:-1] = a[1:]
-    return out
-
-
-def _down(a: Any, top: Any) -> Any:
-    """``a[k - 1]`` with ``top`` above the first link."""
-    out = np.empty_like(a)
-    out[1:] = a[:-1]
-    out[0] = top
-    return out
-
-
-def time_residual(
-    p: ChainParameters, phi: Any, dphi: Any, ddphi: Any, tau: Any, V: Any, xdd: Any,
-    kappa: Any = 0.0,
-) -> tuple[Any, Any, Any, Any]:  # fmt: skip
-    """``(Rn, Rd, l sin phi, f^x)`` at every sample, arrays (n, M) (``f^x`` the horizontal
-    acceleration of each mass, force over mass), from the time samples of the
-    angles and their rates, the tensions' dynamic parts ``tau``, the masses' horizontal
-    velocities ``V`` and the cart's acceleration ``xdd`` (M,). ``kappa`` adds a drag
-    ``kappa m_i`` on every mass (the unfolding parameter of free oscillations)."""
-    lc = p.l[:, None]
-    s = np.sin(phi)
-    c = np.cos(phi)
-    gS = (p.g * p.S)[:, None]
-    T = gS + tau
-    fx = T * s
-    fx = fx - _up(fx)
-    cm = 2.0 * gS * np.sin(0.5 * phi) ** 2  # g S (1 - cos phi), no cancellation
-    fy = tau * c - cm
-    fy = fy - _up(fy)
-    if p.has_joints:
-        cj = p.joints[:, None]
-        rel = dphi - _down(dphi, 0.0)  # phi_k' - phi_{k-1}'; the cart does not turn
-        tq = cj * rel
-        P = (_up(tq) - tq) / lc
-        fx = fx - (P * c - _up(P * c))
-        fy = fy + (P * s - _up(P * s))
-    drag = p.drag[:, None] + kappa * p.m[:, None]
-    if np.any(drag != 0):
-        fx = fx - drag * V
-    fx = fx / p.m[:, None]
-    fy = fy / p.m[:, None]
-    dx = fx - _down(fx, xdd)
-    dy = fy - _down(fy, np.zeros_like(xdd))
-    Rn = -dx * c + dy * s - lc * ddphi
-    Rd = -dx * s - dy * c + lc * dphi * dphi
-    return Rn, Rd, lc * s, fx

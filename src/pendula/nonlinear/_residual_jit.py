@@ -1,12 +1,12 @@
 """numba kernels of the harmonic-balance residual (internal; loaded on first use).
 
-The same equations as :func:`pendula.nonlinear._residual.time_residual` (its docstring
-derives them) and the synthesis and analysis of :class:`pendula.nonlinear.system.HBSystem`,
-as loops: for real arrays (the residual) and complex ones (the complex-step derivatives of
-the Jacobian), each compiled once. No BLAS call: the products are (n, 2H + 1) by
-(2H + 1, M), far too small for a threaded BLAS, which on a loaded machine spends more time
-waiting for its threads than computing (a continuation step at n = 1000 took 36 ms in
-numpy's products with two threads against under 1 ms with one).
+The equations :mod:`pendula.nonlinear._residual` derives, with the synthesis of their
+samples and the analysis back, as loops: for real arrays (the residual) and complex ones
+(the complex-step derivatives of the Jacobian), each compiled once. No BLAS call: the
+products are (n, 2H + 1) by (2H + 1, M), far too small for a threaded BLAS, which on a
+loaded machine spends more time waiting for its threads than computing (a continuation
+step at n = 1000 took 36 ms in numpy's products with two threads against under 1 ms with
+one).
 """
 
 import numpy as np
@@ -15,22 +15,7 @@ from ..core._numba import load_numba
 
 nb = load_numba()
 
-__all__ = ["synthesise", "analyse", "time_residual", "derivative_coefficients", "samples"]
-
-
-@nb.njit(cache=True)
-def synthesise(C, E):
-    # samples (n, M) of the coefficients C (n, N) on the basis E (M, N)
-    n, N = C.shape
-    M = E.shape[0]
-    out = np.zeros((n, M), dtype=C.dtype)
-    for i in range(n):
-        for t in range(M):
-            acc = C[i, 0] * E[t, 0]
-            for k in range(1, N):
-                acc += C[i, k] * E[t, k]
-            out[i, t] = acc
-    return out
+__all__ = ["samples", "analyse", "time_residual", "derivative_coefficients"]
 
 
 @nb.njit(cache=True)

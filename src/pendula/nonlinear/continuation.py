@@ -66,23 +66,17 @@ def _scale(z: Array) -> float:
 #: More corrector steps than this with an old factorisation: factorise at the new point.
 SLOW = 8
 #: At most this many corrector steps, no new factorisation: the step grows (a chord's
-#: steps shrink at least four-fold each, so 5 take a predictor's 1e-3 error below 1e-12).
+#: steps shrink at least four-fold each, so 7 take a predictor's 1e-6 error well below
+#: the tolerance).
 FAST = 7
 #: The predictor's polynomial degree: through the last ORDER + 1 points.
 ORDER = 3
 
 
-def _tangent(
-    lin: Linearization, prev: tuple[Array, float] | None, zs: float, ms: float
-) -> tuple[Array, float]:
-    """The unit tangent ``(t_z, t_mu)`` in the scaled space from the linearisation ``lin``;
-    with ``prev`` (the previous tangent's arclength row) it continues that one's
-    orientation."""
-    if prev is None:
-        tz, tmu = -lin.y, 1.0
-    else:
-        tz, tmu = lin.tangent(*prev)
-    tz_s, tmu_s = tz / zs, tmu / ms
+def _tangent(lin: Linearization, zs: float, ms: float) -> tuple[Array, float]:
+    """The unit tangent ``(t_z, t_mu)`` in the scaled space from the linearisation ``lin``
+    (the start's predictor; later ones come from the points)."""
+    tz_s, tmu_s = -lin.y / zs, 1.0 / ms
     norm = float(np.sqrt(tz_s @ tz_s + tmu_s**2))
     return tz_s / norm, tmu_s / norm
 
@@ -120,7 +114,7 @@ def trace(
     z, mu = z0.copy(), float(mu0)
     zs = _scale(z)
     lin = Linearization.at(system, z, *pack(mu), which)
-    tz, tmu = _tangent(lin, None, zs, ms)
+    tz, tmu = _tangent(lin, zs, ms)
     if tmu * direction < 0:
         tz, tmu = -tz, -tmu
     br.add(z, *pack(mu), tmu, 0)

@@ -82,11 +82,6 @@ class Linearization:
         y = (g - float(row_z @ x0)) / schur
         return x0 - self.y * y, y
 
-    def tangent(self, row_z: Array, row_mu: float) -> tuple[Array, float]:
-        """The null vector of ``[J, dR/dmu]`` with ``row_z . t_z + row_mu t_mu = 1``."""
-        tmu = 1.0 / (row_mu - float(row_z @ self.y))
-        return -self.y * tmu, tmu
-
 
 @dataclass
 class Solved:
@@ -94,8 +89,6 @@ class Solved:
 
     z: Array
     iterations: int
-    lu: Factors | None = None  # the last Jacobian's factors (for a chord: possibly made
-    # several branch points back; Newton's: one step before z)
     lin: Linearization | None = None  # the corrector's last linearisation
     refactored: int = 0  # fresh factorisations the corrector made
 
@@ -141,7 +134,7 @@ def newton_fixed(
         z = z + dz
         step = relative_step(dz, z)
         if converged(step, prev, tol):
-            return Solved(z, it, lu)
+            return Solved(z, it)
         if diverging(step, prev, it):
             raise NoConvergence("diverging")
         prev = step
@@ -184,7 +177,7 @@ def newton_bordered(
         # of the error remains (the review's reproducer: 4e-11 left, 40 tol)
         done = step * RATE / (1.0 - RATE) <= tol
         if done or (fresh and converged(step, prev, tol)):
-            return Solved(z, it, lin.lu, lin, refactored), mu
+            return Solved(z, it, lin, refactored), mu
         slow = step > RATE * prev
         if slow and fresh and diverging(step, prev, it):
             raise NoConvergence("diverging")

@@ -122,14 +122,18 @@ class HBSystem:
         Xdd = jit.derivative_coefficients(jit.derivative_coefficients(X, om), om)
         return (S[0], S[1], S[2], S[3], S[4], X, Xdd)
 
-    def _time_residual(self, samples: tuple[Any, ...], xdd: Any, kappa: Any) -> tuple[Any, ...]:
+    def _time_residual(self, samples: tuple[Any, ...], xdd: Any, kappa: Any,
+                       sub: slice = slice(None)) -> tuple[Any, ...]:  # fmt: skip
+        """The time residuals ``(Rn, Rd, l sin phi, f^x)`` of links ``sub`` (a cut chain:
+        its end rows see no neighbour) from their samples (the first five of
+        :meth:`_samples`), the cart's acceleration ``xdd`` and the unfolding drag ``kappa``."""
         from . import _residual_jit as jit
 
         p = self.params
         dt = samples[0].dtype
-        drag = np.asarray(p.drag + kappa * p.m, dtype=dt)
-        return tuple(jit.time_residual(p.l, p.m, p.g * p.S, p.joints, drag, *samples[:5],
-                                       np.asarray(xdd, dtype=dt)))  # fmt: skip
+        drag = np.asarray(p.drag[sub] + kappa * p.m[sub], dtype=dt)
+        return tuple(jit.time_residual(p.l[sub], p.m[sub], (p.g * p.S)[sub], p.joints[sub],
+                                       drag, *samples[:5], np.asarray(xdd, dtype=dt)))  # fmt: skip
 
     def residual(self, z: Any, omega: Any, amplitude: Any, kappa: Any = 0.0) -> Any:
         """The scaled residual (size :attr:`size`); complex-safe in every argument."""
@@ -166,15 +170,11 @@ class HBSystem:
         Rd, l sin phi, f^x) of links ``lo .. hi - 1`` with respect to variable ``var`` of
         link ``i + o``, by complex steps on every ``(2w + 1)``-th link at once (the rows
         next to ``lo`` and ``hi - 1`` see a cut chain: the caller drops them)."""
-        from . import _residual_jit as jit
-
         p = self.params
         w = self.width
         nc = 2 * w + 1
         M = self.basis.samples
         sub = slice(lo, hi)
-        drag = np.asarray(p.drag[sub] + kappa * p.m[sub], dtype=complex)
-        args = (p.l[sub], p.m[sub], (p.g * p.S)[sub], p.joints[sub], drag)
         links = np.arange(lo, hi)  # colours by the global index: the same in every chunk
         d = np.zeros((hi - lo, 4, nv, nc, M))
         # the rates, accelerations and velocities enter linearly (or as l phi'^2): their
@@ -185,7 +185,7 @@ class HBSystem:
         ll = p.l[sub, None]
         d[:, 0, 2, w] = -ll  # d Rn_i / d phi_i''
         if nv > 4:  # d / d V: the drag -b_j V_j / m_j on f^x_j, j = i (and i - 1 in dx_i)
-            bm = (drag.real / p.m[sub])[:, None]
+            bm = ((p.drag[sub] + kappa * p.m[sub]) / p.m[sub])[:, None]
             d[:, 3, 4, w] = -bm
             d[:, 0, 4, w] = c * bm
             d[:, 1, 4, w] = sn * bm
@@ -198,7 +198,7 @@ class HBSystem:
             for colour in range(colours):
                 pert = [np.array(s[sub]) for s in base]  # copies: base stays
                 pert[vi][links % nc == colour] += 1j * _H
-                res = jit.time_residual(*args, *pert, np.asarray(xdd, dtype=complex))
+                res = self._time_residual(tuple(pert), xdd, kappa, sub)
                 parts = np.stack(res, axis=1).imag / _H
                 for oi in range(nc):
                     rows = (links + oi - w) % nc == colour
