@@ -40,6 +40,7 @@ __all__ = ["ChainParameters"]
 
 Array = NDArray[np.float64]
 
+
 @dataclass(frozen=True)
 class ChainParameters:
     """The chain's numbers the residual needs (point masses, payload in the last)."""
