@@ -10,7 +10,9 @@ For each example (drag 0.02 m_i N s/m, -20 dB over a band inside the gap):
    above it: the payload's harmonics (Hann projection) against the balance;
 5. the amplitude continuation at the band's top: where it folds.
 
-Run: ``python benchmarks/isolation_limits.py [crane|case2]``.
+Run: ``python benchmarks/isolation_limits.py [crane|case2]``; ``--smoke`` runs only the
+crane's amplitude continuation at the band's top (step 5, seconds), so that the suite's
+smoke run keeps the script's code paths alive.
 """
 
 from __future__ import annotations
@@ -121,6 +123,24 @@ def main(name: str) -> None:
     print(f"  amplitude continuation at {hi:g} {unit}: folds at {ar.fold_amplitudes} m")
 
 
+def smoke() -> None:
+    fname, (lo, hi), unit, _, above = CASES["crane"]
+    chain = load_chain(ROOT / "examples" / fname)
+    ar = nonlinear_amplitude_response(chain, hi, [1e-3, above], harmonics=5, unit=unit,
+                                      damping=Damping(drag=0.02 * chain.point_masses),
+                                      stability=False)  # fmt: skip
+    print(f"crane, amplitude continuation at {hi:g} {unit}: folds at {ar.fold_amplitudes} m")
+
+
 if __name__ == "__main__":
-    for case in sys.argv[1:] or list(CASES):
+    args = sys.argv[1:]
+    if args == ["--smoke"]:
+        smoke()
+        sys.exit(0)
+    bad = [a for a in args if a not in CASES]
+    if bad:
+        sys.exit(
+            f"isolation_limits.py: unknown case {bad[0]!r} (one of {', '.join(CASES)}, or --smoke)"
+        )
+    for case in args or list(CASES):
         main(case)

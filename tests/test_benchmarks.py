@@ -18,8 +18,13 @@ BENCHMARKS = ROOT / "benchmarks"
 PENDING = {"bench_design.py": "bench_design.py --smoke arrives with issue 21"}
 
 
+#: Measurement scripts beside the benchmarks, with a ``--smoke`` of their own (the modules
+#: mujoco_chain.py and pinocchio_chain.py are the rigid benchmark's builders, not scripts).
+SCRIPTS = ["isolation_limits.py"]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("script", sorted(p.name for p in BENCHMARKS.glob("bench_*.py")))
+@pytest.mark.parametrize("script", sorted(p.name for p in BENCHMARKS.glob("bench_*.py")) + SCRIPTS)
 def test_benchmark_smoke(script: str) -> None:
     path = BENCHMARKS / script
     if script in PENDING and "--smoke" not in path.read_text():
