@@ -10,13 +10,14 @@ from numpy.typing import NDArray
 from ..core import validate as v
 from ..core.errors import ParameterError, TooLargeError
 from ..model.damping import Damping, as_damping
-from .continuation import trace
+from . import floquet
+from .continuation import Branch, trace
 from .newton import NoConvergence, Solved, newton_fixed
 from .system import HBSystem
 
 __all__ = ["check_chain", "check_output", "check_damping", "check_harmonics", "check_work",
-           "min_tension", "start", "payload_levels", "OUTPUTS", "MAX_HARMONICS", "MAX_SECONDS",
-           "MAX_BYTES"]  # fmt: skip
+           "min_tension", "start", "payload_levels", "point_levels", "OUTPUTS", "MAX_HARMONICS",
+           "MAX_SECONDS", "MAX_BYTES"]  # fmt: skip
 
 Array = NDArray[np.float64]
 
@@ -128,3 +129,22 @@ def min_tension(system: HBSystem, z: Array) -> float:
     _, tau, _ = system.split(z)
     gS = (system.params.g * system.params.S)[:, None]
     return float(np.min(1.0 + (tau @ system.basis.E.T) / gS))
+
+
+def point_levels(
+    system: HBSystem, br: Branch, output: str, stability: bool, top: float
+) -> tuple[NDArray[np.complex128], Array, Array, Array, Array]:
+    """For every point of a traced branch (each at its own frequency and cart amplitude):
+    the payload's harmonics, fundamental and total levels (:func:`payload_levels`), the
+    smallest rod tension (:func:`min_tension`) and, with ``stability``, the largest Floquet
+    multiplier's modulus (NaN without; ``top`` the chain's highest natural frequency)."""
+    k = len(br.z)
+    harm = np.empty((k, system.basis.harmonics + 1), dtype=complex)
+    fund, tot, taut = np.empty(k), np.empty(k), np.empty(k)
+    mult = np.full(k, np.nan)
+    for i, (z, w, a) in enumerate(zip(br.z, br.omega, br.amplitude, strict=True)):
+        harm[i], fund[i], tot[i] = payload_levels(system, z, a, output)
+        taut[i] = min_tension(system, z)
+        if stability:
+            mult[i] = float(np.max(np.abs(floquet.multipliers(system, z, w, a, top))))
+    return harm, fund, tot, mult, taut

@@ -30,8 +30,7 @@ from ._setup import (
     check_harmonics,
     check_output,
     check_work,
-    min_tension,
-    payload_levels,
+    point_levels,
     start,
 )  # fmt: skip
 from .continuation import trace
@@ -242,14 +241,7 @@ def nonlinear_amplitude_response(
         ) from None
     top = float(chain.modes().omega[-1]) if stab else 0.0
     k = len(br.z)
-    harm = np.empty((k, H + 1), dtype=complex)
-    fund, tot, taut = np.empty(k), np.empty(k), np.empty(k)
-    mult = np.full(k, np.nan)
-    for i, (z, a) in enumerate(zip(br.z, br.amplitude, strict=True)):
-        harm[i], fund[i], tot[i] = payload_levels(system, z, a, output)
-        taut[i] = min_tension(system, z)
-        if stab:
-            mult[i] = float(np.max(np.abs(floquet.multipliers(system, z, w, a, top))))
+    harm, fund, tot, mult, taut = point_levels(system, br, output, stab, top)
     return AmplitudeResponse(
         frequency=f, omega=w,
         amplitudes=np.asarray(br.amplitude), fundamental=fund, total=tot,

@@ -30,8 +30,7 @@ from ._setup import (
     check_harmonics,
     check_output,
     check_work,
-    min_tension,
-    payload_levels,
+    point_levels,
     start,
 )  # fmt: skip
 from .continuation import Branch, trace
@@ -220,17 +219,7 @@ def branch_levels(
     """The payload's levels, the tensions and (``stability``) the multipliers of the points
     of a traced branch at a fixed amplitude."""
     k = len(br.z)
-    harm = np.empty((k, system.basis.harmonics + 1), dtype=complex)
-    fund = np.empty(k)
-    tot = np.empty(k)
-    mult = np.full(k, np.nan)
-    taut = np.empty(k)
-    for i, z in enumerate(br.z):
-        harm[i], fund[i], tot[i] = payload_levels(system, z, amplitude, output)
-        taut[i] = min_tension(system, z)
-        if stability:
-            mu = floquet.multipliers(system, z, br.omega[i], amplitude, top)
-            mult[i] = float(np.max(np.abs(mu)))
+    harm, fund, tot, mult, taut = point_levels(system, br, output, stability, top)
     w = np.asarray(br.omega)
     return NonlinearBranch(
         amplitude=float(amplitude), frequencies=from_rad_s(w, unit, omega0), omega=w,
