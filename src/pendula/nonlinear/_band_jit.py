@@ -324,17 +324,17 @@ def small_solve(LU, piv, x):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def reduce_rhs(Bx, g, rq, width):
-    # rq[i] -= sum_o Bx[o, i] @ g[i + o - width] (in place)
-    nc, n, p, q = Bx.shape
+def reduce_rhs(A, x, out, width):
+    # out[i] -= sum_o A[o, i] @ x[i + o - width] (in place): a block-banded product
+    nc, n, p, q = A.shape
     for oi in range(nc):
         o = oi - width
         for i in range(max(0, -o), min(n, n - o)):
             for a in range(p):
                 acc = 0.0
                 for b in range(q):
-                    acc += Bx[oi, i, a, b] * g[i + o, b]
-                rq[i, a] -= acc
+                    acc += A[oi, i, a, b] * x[i + o, b]
+                out[i, a] -= acc
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -342,14 +342,7 @@ def back_substitute(G, E0q, E0x, q, g, r0, width):
     # the horizontal harmonics xh = g - sum_o G[o] q[i + o] and the means by a running sum
     nc, n, p, m = G.shape
     xh = g.copy()
-    for oi in range(nc):
-        o = oi - width
-        for i in range(max(0, -o), min(n, n - o)):
-            for a in range(p):
-                acc = 0.0
-                for b in range(m):
-                    acc += G[oi, i, a, b] * q[i + o, b]
-                xh[i, a] -= acc
+    reduce_rhs(G, q, xh, width)
     x0 = np.empty(n)
     run = 0.0
     for i in range(n):
