@@ -122,3 +122,36 @@ def test_chord_does_not_stop_on_an_accidentally_small_rate():  # type: ignore[no
     sol, _ = newton_bordered(System(), z0, 1.0, "omega", 0.0, np.zeros(2), 1.0, 1.0,  # type: ignore[arg-type]
                              lin)  # fmt: skip
     assert np.abs(sol.z - zstar).max() <= TOL
+
+
+@pytest.mark.parametrize("kl", [1, 4, 9])
+def test_banded_lu_solves_as_a_dense_lu(kl):  # type: ignore[no-untyped-def]
+    """The banded LU (pivot search over each column's nonzero extent, the factors packed by
+    their columns' nonzero runs) against numpy's dense LU on random banded matrices whose
+    small diagonal forces row interchanges, with structural zeros inside the band (the
+    runs then stop short of the band's edge), several right-hand sides at once. Both are
+    backward stable: they agree to the condition number times rounding; the bound uses the
+    computed condition number with a hundredfold margin on eps."""
+    from pendula.nonlinear._banded import BandedLU
+
+    rng = np.random.default_rng(kl)
+    P = 60
+    A = np.zeros((P, P))
+    for d in range(-kl, kl + 1):
+        i = np.arange(max(0, -d), min(P, P - d))
+        A[i, i + d] = rng.normal(size=i.size) * (rng.random(i.size) < 0.7)
+    A[np.arange(P), np.arange(P)] *= 1e-3  # pivoting is needed
+    A[np.arange(P), np.arange(P)] += 1e-6
+    ab = np.zeros((3 * kl + 1, P))
+    for d in range(-kl, kl + 1):  # A[r, r + d] = ab[2 kl - d, r + d]
+        i = np.arange(max(0, -d), min(P, P - d))
+        ab[2 * kl - d, i + d] = A[i, i + d]
+    assert np.allclose(band_matvec(ab, kl, np.ones(P)), A @ np.ones(P), rtol=0, atol=1e-12)
+    lu = BandedLU.factor(ab, kl)
+    assert not lu.singular
+    assert np.any(lu.piv != np.arange(P))  # rows were interchanged
+    b = rng.normal(size=(P, 3))
+    x, ref = lu.solve(b), np.linalg.solve(A, b)
+    bound = 100 * np.finfo(float).eps * np.linalg.cond(A)
+    assert np.abs(x - ref).max() <= bound * np.abs(ref).max()
+    assert np.abs(lu.solve(b[:, 0]) - x[:, 0]).max() == 0.0  # one column as several

@@ -1,9 +1,10 @@
 """numba kernels of the banded LU with partial pivoting (internal; loaded on first use).
 
-The unblocked algorithm of LAPACK's ``dgbtf2``/``dgbtrs`` on the same band storage
+The unblocked algorithm of LAPACK's ``dgbtf2`` on the same band storage
 (``A[i, j] = ab[2 kl + i - j, j]``, Fortran order so that a column's band is contiguous),
-single-threaded: a threaded BLAS on a loaded machine spends more time waiting than
-computing on matrices this narrow. ``O(P kl^2)`` to factorise, ``O(P kl)`` per solve.
+and ``dgbtrs``'s on the factors packed column by column (:func:`pack`); single-threaded:
+a threaded BLAS on a loaded machine spends more time waiting than computing on matrices
+this narrow. ``O(P kl^2)`` to factorise, ``O(P kl)`` per solve.
 """
 
 import numpy as np
@@ -12,7 +13,7 @@ from ..core._numba import load_numba
 
 nb = load_numba()
 
-__all__ = ["band_storage", "gbtrf", "gbtrs", "extents"]
+__all__ = ["band_storage", "gbtrf", "pack", "packed_solve"]
 
 
 @nb.njit(cache=True)
@@ -85,12 +86,17 @@ def gbtrf(ab, kl):
 
 
 @nb.njit(cache=True)
-def extents(lu, kl, floor):
-    # flush the factors' entries below ``floor`` (the rounding noise of entries that are
-    # zero in exact arithmetic) and return, for each column, the first row of U's part and
-    # the last row of L's part that hold a nonzero: the solves read only those
+def pack(lu, kl, floor):
+    # the factors' nonzeros, column by column, in two flat arrays: L's below the diagonal
+    # and U's above it (each column's run from its first to its last nonzero, after the
+    # entries below ``floor`` - the rounding noise of entries that are zero in exact
+    # arithmetic - are flushed), with the offsets of each column's run, and U's diagonal.
+    # A solve then streams exactly these (two thirds of the band at n = 1000, 5 harmonics)
+    # from contiguous memory: twice as fast as reading the runs out of the band's columns
     P = lu.shape[1]
     kv = 2 * kl
+    offL = np.zeros(P + 1, dtype=np.int64)
+    offU = np.zeros(P + 1, dtype=np.int64)
     top = np.empty(P, dtype=np.int64)
     bottom = np.empty(P, dtype=np.int64)
     for j in range(P):
@@ -102,23 +108,31 @@ def extents(lu, kl, floor):
             if lu[r, j] != 0.0:
                 t = r
                 break
-        top[j] = t
         b = kv
         for r in range(kv + kl, kv, -1):
             if lu[r, j] != 0.0:
                 b = r
                 break
+        top[j] = t
         bottom[j] = b
-    return top, bottom
+        offL[j + 1] = offL[j] + b - kv
+        offU[j + 1] = offU[j] + kv - t
+    L = np.empty(offL[P])
+    U = np.empty(offU[P])
+    diag = np.empty(P)
+    for j in range(P):
+        L[offL[j] : offL[j + 1]] = lu[kv + 1 : bottom[j] + 1, j]
+        U[offU[j] : offU[j + 1]] = lu[top[j] : kv, j]
+        diag[j] = lu[kv, j]
+    return L, offL, U, offU, diag
 
 
 @nb.njit(cache=True, error_model="numpy")
-def gbtrs(lu, kl, ipiv, top, bottom, b):
-    # solves in place for every row of b (k, P): each right-hand side contiguous, both
-    # substitutions run down the factors' columns (contiguous in Fortran order) within
-    # their nonzero extents, as slices (no negative-index checks: the loops vectorise)
-    P = lu.shape[1]
-    kv = 2 * kl
+def packed_solve(L, offL, U, offU, diag, ipiv, b):
+    # solves in place for every row of b (k, P) with the factors of :func:`pack`: the
+    # forward substitution down L's columns (with the row interchanges), the backward one
+    # up U's, each column's run as a slice (no negative-index checks: the loops vectorise)
+    P = diag.shape[0]
     for col in range(b.shape[0]):
         x = b[col]
         for j in range(P - 1):
@@ -129,20 +143,22 @@ def gbtrs(lu, kl, ipiv, top, bottom, b):
                 x[j] = tmp
             xj = x[j]
             if xj != 0.0:
-                m = bottom[j] - kv
-                c = lu[kv + 1 : kv + 1 + m, j]
+                a = offL[j]
+                m = offL[j + 1] - a
+                c = L[a : a + m]
                 xs = x[j + 1 : j + 1 + m]
                 for t in range(m):
                     xs[t] -= c[t] * xj
         for j in range(P - 1, -1, -1):
-            xj = x[j] / lu[kv, j]
+            xj = x[j] / diag[j]
             x[j] = xj
             if xj != 0.0:
-                m = kv - top[j]
-                c = lu[top[j] : kv, j]
+                a = offU[j]
+                m = offU[j + 1] - a
+                c = U[a : a + m]
                 xs = x[j - m : j]
-                for r in range(m):
-                    xs[r] -= c[r] * xj
+                for t in range(m):
+                    xs[t] -= c[t] * xj
 
 
 @nb.njit(cache=True)

@@ -65,35 +65,37 @@ FLUSH = 1e-17
 
 @dataclass
 class BandedLU:
-    """An LU factorisation of a banded matrix (``dgbtrf``), reusable for many solves; each
-    column's nonzero extent is kept so that a solve reads only what is stored."""
+    """An LU factorisation of a banded matrix (``dgbtrf``), reusable for many solves; the
+    factors are kept packed, each column's nonzero run contiguous, so that a solve streams
+    only what is nonzero."""
 
-    lu: Array
+    L: Array  # L's columns below the diagonal, each from the diagonal to its last nonzero
+    offL: NDArray[np.int64]  # column j's run is L[offL[j] : offL[j + 1]]
+    U: Array  # U's columns above the diagonal, each from its first nonzero to the diagonal
+    offU: NDArray[np.int64]
+    diag: Array  # U's diagonal
     piv: NDArray[np.int64]
-    kl: int
     singular: bool
-    top: NDArray[np.int64]
-    bottom: NDArray[np.int64]
 
     @classmethod
     def factor(cls, ab: Array, kl: int, overwrite: bool = False) -> BandedLU:
         """Factorise the band storage ``ab`` (in place with ``overwrite``, if it is a
         Fortran-ordered float array; else a copy)."""
-        from ._band_jit import extents, gbtrf
+        from ._band_jit import gbtrf, pack
 
         lu = np.asfortranarray(ab, dtype=float) if overwrite else np.array(ab, order="F")
         scale = float(np.max(np.abs(lu))) if lu.size else 0.0
         piv, singular = gbtrf(lu, kl)
-        top, bottom = extents(lu, kl, FLUSH * scale)
-        return cls(lu, piv, kl, bool(singular), top, bottom)
+        L, offL, U, offU, diag = pack(lu, kl, FLUSH * scale)
+        return cls(L, offL, U, offU, diag, piv, bool(singular))
 
     def solve(self, rhs: Array) -> Array:
-        from ._band_jit import gbtrs
+        from ._band_jit import packed_solve
 
         b = np.asarray(rhs, dtype=float)
         one = b.ndim == 1
         bt = np.array(b.reshape(b.shape[0], -1).T, order="C")  # (k, P): each contiguous
-        gbtrs(self.lu, self.kl, self.piv, self.top, self.bottom, bt)
+        packed_solve(self.L, self.offL, self.U, self.offU, self.diag, self.piv, bt)
         return bt[0] if one else np.ascontiguousarray(bt.T)
 
 
