@@ -75,6 +75,26 @@ def test_jacobian_in_chunks_equals_the_whole(monkeypatch, joints):  # type: igno
     assert np.array_equal(s.jacobian_blocks(z, 3.0, 1e-3), whole)
 
 
+@pytest.mark.parametrize("kappa", [0.0, 0.3])
+@pytest.mark.parametrize("drag", [0.0, 0.05])
+def test_closed_form_derivatives_equal_the_complex_steps(monkeypatch, drag, kappa):  # type: ignore[no-untyped-def]
+    """The angles' and tensions' pointwise derivatives in closed form (no joint dampers)
+    against the complex steps of the time residual itself, at large angles (0.5 rad, where
+    every sin and cos term counts) on a chain with uneven masses and lengths, its first and
+    last links included. Complex steps are exact to rounding, so the two blocks agree to
+    rounding: each entry a sum of M = 8 (H + 1) samples' products, ~1e-15 of the largest
+    entry; 1e-12 is a thousandfold margin (a wrong term is O(1) of its entries)."""
+    import pendula.nonlinear.system as system
+
+    chain = Chain([1.0, 0.25, 2.0, 0.5, 3.0], [0.1, 0.3, 0.2, 0.25, 0.15])
+    s = HBSystem.from_chain(chain, Damping(drag=drag), 3)
+    z = np.random.default_rng(1).normal(size=s.size) * 0.5
+    closed = s.jacobian_blocks(z, 3.0, 1e-2, kappa)
+    monkeypatch.setattr(system, "CLOSED_FORM", False)
+    steps = s.jacobian_blocks(z, 3.0, 1e-2, kappa)
+    assert np.abs(closed - steps).max() < 1e-12 * np.abs(steps).max()
+
+
 @pytest.mark.parametrize(
     "damping", [Damping(), Damping(drag=0.05), Damping(drag=0.05, joints=0.01)]
 )

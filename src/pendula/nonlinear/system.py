@@ -39,6 +39,9 @@ _H = 1e-30  # complex step: exact first derivatives (no subtraction), any size a
 CHUNK = 1024
 #: Factorise the Jacobian with the horizontal harmonics eliminated (False: the full band).
 REDUCE = True
+#: The angles' and tensions' pointwise derivatives in closed form where the chain has no
+#: joint dampers (False: by complex steps, as with them; the closed form's test reference).
+CLOSED_FORM = True
 
 
 @dataclass
@@ -109,24 +112,27 @@ class HBSystem:
 
     # ------------------------------------------------------------------ residual
     def _samples(self, z: Any, omega: Any) -> tuple[Any, ...]:
-        """Samples (n, M) of ``phi, phi', phi'', tau, X'`` and the coefficients of ``X``
-        and ``X''``, in ``z``'s and ``omega``'s common type (real or complex)."""
+        """Samples (M, n), time-major, of ``phi, phi', phi'', tau, X'`` and the coefficients
+        (n, N) of ``X`` and ``X''``, in ``z``'s and ``omega``'s common type (real or
+        complex)."""
         from . import _residual_jit as jit
 
         dt = np.result_type(z, omega, float)
         om = dt.type(omega)
         E = self.basis.E
         phi, tau, X = self.split(z)
-        S = jit.samples(np.ascontiguousarray(np.stack((phi, tau, X), axis=1), dtype=dt), om, E)
+        ZT = np.ascontiguousarray(np.stack((phi.T, tau.T, X.T)), dtype=dt)  # (3, N, n)
+        S = jit.samples(ZT, om, E)
         X = np.ascontiguousarray(X, dtype=dt)
         Xdd = jit.derivative_coefficients(jit.derivative_coefficients(X, om), om)
         return (S[0], S[1], S[2], S[3], S[4], X, Xdd)
 
     def _time_residual(self, samples: tuple[Any, ...], xdd: Any, kappa: Any,
                        sub: slice = slice(None)) -> tuple[Any, ...]:  # fmt: skip
-        """The time residuals ``(Rn, Rd, l sin phi, f^x)`` of links ``sub`` (a cut chain:
-        its end rows see no neighbour) from their samples (the first five of
-        :meth:`_samples`), the cart's acceleration ``xdd`` and the unfolding drag ``kappa``."""
+        """The time residuals ``(Rn, Rd, l sin phi, f^x)``, each (M, links), of links ``sub``
+        (a cut chain: its end rows see no neighbour) from their samples (the first five of
+        :meth:`_samples`, restricted to ``sub``), the cart's acceleration ``xdd`` and the
+        unfolding drag ``kappa``."""
         from . import _residual_jit as jit
 
         p = self.params
@@ -165,11 +171,12 @@ class HBSystem:
 
     # ------------------------------------------------------------------ Jacobian
     def _pointwise(self, base: list[Any], lo: int, hi: int, xdd: Any, kappa: float, nv: int,
-                   colours: int) -> Array:  # fmt: skip
+                   colours: int, closed: bool) -> Array:  # fmt: skip
         """Pointwise derivatives ``d[i, part, var, o + w, t]`` of the time residuals (Rn,
         Rd, l sin phi, f^x) of links ``lo .. hi - 1`` with respect to variable ``var`` of
-        link ``i + o``, by complex steps on every ``(2w + 1)``-th link at once (the rows
-        next to ``lo`` and ``hi - 1`` see a cut chain: the caller drops them)."""
+        link ``i + o``: with ``closed`` (no joint dampers) in closed form, else the angles',
+        rates' and tensions' by complex steps on every ``(2w + 1)``-th link at once (the
+        rows next to ``lo`` and ``hi - 1`` then see a cut chain: the caller drops them)."""
         p = self.params
         w = self.width
         nc = 2 * w + 1
@@ -178,9 +185,9 @@ class HBSystem:
         links = np.arange(lo, hi)  # colours by the global index: the same in every chunk
         d = np.zeros((hi - lo, 4, nv, nc, M))
         # the rates, accelerations and velocities enter linearly (or as l phi'^2): their
-        # derivatives in closed form, the angles' and tensions' (and with joint dampers the
-        # rates') by complex steps
-        phi = base[0][sub].real
+        # derivatives in closed form; the angles' and tensions' too without joint dampers
+        # (``_residual_jit.angle_tension_derivatives``), else by complex steps
+        phi = base[0][:, sub].real.T
         c, sn = np.cos(phi), np.sin(phi)
         ll = p.l[sub, None]
         d[:, 0, 2, w] = -ll  # d Rn_i / d phi_i''
@@ -191,15 +198,20 @@ class HBSystem:
             d[:, 1, 4, w] = sn * bm
             d[1:, 0, 4, w - 1] = -c[1:] * bm[:-1]
             d[1:, 1, 4, w - 1] = -sn[1:] * bm[:-1]
-        stepped = [0, 3] if not p.has_joints else [0, 1, 3]
-        if not p.has_joints:
-            d[:, 1, 1, w] = 2.0 * ll * base[1][sub].real  # d Rd_i / d phi_i' = 2 l phi'
-        for vi in stepped:
+        if closed:
+            from ._residual_jit import angle_tension_derivatives
+
+            d[:, 1, 1, w] = 2.0 * ll * base[1][:, sub].T  # d Rd_i / d phi_i' = 2 l phi'
+            drag = np.asarray(p.drag + kappa * p.m, dtype=float)
+            angle_tension_derivatives(p.l, p.m, p.g * p.S, drag, base[0], base[3], base[4],
+                                      np.asarray(xdd, dtype=float), lo, d)  # fmt: skip
+            return d
+        for vi in [0, 1, 3]:
             for colour in range(colours):
-                pert = [np.array(s[sub]) for s in base]  # copies: base stays
-                pert[vi][links % nc == colour] += 1j * _H
+                pert = [np.array(s[:, sub]) for s in base]  # copies: base stays
+                pert[vi][:, links % nc == colour] += 1j * _H
                 res = self._time_residual(tuple(pert), xdd, kappa, sub)
-                parts = np.stack(res, axis=1).imag / _H
+                parts = np.stack(res).imag.transpose(2, 0, 1) / _H  # (links, part, M)
                 for oi in range(nc):
                     rows = (links + oi - w) % nc == colour
                     d[rows, :, vi, oi] = parts[rows]
@@ -215,7 +227,10 @@ class HBSystem:
         nc = 2 * w + 1
         colours = min(nc, n)  # fewer links than colours: each link its own
         p = self.params
-        base = list(self._samples(np.asarray(z, dtype=complex), omega)[:5])
+        closed = CLOSED_FORM and not p.has_joints
+        # the samples, complex where the derivatives are complex steps (joint dampers)
+        base = list(self._samples(np.asarray(z, dtype=float if closed else complex),
+                                  omega)[:5])  # fmt: skip
         xdd = -(omega**2) * amplitude * b.E[:, 1]
         names = ["phi", "dphi", "ddphi", "tau"]
         if np.any(p.drag) or kappa:
@@ -226,7 +241,8 @@ class HBSystem:
         for a in range(0, n, CHUNK):
             e = min(a + CHUNK, n)
             lo, hi = max(a - halo, 0), min(e + halo, n)
-            d = self._pointwise(base, lo, hi, xdd, kappa, len(names), colours)[a - lo : e - lo]
+            d = self._pointwise(base, lo, hi, xdd, kappa, len(names), colours, closed)
+            d = d[a - lo : e - lo]
             # E_plus diag(d) E G for every (part, variable, offset) that is not zero, added
             # into its block (in numba: the DFT of each derivative's samples, O(N^2) a block)
             live = np.any(d != 0, axis=(0, 4))
