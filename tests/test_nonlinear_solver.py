@@ -175,3 +175,29 @@ def test_banded_lu_solves_as_a_dense_lu(kl):  # type: ignore[no-untyped-def]
     bound = 100 * np.finfo(float).eps * np.linalg.cond(A)
     assert np.abs(x - ref).max() <= bound * np.abs(ref).max()
     assert np.abs(lu.solve(b[:, 0]) - x[:, 0]).max() == 0.0  # one column as several
+
+
+@pytest.mark.parametrize(
+    "where", ["X_h coupled to a neighbour", "a mean in a dynamic row", "B G beyond the band"]
+)
+def test_reduction_refuses_blocks_without_its_structure(where):  # type: ignore[no-untyped-def]
+    """The reduction relies on the horizontal harmonics entering only their own link's
+    diagonal block and the means only the kinematic rows; blocks without that structure
+    are refused (None: the caller factorises the full band), never reduced wrongly."""
+    from pendula.nonlinear._reduced import reduce_blocks
+
+    chain = Chain.periodic(6, masses=[1.0, 0.25], lengths=0.1, payload=10.0)
+    s = HBSystem.from_chain(chain, Damping(drag=0.05), 2)
+    z = np.random.default_rng(0).normal(size=s.size) * 1e-2
+    blocks = s.jacobian_blocks(z, 3.0, 1e-3)
+    N, w = s.N, s.width
+    assert reduce_blocks(blocks, w, N) is not None
+    bad = blocks.copy()
+    if where == "X_h coupled to a neighbour":
+        bad[2, w + 1, 2 * N + 1, 2 * N + 2] = 0.1
+    elif where == "a mean in a dynamic row":
+        bad[2, w, 0, 2 * N] = 0.1
+    else:  # row 2's q coupled to the X_h of link 3, whose G reaches link 4: offset 2 > w
+        bad[2, w + 1, 0, 2 * N + 1] = 0.1
+        bad[3, w + 1, 2 * N + 1, 0] = 0.1
+    assert reduce_blocks(bad, w, N) is None

@@ -13,7 +13,10 @@ from ..core._numba import load_numba
 
 nb = load_numba()
 
-__all__ = ["band_storage", "gbtrf", "pack", "packed_solve"]
+__all__ = [
+    "band_storage", "gbtrf", "pack", "packed_solve", "fill_blocks", "small_lu", "small_solve",
+    "reduce_rhs", "back_substitute", "reducible", "reduce_to_band",
+]  # fmt: skip
 
 
 @nb.njit(cache=True)
@@ -264,20 +267,6 @@ def fill_blocks(d, live, kinds, H, omega, gS, row_scale, l_ref, width, first, bl
                                 blocks[i, oi, 2, r, u, c] -= Q[r, c] * scale * rs
 
 
-@nb.njit(cache=True)
-def batched_matmul(A, B, out, sign):
-    # out[i] += sign * A[i] @ B[i] for stacks of small matrices (i over links)
-    n, p, q = A.shape
-    r = B.shape[2]
-    for i in range(n):
-        for a in range(p):
-            for c in range(r):
-                acc = 0.0
-                for b in range(q):
-                    acc += A[i, a, b] * B[i, b, c]
-                out[i, a, c] += sign * acc
-
-
 @nb.njit(cache=True, error_model="numpy")
 def small_lu(D):
     # LU with partial pivoting of each of the small matrices D (n, m, m), in place; returns
@@ -373,3 +362,112 @@ def back_substitute(G, E0q, E0x, q, g, r0, width):
         run += s
         x0[i] = run
     return xh, x0
+
+
+@nb.njit(cache=True)
+def reducible(blocks, width, N):
+    # whether the blocks (n, nc, 3N, 3N) have the structure the reduction relies on: the
+    # means X_0 only in the kinematic rows, with coefficients +1 (own) and -1 (the link
+    # above), and the horizontal harmonics X_h only in their own link's diagonal block
+    n, nc, B, _ = blocks.shape
+    X0 = 2 * N
+    for i in range(n):
+        for oi in range(nc):
+            blk = blocks[i, oi]
+            for r in range(B):
+                if r != X0 and blk[r, X0] != 0.0:
+                    return False
+            want = 1.0 if oi == width else (-1.0 if (oi == width - 1 and i > 0) else 0.0)
+            if blk[X0, X0] != want:
+                return False
+            if oi != width:
+                for r in range(X0 + 1, B):
+                    for c in range(X0 + 1, B):
+                        if blk[r, c] != 0.0:
+                            return False
+    return True
+
+
+@nb.njit(cache=True, error_model="numpy")
+def reduce_to_band(blocks, width, N):
+    # the Jacobian's blocks (n, nc, 3N, 3N), :func:`reducible`, with each link's horizontal
+    # harmonics X_h eliminated (:mod:`pendula.nonlinear._reduced`) in one pass: each
+    # link's X_h block D factorised, G = D^-1 C for every offset, and the Schur complement
+    # A - B G written straight into the reduced matrix's band storage (what ``assemble``
+    # makes of a block-banded matrix; the same sums in the same order as a product per
+    # offset pair). Returns (ok, band, kl, D's LU, its pivots, singular, G, B); ok False
+    # where a product B G falls outside the band (then the band is not made)
+    n, nc, _, _ = blocks.shape
+    w = width
+    q = 2 * N
+    m = N - 1
+    X0 = 2 * N
+    kl = (w + 1) * q - 1
+    P = n * q
+    D = np.empty((n, m, m))
+    Bx = np.empty((nc, n, q, m))
+    G = np.empty((nc, n, m, q))
+    for i in range(n):
+        for r in range(m):
+            for c in range(m):
+                D[i, r, c] = blocks[i, w, X0 + 1 + r, X0 + 1 + c]
+        for oi in range(nc):
+            for r in range(q):
+                for c in range(m):
+                    Bx[oi, i, r, c] = blocks[i, oi, r, X0 + 1 + c]
+            for r in range(m):
+                for c in range(q):
+                    G[oi, i, r, c] = blocks[i, oi, X0 + 1 + r, c]
+    abT = np.zeros((P, 3 * kl + 1))  # row c of abT is column c of the band storage
+    Dpiv, singular = small_lu(D)
+    if singular:
+        return True, abT.T, kl, D, Dpiv, True, G, Bx
+    for oi in range(nc):
+        small_solve(D, Dpiv, G[oi])
+    for i in range(n):
+        for oi in range(nc):
+            j = i + oi - w
+            if j < 0 or j >= n:
+                continue
+            for b in range(q):
+                col = j * q + b
+                row = abT[col]
+                for a in range(q):
+                    row[2 * kl + i * q + a - col] = blocks[i, oi, a, b]
+    prod = np.empty((q, q))
+    for o1 in range(nc):  # row i, X of link k = i + o1 - w, q of link j = k + o2 - w
+        d1 = o1 - w
+        for i in range(max(0, -d1), min(n, n - d1)):
+            k = i + d1
+            Bik = Bx[o1, i]
+            nonzero = False
+            for r in range(q):
+                for c in range(m):
+                    if Bik[r, c] != 0.0:
+                        nonzero = True
+            if not nonzero:
+                continue
+            for o2 in range(nc):
+                j = k + o2 - w
+                if j < 0 or j >= n:
+                    continue
+                Gk = G[o2, k]
+                for a in range(q):
+                    for c in range(q):
+                        acc = 0.0
+                        for b in range(m):
+                            acc += Bik[a, b] * Gk[b, c]
+                        prod[a, c] = acc
+                if abs(j - i) > w:  # outside the band: must vanish
+                    for a in range(q):
+                        for c in range(q):
+                            if prod[a, c] != 0.0:
+                                return False, abT.T, kl, D, Dpiv, False, G, Bx
+                    continue
+                for c in range(q):
+                    col = j * q + c
+                    row = abT[col]
+                    base = 2 * kl + i * q - col
+                    for a in range(q):
+                        row[base + a] -= prod[a, c]
+    return True, abT.T, kl, D, Dpiv, False, G, Bx

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ._banded import BandedLU, assemble
+from ._banded import BandedLU
 
 __all__ = ["ReducedLU", "reduce_blocks"]
 
@@ -70,60 +70,16 @@ class ReducedLU:
 def reduce_blocks(blocks: Array, width: int, N: int) -> ReducedLU | None:
     """The reduction of the Jacobian's blocks (n, 2w + 1, 3N, 3N), factorised; None where
     the blocks lack the structure it relies on (then factorise the full band)."""
-    n, nc = blocks.shape[:2]
-    w = width
-    Q = slice(0, 2 * N)
-    XH = slice(2 * N + 1, 3 * N)
+    from ._band_jit import reduce_to_band, reducible
+
+    blocks = np.ascontiguousarray(blocks, dtype=float)
+    if not reducible(blocks, width, N):
+        return None
+    ok, ab, kl, D, Dpiv, singular, G, Bx = reduce_to_band(blocks, width, N)
+    if not ok or singular:
+        return None
     X0 = 2 * N
-    from ._band_jit import batched_matmul as mm
-
-    others = [oi for oi in range(nc) if oi != w]
-    # the structure: X_h only in its own rows' diagonal block, the means only in the
-    # kinematic rows with coefficients +1 (own) and -1 (the link above)
-    if others and np.any(blocks[:, others][:, :, XH, XH]):
-        return None
-    if np.any(blocks[:, :, :, X0][:, :, np.r_[0 : 2 * N, 2 * N + 1 : 3 * N]]):
-        return None
-    c0 = blocks[:, :, X0, X0]
-    expect = np.zeros_like(c0)
-    expect[:, w] = 1.0
-    expect[1:, w - 1] = -1.0
-    if not np.array_equal(c0, expect):
-        return None
-    Dx = np.ascontiguousarray(blocks[:, w, XH, XH])
-    Bx = np.ascontiguousarray(blocks[:, :, Q, XH].transpose(1, 0, 2, 3))  # (nc, n, 2N, N-1)
-    Cx = np.ascontiguousarray(blocks[:, :, XH, Q].transpose(1, 0, 2, 3))
-    from ._band_jit import small_lu, small_solve
-
-    Dlu = Dx.copy()
-    Dpiv, singular = small_lu(Dlu)  # each link's (N - 1) x (N - 1) block
-    if singular:
-        return None
-    G = Cx.copy()  # D^-1 C
-    for oi in range(nc):
-        small_solve(Dlu, Dpiv, G[oi])
-    red = np.ascontiguousarray(blocks[:, :, Q, Q].transpose(1, 0, 2, 3))  # (nc, n, 2N, 2N)
-    for o1 in range(nc):  # row i, X of link i + o1 - w, q of link i + o1 + o2 - 2w
-        d1 = o1 - w
-        if not np.any(Bx[o1]):
-            continue
-        for o2 in range(nc):
-            d2 = o2 - w
-            d = d1 + d2
-            lo, hi = max(0, -d1), min(n, n - d1)
-            if lo >= hi:
-                continue
-            if abs(d) > w:
-                prod = np.zeros((hi - lo, 2 * N, 2 * N))
-                mm(Bx[o1, lo:hi], G[o2, lo + d1 : hi + d1], prod, 1.0)
-                if np.any(prod):
-                    return None
-                continue
-            mm(Bx[o1, lo:hi], G[o2, lo + d1 : hi + d1], red[d + w, lo:hi], -1.0)
-    red = red.transpose(1, 0, 2, 3)
-    ab, kl = assemble(red, w)
-    del red
     return ReducedLU(
-        BandedLU.factor(ab, kl, overwrite=True), N, w, G, Dlu, Dpiv, Bx,
-        blocks[:, :, X0, Q].copy(), blocks[:, :, X0, XH].copy(),
+        BandedLU.factor(ab, kl, overwrite=True), N, width, G, D, Dpiv, Bx,
+        blocks[:, :, X0, :X0].copy(), blocks[:, :, X0, X0 + 1 :].copy(),
     )  # fmt: skip
