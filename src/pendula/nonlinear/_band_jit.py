@@ -15,7 +15,7 @@ nb = load_numba()
 
 __all__ = [
     "band_storage", "gbtrf", "pack", "packed_solve", "fill_blocks", "small_lu", "small_solve",
-    "reduce_rhs", "back_substitute", "reducible", "reduce_to_band",
+    "reduce_rhs", "reduce_rhs_t", "back_substitute", "reducible", "reduce_to_band",
 ]  # fmt: skip
 
 
@@ -320,12 +320,16 @@ def small_solve(LU, piv, x):
                 f = A[r, j]
                 for c in range(k):
                     y[r, c] -= f * y[j, c]
-        for j in range(m - 1, -1, -1):
+        for j in range(m - 1, -1, -1):  # row j less its later terms, along the rows
+            yj = y[j]
+            for b in range(j + 1, m):
+                f = A[j, b]
+                yb = y[b]
+                for c in range(k):
+                    yj[c] -= f * yb[c]
+            d = A[j, j]
             for c in range(k):
-                acc = y[j, c]
-                for b in range(j + 1, m):
-                    acc -= A[j, b] * y[b, c]
-                y[j, c] = acc / A[j, j]
+                yj[c] /= d
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -340,6 +344,29 @@ def reduce_rhs(A, x, out, width):
                 for b in range(q):
                     acc += A[oi, i, a, b] * x[i + o, b]
                 out[i, a] -= acc
+
+
+@nb.njit(cache=True, error_model="numpy")
+def reduce_rhs_t(AT, x, out, width):
+    # out[i] -= sum_o AT[o, i].T @ x[i + o - width] (in place), AT (nc, n, q, p): each
+    # product summed over q in order, along AT's rows, then subtracted
+    nc, n, q, p = AT.shape
+    acc = np.empty(p)
+    for oi in range(nc):
+        o = oi - width
+        for i in range(max(0, -o), min(n, n - o)):
+            for a in range(p):
+                acc[a] = 0.0
+            xs = x[i + o]
+            A = AT[oi, i]
+            for b in range(q):
+                f = xs[b]
+                row = A[b]
+                for a in range(p):
+                    acc[a] += row[a] * f
+            dst = out[i]
+            for a in range(p):
+                dst[a] -= acc[a]
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -395,8 +422,8 @@ def reduce_to_band(blocks, width, N):
     # link's X_h block D factorised, G = D^-1 C for every offset, and the Schur complement
     # A - B G written straight into the reduced matrix's band storage (what ``assemble``
     # makes of a block-banded matrix; the same sums in the same order as a product per
-    # offset pair). Returns (ok, band, kl, D's LU, its pivots, singular, G, B); ok False
-    # where a product B G falls outside the band (then the band is not made)
+    # offset pair). Returns (ok, band, kl, D's LU, its pivots, singular, G, B transposed);
+    # ok False where a product B G falls outside the band (then the band is not made)
     n, nc, _, _ = blocks.shape
     w = width
     q = 2 * N
@@ -405,7 +432,7 @@ def reduce_to_band(blocks, width, N):
     kl = (w + 1) * q - 1
     P = n * q
     D = np.empty((n, m, m))
-    Bx = np.empty((nc, n, q, m))
+    BxT = np.empty((nc, n, m, q))  # B transposed: rows along the q unknowns
     G = np.empty((nc, n, m, q))
     for i in range(n):
         for r in range(m):
@@ -414,14 +441,14 @@ def reduce_to_band(blocks, width, N):
         for oi in range(nc):
             for r in range(q):
                 for c in range(m):
-                    Bx[oi, i, r, c] = blocks[i, oi, r, X0 + 1 + c]
+                    BxT[oi, i, c, r] = blocks[i, oi, r, X0 + 1 + c]
             for r in range(m):
                 for c in range(q):
                     G[oi, i, r, c] = blocks[i, oi, X0 + 1 + r, c]
     abT = np.zeros((P, 3 * kl + 1))  # row c of abT is column c of the band storage
     Dpiv, singular = small_lu(D)
     if singular:
-        return True, abT.T, kl, D, Dpiv, True, G, Bx
+        return True, abT.T, kl, D, Dpiv, True, G, BxT
     for oi in range(nc):
         small_solve(D, Dpiv, G[oi])
     for i in range(n):
@@ -434,40 +461,53 @@ def reduce_to_band(blocks, width, N):
                 row = abT[col]
                 for a in range(q):
                     row[2 * kl + i * q + a - col] = blocks[i, oi, a, b]
+    # the products with a zero G (the X_h rows reach only some offsets) are zero: skipped
+    live = np.zeros((nc, n), dtype=np.bool_)
+    for oi in range(nc):
+        for i in range(n):
+            Gi = G[oi, i]
+            for r in range(m):
+                for c in range(q):
+                    if Gi[r, c] != 0.0:
+                        live[oi, i] = True
     prod = np.empty((q, q))
     for o1 in range(nc):  # row i, X of link k = i + o1 - w, q of link j = k + o2 - w
         d1 = o1 - w
         for i in range(max(0, -d1), min(n, n - d1)):
             k = i + d1
-            Bik = Bx[o1, i]
+            Bik = BxT[o1, i]
             nonzero = False
-            for r in range(q):
-                for c in range(m):
+            for r in range(m):
+                for c in range(q):
                     if Bik[r, c] != 0.0:
                         nonzero = True
             if not nonzero:
                 continue
             for o2 in range(nc):
                 j = k + o2 - w
-                if j < 0 or j >= n:
+                if j < 0 or j >= n or not live[o2, k]:
                     continue
                 Gk = G[o2, k]
-                for a in range(q):
-                    for c in range(q):
-                        acc = 0.0
-                        for b in range(m):
-                            acc += Bik[a, b] * Gk[b, c]
-                        prod[a, c] = acc
+                for c in range(q):  # prod[c] = column c of B G: sums over b in order
+                    pc = prod[c]
+                    for a in range(q):
+                        pc[a] = 0.0
+                    for b in range(m):
+                        f = Gk[b, c]
+                        bb = Bik[b]
+                        for a in range(q):
+                            pc[a] += bb[a] * f
                 if abs(j - i) > w:  # outside the band: must vanish
                     for a in range(q):
                         for c in range(q):
                             if prod[a, c] != 0.0:
-                                return False, abT.T, kl, D, Dpiv, False, G, Bx
+                                return False, abT.T, kl, D, Dpiv, False, G, BxT
                     continue
                 for c in range(q):
                     col = j * q + c
                     row = abT[col]
                     base = 2 * kl + i * q - col
+                    pc = prod[c]
                     for a in range(q):
-                        row[base + a] -= prod[a, c]
-    return True, abT.T, kl, D, Dpiv, False, G, Bx
+                        row[base + a] -= pc[a]
+    return True, abT.T, kl, D, Dpiv, False, G, BxT

@@ -35,7 +35,7 @@ class ReducedLU:
     G: Array  # (nc, n, N - 1, 2N): D_i^-1 C[i, o]
     D: Array  # (n, N - 1, N - 1): each link's block of its horizontal harmonics, LU
     Dpiv: NDArray[np.int64]
-    Bx: Array  # (nc, n, 2N, N - 1)
+    BxT: Array  # (nc, n, N - 1, 2N): B[i, o] transposed
     E0q: Array  # (n, nc, 2N): the mean rows' angle and tension coefficients
     E0x: Array  # (n, nc, N - 1): and their horizontal harmonics'
 
@@ -51,7 +51,7 @@ class ReducedLU:
         return out[:, 0] if one else out
 
     def _solve1(self, r: Array) -> Array:
-        from ._band_jit import back_substitute, reduce_rhs, small_solve
+        from ._band_jit import back_substitute, reduce_rhs_t, small_solve
 
         N, w = self.N, self.width
         n = self.G.shape[1]
@@ -60,7 +60,7 @@ class ReducedLU:
         small_solve(self.D, self.Dpiv, g)  # D_j^-1 r_X(j)
         g = g[:, :, 0]
         rq = np.array(R[:, : 2 * N])
-        reduce_rhs(self.Bx, g, rq, w)
+        reduce_rhs_t(self.BxT, g, rq, w)
         q = self.lu.solve(rq.reshape(-1)).reshape(n, 2 * N)
         xh, x0 = back_substitute(self.G, self.E0q, self.E0x, q, g, np.array(R[:, 2 * N]), w)
         out = np.concatenate((q, x0[:, None], xh), axis=1).reshape(-1)
@@ -75,11 +75,11 @@ def reduce_blocks(blocks: Array, width: int, N: int) -> ReducedLU | None:
     blocks = np.ascontiguousarray(blocks, dtype=float)
     if not reducible(blocks, width, N):
         return None
-    ok, ab, kl, D, Dpiv, singular, G, Bx = reduce_to_band(blocks, width, N)
+    ok, ab, kl, D, Dpiv, singular, G, BxT = reduce_to_band(blocks, width, N)
     if not ok or singular:
         return None
     X0 = 2 * N
     return ReducedLU(
-        BandedLU.factor(ab, kl, overwrite=True), N, width, G, D, Dpiv, Bx,
+        BandedLU.factor(ab, kl, overwrite=True), N, width, G, D, Dpiv, BxT,
         blocks[:, :, X0, :X0].copy(), blocks[:, :, X0, X0 + 1 :].copy(),
     )  # fmt: skip
