@@ -14,8 +14,9 @@ from ..core._numba import load_numba
 nb = load_numba()
 
 __all__ = [
-    "band_storage", "gbtrf", "pack", "packed_solve", "fill_blocks", "small_lu", "small_solve",
-    "reduce_rhs", "reduce_rhs_t", "back_substitute", "reducible", "reduce_to_band",
+    "band_storage", "gbtrf", "max_abs", "pack", "packed_solve", "fill_blocks", "small_lu",
+    "small_solve", "reduce_rhs", "reduce_rhs_t", "back_substitute", "reducible",
+    "reduce_to_band",
 ]  # fmt: skip
 
 
@@ -89,31 +90,48 @@ def gbtrf(ab, kl):
 
 
 @nb.njit(cache=True)
-def pack(lu, kl, floor):
-    # the factors' nonzeros, column by column, in two flat arrays: L's below the diagonal
-    # and U's above it (each column's run from its first to its last nonzero, after the
-    # entries below ``floor`` - the rounding noise of entries that are zero in exact
-    # arithmetic - are flushed), with the offsets of each column's run, and U's diagonal.
-    # A solve then streams exactly these (two thirds of the band at n = 1000, 5 harmonics)
-    # from contiguous memory: twice as fast as reading the runs out of the band's columns
-    P = lu.shape[1]
+def max_abs(a):
+    # the largest |a_k| of a flat array, without numpy's temporary of |a| (a fresh array
+    # the band's size: at n = 1e5 links its first touch alone took seconds here)
+    best = 0.0
+    for k in range(a.shape[0]):
+        v = abs(a[k])
+        if v > best:
+            best = v
+    return best
+
+
+@nb.njit(cache=True)
+def pack(flat, R, kl, floor):
+    # the factors' nonzeros column by column (after the entries below ``floor`` - the
+    # rounding noise of entries that are zero in exact arithmetic - are flushed): L's run
+    # below each diagonal, to its last nonzero, into a new array; U's run above it, from
+    # its first nonzero, in place at the front of the band storage ``flat`` (its
+    # Fortran-order memory: entry (r, j) at j R + r, R = 3 kl + 1), moved forward (never
+    # past its own start, and over columns already packed: a forward copy is safe);
+    # returns (L, offL, offU, diag): column j's L is L[offL[j] : offL[j + 1]], its U
+    # flat[offU[j] : offU[j + 1]]. A solve then streams exactly these (two thirds of the
+    # band at n = 1000, 5 harmonics) from two contiguous arrays: twice as fast as reading
+    # them out of the band's columns, or out of one array holding both runs in turn
+    P = flat.shape[0] // R
     kv = 2 * kl
     offL = np.zeros(P + 1, dtype=np.int64)
     offU = np.zeros(P + 1, dtype=np.int64)
     top = np.empty(P, dtype=np.int64)
     bottom = np.empty(P, dtype=np.int64)
     for j in range(P):
+        base = j * R
         for r in range(kv + kl + 1):
-            if r != kv and abs(lu[r, j]) < floor:  # never a pivot: a tiny one stays
-                lu[r, j] = 0.0
+            if r != kv and abs(flat[base + r]) < floor:  # never a pivot: a tiny one stays
+                flat[base + r] = 0.0
         t = kv
         for r in range(kv):
-            if lu[r, j] != 0.0:
+            if flat[base + r] != 0.0:
                 t = r
                 break
         b = kv
         for r in range(kv + kl, kv, -1):
-            if lu[r, j] != 0.0:
+            if flat[base + r] != 0.0:
                 b = r
                 break
         top[j] = t
@@ -121,20 +139,24 @@ def pack(lu, kl, floor):
         offL[j + 1] = offL[j] + b - kv
         offU[j + 1] = offU[j] + kv - t
     L = np.empty(offL[P])
-    U = np.empty(offU[P])
     diag = np.empty(P)
     for j in range(P):
-        L[offL[j] : offL[j + 1]] = lu[kv + 1 : bottom[j] + 1, j]
-        U[offU[j] : offU[j + 1]] = lu[top[j] : kv, j]
-        diag[j] = lu[kv, j]
-    return L, offL, U, offU, diag
+        base = j * R
+        L[offL[j] : offL[j + 1]] = flat[base + kv + 1 : base + bottom[j] + 1]
+        diag[j] = flat[base + kv]
+        src = flat[base + top[j] : base + kv]
+        dst = flat[offU[j] : offU[j + 1]]
+        for k in range(kv - top[j]):  # forward: dst starts at or before src
+            dst[k] = src[k]
+    return L, offL, offU, diag
 
 
 @nb.njit(cache=True, error_model="numpy")
 def packed_solve(L, offL, U, offU, diag, ipiv, b):
-    # solves in place for every row of b (k, P) with the factors of :func:`pack`: the
-    # forward substitution down L's columns (with the row interchanges), the backward one
-    # up U's, each column's run as a slice (no negative-index checks: the loops vectorise)
+    # solves in place for every row of b (k, P) with the factors of :func:`pack` (U the
+    # band storage's memory): the forward substitution down L's columns (with the row
+    # interchanges), the backward one up U's, each column's run as a slice (no
+    # negative-index checks: the loops vectorise)
     P = diag.shape[0]
     for col in range(b.shape[0]):
         x = b[col]
