@@ -54,21 +54,16 @@ def damping_of(chain: Chain) -> Damping:
     return Damping(drag=0.05 * chain.point_masses)
 
 
-def newton_step(s: HBSystem, z: np.ndarray, w: float, a: float) -> tuple[float, float, float]:
-    """Seconds of one Newton step's parts: the Jacobian's blocks, their factorisation (the
-    horizontal harmonics eliminated, the reduced band's LU: what ``HBSystem.factor`` does)
-    and a solve."""
-    from pendula.nonlinear._reduced import reduce_blocks
-
+def newton_step(s: HBSystem, z: np.ndarray, w: float, a: float) -> tuple[float, float]:
+    """Seconds of one Newton step's parts: the factorisation (the Jacobian's blocks, the
+    horizontal harmonics eliminated, the reduced band's LU: ``HBSystem.factor``, reusing
+    the scratch arrays of the system's previous factorisation, as every step after a
+    Newton iteration's first does) and the residual with a solve."""
     t0 = time.perf_counter()
-    blocks = s.jacobian_blocks(z, w, a)
+    lu = s.factor(z, w, a)
     t1 = time.perf_counter()
-    lu = reduce_blocks(blocks, s.width, s.N)
-    assert lu is not None
-    del blocks
-    t2 = time.perf_counter()
     lu.solve(-s.residual(z, w, a))
-    return t1 - t0, t2 - t1, time.perf_counter() - t2
+    return t1 - t0, time.perf_counter() - t1
 
 
 def main() -> None:
@@ -80,12 +75,11 @@ def main() -> None:
         s = HBSystem.from_chain(chain, damping_of(chain), H)
         w = 1.3 * chain.modes(k=1).omega[0]
         z = start(s, w, 1e-3 * chain.total_length).z
-        newton_step(s, z, w, 1e-3)  # compile
-        jac, lu, sol = newton_step(s, z, w, 1e-3)
-        tot = jac + lu + sol
-        print(f"   n={label(n)}: {tot * 1e3:.1f} ms (Jacobian {jac * 1e3:.1f}, reduced LU "
-              f"{lu * 1e3:.1f}, solve {sol * 1e3:.1f}), "
-              f"{tot / n * 1e6:.0f} us per link")  # fmt: skip
+        newton_step(s, z, w, 1e-3)  # compile; the scratch arrays
+        fac, sol = newton_step(s, z, w, 1e-3)
+        tot = fac + sol
+        print(f"   n={label(n)}: {tot * 1e3:.1f} ms (factorisation {fac * 1e3:.1f}, residual "
+              f"and solve {sol * 1e3:.1f}), {tot / n * 1e6:.0f} us per link")  # fmt: skip
 
     n = 20 if args.smoke else 1000
     steps = 5 if args.smoke else 200

@@ -201,3 +201,21 @@ def test_reduction_refuses_blocks_without_its_structure(where):  # type: ignore[
         bad[2, w + 1, 0, 2 * N + 1] = 0.1
         bad[3, w + 1, 2 * N + 1, 0] = 0.1
     assert reduce_blocks(bad, w, N) is None
+
+
+def test_factorisations_reusing_scratch_stay_independent():  # type: ignore[no-untyped-def]
+    """A system reuses its factorisation's scratch arrays (the blocks, the reduced band):
+    a factorisation made earlier must still solve as it did after later ones overwrote
+    them (its factors are its own), and a later one as a fresh system's, bit for bit."""
+    chain = Chain.periodic(12, masses=[1.0, 0.25], lengths=0.05, payload=10.0)
+    rng = np.random.default_rng(3)
+    s = HBSystem.from_chain(chain, Damping(drag=0.05), 3)
+    z1, z2 = rng.normal(size=(2, s.size)) * 1e-2
+    r = rng.normal(size=s.size)
+    first = s.factor(z1, 3.0, 1e-3)
+    before = first.solve(r)
+    second = s.factor(z2, 2.0, 1e-3)
+    assert np.array_equal(first.solve(r), before)
+    fresh = HBSystem.from_chain(chain, Damping(drag=0.05), 3)
+    assert np.array_equal(second.solve(r), fresh.factor(z2, 2.0, 1e-3).solve(r))
+    assert np.array_equal(before, fresh.factor(z1, 3.0, 1e-3).solve(r))

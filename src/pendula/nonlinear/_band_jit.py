@@ -104,15 +104,14 @@ def max_abs(a):
 @nb.njit(cache=True)
 def pack(flat, R, kl, floor):
     # the factors' nonzeros column by column (after the entries below ``floor`` - the
-    # rounding noise of entries that are zero in exact arithmetic - are flushed): L's run
-    # below each diagonal, to its last nonzero, into a new array; U's run above it, from
-    # its first nonzero, in place at the front of the band storage ``flat`` (its
-    # Fortran-order memory: entry (r, j) at j R + r, R = 3 kl + 1), moved forward (never
-    # past its own start, and over columns already packed: a forward copy is safe);
-    # returns (L, offL, offU, diag): column j's L is L[offL[j] : offL[j + 1]], its U
-    # flat[offU[j] : offU[j + 1]]. A solve then streams exactly these (two thirds of the
-    # band at n = 1000, 5 harmonics) from two contiguous arrays: twice as fast as reading
-    # them out of the band's columns, or out of one array holding both runs in turn
+    # rounding noise of entries that are zero in exact arithmetic - are flushed) from the
+    # band storage ``flat`` (its Fortran-order memory: entry (r, j) at j R + r,
+    # R = 3 kl + 1) into two new arrays: L's run below each diagonal, to its last nonzero,
+    # and U's above it, from its first; returns (L, offL, U, offU, diag): column j's L is
+    # L[offL[j] : offL[j + 1]], its U U[offU[j] : offU[j + 1]]. A solve then streams
+    # exactly these (two thirds of the band at n = 1000, 5 harmonics) from two contiguous
+    # arrays: twice as fast as reading them out of the band's columns, or out of one array
+    # holding both runs in turn; and the band is free again (scratch for the next one)
     P = flat.shape[0] // R
     kv = 2 * kl
     offL = np.zeros(P + 1, dtype=np.int64)
@@ -139,22 +138,20 @@ def pack(flat, R, kl, floor):
         offL[j + 1] = offL[j] + b - kv
         offU[j + 1] = offU[j] + kv - t
     L = np.empty(offL[P])
+    U = np.empty(offU[P])
     diag = np.empty(P)
     for j in range(P):
         base = j * R
         L[offL[j] : offL[j + 1]] = flat[base + kv + 1 : base + bottom[j] + 1]
+        U[offU[j] : offU[j + 1]] = flat[base + top[j] : base + kv]
         diag[j] = flat[base + kv]
-        src = flat[base + top[j] : base + kv]
-        dst = flat[offU[j] : offU[j + 1]]
-        for k in range(kv - top[j]):  # forward: dst starts at or before src
-            dst[k] = src[k]
-    return L, offL, offU, diag
+    return L, offL, U, offU, diag
 
 
 @nb.njit(cache=True, error_model="numpy")
 def packed_solve(L, offL, U, offU, diag, ipiv, b):
-    # solves in place for every row of b (k, P) with the factors of :func:`pack` (U the
-    # band storage's memory): the forward substitution down L's columns (with the row
+    # solves in place for every row of b (k, P) with the factors of :func:`pack`: the
+    # forward substitution down L's columns (with the row
     # interchanges), the backward one up U's, each column's run as a slice (no
     # negative-index checks: the loops vectorise)
     P = diag.shape[0]
@@ -290,6 +287,65 @@ def fill_blocks(d, live, kinds, H, omega, gS, row_scale, l_ref, width, first, bl
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _lu1(A, piv):
+    # LU with partial pivoting of one small matrix A (m, m), in place; pivots into piv (m);
+    # returns whether it was singular
+    m = A.shape[0]
+    singular = False
+    for j in range(m):
+        p = j
+        best = abs(A[j, j])
+        for r in range(j + 1, m):
+            if abs(A[r, j]) > best:
+                best = abs(A[r, j])
+                p = r
+        piv[j] = p
+        if best == 0.0:
+            singular = True
+            continue
+        if p != j:
+            for c in range(m):
+                tmp = A[j, c]
+                A[j, c] = A[p, c]
+                A[p, c] = tmp
+        for r in range(j + 1, m):
+            f = A[r, j] / A[j, j]
+            A[r, j] = f
+            for c in range(j + 1, m):
+                A[r, c] -= f * A[j, c]
+    return singular
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _solve1(A, piv, y):
+    # solves A y = (y's columns) in place with the LU of :func:`_lu1` (y (m, k))
+    m = A.shape[0]
+    k = y.shape[1]
+    for j in range(m):
+        p = piv[j]
+        if p != j:
+            for c in range(k):
+                tmp = y[j, c]
+                y[j, c] = y[p, c]
+                y[p, c] = tmp
+    for j in range(m):
+        for r in range(j + 1, m):
+            f = A[r, j]
+            for c in range(k):
+                y[r, c] -= f * y[j, c]
+    for j in range(m - 1, -1, -1):  # row j less its later terms, along the rows
+        yj = y[j]
+        for b in range(j + 1, m):
+            f = A[j, b]
+            yb = y[b]
+            for c in range(k):
+                yj[c] -= f * yb[c]
+        d = A[j, j]
+        for c in range(k):
+            yj[c] /= d
+
+
+@nb.njit(cache=True, error_model="numpy")
 def small_lu(D):
     # LU with partial pivoting of each of the small matrices D (n, m, m), in place; returns
     # the pivots (n, m) and whether one was singular
@@ -297,61 +353,16 @@ def small_lu(D):
     piv = np.empty((n, m), dtype=np.int64)
     singular = False
     for i in range(n):
-        A = D[i]
-        for j in range(m):
-            p = j
-            best = abs(A[j, j])
-            for r in range(j + 1, m):
-                if abs(A[r, j]) > best:
-                    best = abs(A[r, j])
-                    p = r
-            piv[i, j] = p
-            if best == 0.0:
-                singular = True
-                continue
-            if p != j:
-                for c in range(m):
-                    tmp = A[j, c]
-                    A[j, c] = A[p, c]
-                    A[p, c] = tmp
-            for r in range(j + 1, m):
-                f = A[r, j] / A[j, j]
-                A[r, j] = f
-                for c in range(j + 1, m):
-                    A[r, c] -= f * A[j, c]
+        if _lu1(D[i], piv[i]):
+            singular = True
     return piv, singular
 
 
 @nb.njit(cache=True, error_model="numpy")
 def small_solve(LU, piv, x):
     # solves each LU[i] y = x[i] in place for every column of x[i] (x (n, m, k))
-    n, m, _ = LU.shape
-    k = x.shape[2]
-    for i in range(n):
-        A = LU[i]
-        y = x[i]
-        for j in range(m):
-            p = piv[i, j]
-            if p != j:
-                for c in range(k):
-                    tmp = y[j, c]
-                    y[j, c] = y[p, c]
-                    y[p, c] = tmp
-        for j in range(m):
-            for r in range(j + 1, m):
-                f = A[r, j]
-                for c in range(k):
-                    y[r, c] -= f * y[j, c]
-        for j in range(m - 1, -1, -1):  # row j less its later terms, along the rows
-            yj = y[j]
-            for b in range(j + 1, m):
-                f = A[j, b]
-                yb = y[b]
-                for c in range(k):
-                    yj[c] -= f * yb[c]
-            d = A[j, j]
-            for c in range(k):
-                yj[c] /= d
+    for i in range(LU.shape[0]):
+        _solve1(LU[i], piv[i], x[i])
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -438,42 +449,59 @@ def reducible(blocks, width, N):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def reduce_to_band(blocks, width, N):
+def reduce_to_band(blocks, width, N, abT):
     # the Jacobian's blocks (n, nc, 3N, 3N), :func:`reducible`, with each link's horizontal
-    # harmonics X_h eliminated (:mod:`pendula.nonlinear._reduced`) in one pass: each
-    # link's X_h block D factorised, G = D^-1 C for every offset, and the Schur complement
-    # A - B G written straight into the reduced matrix's band storage (what ``assemble``
-    # makes of a block-banded matrix; the same sums in the same order as a product per
-    # offset pair). Returns (ok, band, kl, D's LU, its pivots, singular, G, B transposed);
-    # ok False where a product B G falls outside the band (then the band is not made)
+    # harmonics X_h eliminated (:mod:`pendula.nonlinear._reduced`) and the Schur
+    # complement A - B G (G = D^-1 C, D each link's X_h block) written straight into the
+    # reduced matrix's band storage (what ``assemble`` makes of a block-banded matrix).
+    # One pass down the chain: link k + 1 is prepared (D factorised, G, B transposed)
+    # before block row k is copied and updated, so that a link's blocks are read while
+    # they are in the caches, once. Each product B G is a sum over the same terms in the
+    # same order as a product per offset pair. The band storage is written into abT (P,
+    # 3 kl + 1), its transpose (row c of abT is column c of the band storage). Returns
+    # (ok, D's LU, its pivots, singular, G, B transposed); ok False where a product B G
+    # falls outside the band
     n, nc, _, _ = blocks.shape
     w = width
     q = 2 * N
     m = N - 1
     X0 = 2 * N
     kl = (w + 1) * q - 1
-    P = n * q
     D = np.empty((n, m, m))
+    Dpiv = np.empty((n, m), dtype=np.int64)
     BxT = np.empty((nc, n, m, q))  # B transposed: rows along the q unknowns
     G = np.empty((nc, n, m, q))
-    for i in range(n):
-        for r in range(m):
-            for c in range(m):
-                D[i, r, c] = blocks[i, w, X0 + 1 + r, X0 + 1 + c]
-        for oi in range(nc):
-            for r in range(q):
-                for c in range(m):
-                    BxT[oi, i, c, r] = blocks[i, oi, r, X0 + 1 + c]
+    live = np.zeros((nc, n), dtype=np.bool_)  # G[o, k] not zero (else its products are)
+    abT[:, :] = 0.0
+    prod = np.empty((q, q))
+    for step in range(n + 1):
+        k = step  # prepare link k
+        if k < n:
+            Dk = D[k]
             for r in range(m):
-                for c in range(q):
-                    G[oi, i, r, c] = blocks[i, oi, X0 + 1 + r, c]
-    abT = np.zeros((P, 3 * kl + 1))  # row c of abT is column c of the band storage
-    Dpiv, singular = small_lu(D)
-    if singular:
-        return True, abT.T, kl, D, Dpiv, True, G, BxT
-    for oi in range(nc):
-        small_solve(D, Dpiv, G[oi])
-    for i in range(n):
+                for c in range(m):
+                    Dk[r, c] = blocks[k, w, X0 + 1 + r, X0 + 1 + c]
+            for oi in range(nc):
+                Bk = BxT[oi, k]
+                Gk = G[oi, k]
+                for r in range(q):
+                    for c in range(m):
+                        Bk[c, r] = blocks[k, oi, r, X0 + 1 + c]
+                for r in range(m):
+                    for c in range(q):
+                        Gk[r, c] = blocks[k, oi, X0 + 1 + r, c]
+            if _lu1(Dk, Dpiv[k]):
+                return True, D, Dpiv, True, G, BxT
+            for oi in range(nc):
+                Gk = G[oi, k]
+                _solve1(Dk, Dpiv[k], Gk)
+                for r in range(m):
+                    for c in range(q):
+                        if Gk[r, c] != 0.0:
+                            live[oi, k] = True
+        i = step - 1  # block row i: links up to i + 1 are prepared
+        if i < 0:
+            continue
         for oi in range(nc):
             j = i + oi - w
             if j < 0 or j >= n:
@@ -483,20 +511,10 @@ def reduce_to_band(blocks, width, N):
                 row = abT[col]
                 for a in range(q):
                     row[2 * kl + i * q + a - col] = blocks[i, oi, a, b]
-    # the products with a zero G (the X_h rows reach only some offsets) are zero: skipped
-    live = np.zeros((nc, n), dtype=np.bool_)
-    for oi in range(nc):
-        for i in range(n):
-            Gi = G[oi, i]
-            for r in range(m):
-                for c in range(q):
-                    if Gi[r, c] != 0.0:
-                        live[oi, i] = True
-    prod = np.empty((q, q))
-    for o1 in range(nc):  # row i, X of link k = i + o1 - w, q of link j = k + o2 - w
-        d1 = o1 - w
-        for i in range(max(0, -d1), min(n, n - d1)):
-            k = i + d1
+        for o1 in range(nc):  # X of link kk = i + o1 - w, q of link j = kk + o2 - w
+            kk = i + o1 - w
+            if kk < 0 or kk >= n:
+                continue
             Bik = BxT[o1, i]
             nonzero = False
             for r in range(m):
@@ -506,10 +524,10 @@ def reduce_to_band(blocks, width, N):
             if not nonzero:
                 continue
             for o2 in range(nc):
-                j = k + o2 - w
-                if j < 0 or j >= n or not live[o2, k]:
+                j = kk + o2 - w
+                if j < 0 or j >= n or not live[o2, kk]:
                     continue
-                Gk = G[o2, k]
+                Gk = G[o2, kk]
                 for c in range(q):  # prod[c] = column c of B G: sums over b in order
                     pc = prod[c]
                     for a in range(q):
@@ -523,7 +541,7 @@ def reduce_to_band(blocks, width, N):
                     for a in range(q):
                         for c in range(q):
                             if prod[a, c] != 0.0:
-                                return False, abT.T, kl, D, Dpiv, False, G, BxT
+                                return False, D, Dpiv, False, G, BxT
                     continue
                 for c in range(q):
                     col = j * q + c
@@ -532,4 +550,4 @@ def reduce_to_band(blocks, width, N):
                     pc = prod[c]
                     for a in range(q):
                         row[base + a] -= pc[a]
-    return True, abT.T, kl, D, Dpiv, False, G, BxT
+    return True, D, Dpiv, False, G, BxT

@@ -66,9 +66,8 @@ FLUSH = 1e-17
 @dataclass
 class BandedLU:
     """An LU factorisation of a banded matrix (``dgbtrf``), reusable for many solves; the
-    factors are kept packed (:func:`pendula.nonlinear._band_jit.pack`: U in the band's own
-    memory), each column's nonzero run contiguous, so that a solve streams only what is
-    nonzero."""
+    factors are kept packed (:func:`pendula.nonlinear._band_jit.pack`), each column's
+    nonzero run contiguous, so that a solve streams only what is nonzero."""
 
     L: Array  # L's columns below the diagonal, each from the diagonal to its last nonzero
     offL: NDArray[np.int64]  # column j's run is L[offL[j] : offL[j + 1]]
@@ -81,15 +80,16 @@ class BandedLU:
     @classmethod
     def factor(cls, ab: Array, kl: int, overwrite: bool = False) -> BandedLU:
         """Factorise the band storage ``ab`` (in place with ``overwrite``, if it is a
-        Fortran-ordered float array; else a copy)."""
+        Fortran-ordered float array; else a copy; the factors are then copied out, packed:
+        ``ab`` is free again on return)."""
         from ._band_jit import gbtrf, max_abs, pack
 
         lu = np.asfortranarray(ab, dtype=float) if overwrite else np.array(ab, order="F")
         flat = lu.reshape(-1, order="F")  # a view: lu is Fortran-ordered
         scale = max_abs(flat)
         piv, singular = gbtrf(lu, kl)
-        L, offL, offU, diag = pack(flat, lu.shape[0], kl, FLUSH * scale)
-        return cls(L, offL, flat, offU, diag, piv, bool(singular))
+        L, offL, U, offU, diag = pack(flat, lu.shape[0], kl, FLUSH * scale)
+        return cls(L, offL, U, offU, diag, piv, bool(singular))
 
     def solve(self, rhs: Array) -> Array:
         from ._band_jit import packed_solve

@@ -67,19 +67,26 @@ class ReducedLU:
         return np.asarray(out, dtype=np.float64)
 
 
-def reduce_blocks(blocks: Array, width: int, N: int) -> ReducedLU | None:
+def reduce_blocks(blocks: Array, width: int, N: int, band: Array | None = None
+                  ) -> ReducedLU | None:  # fmt: skip
     """The reduction of the Jacobian's blocks (n, 2w + 1, 3N, 3N), factorised; None where
-    the blocks lack the structure it relies on (then factorise the full band)."""
+    the blocks lack the structure it relies on (then factorise the full band). The reduced
+    band is assembled and factorised in ``band`` (n 2N, 3 kl + 1), if given: scratch, free
+    again on return (the factors are packed into arrays of their own)."""
     from ._band_jit import reduce_to_band, reducible
 
     blocks = np.ascontiguousarray(blocks, dtype=float)
+    n = blocks.shape[0]
+    kl = (width + 1) * 2 * N - 1
+    if band is None:
+        band = np.empty((n * 2 * N, 3 * kl + 1))
     if not reducible(blocks, width, N):
         return None
-    ok, ab, kl, D, Dpiv, singular, G, BxT = reduce_to_band(blocks, width, N)
+    ok, D, Dpiv, singular, G, BxT = reduce_to_band(blocks, width, N, band)
     if not ok or singular:
         return None
     X0 = 2 * N
     return ReducedLU(
-        BandedLU.factor(ab, kl, overwrite=True), N, width, G, D, Dpiv, BxT,
+        BandedLU.factor(band.T, kl, overwrite=True), N, width, G, D, Dpiv, BxT,
         blocks[:, :, X0, :X0].copy(), blocks[:, :, X0, X0 + 1 :].copy(),
     )  # fmt: skip

@@ -9,14 +9,17 @@ l_ref``; so are the equations (the force rows by ``1 / (g S_i (1/m_i + 1/m_{i-1}
 kinematic rows by ``1 / l_ref``).
 
 The Jacobian is exact to rounding: the pointwise derivatives of the time-domain residuals
+are in closed form (``_residual_jit.angle_tension_derivatives``), or with joint dampers
 come from complex steps, all links at once, perturbing every ``(2w + 1)``-th link together
 (a colouring: row ``i`` depends on links ``i - w .. i + w`` only, so the perturbed links
-never share a row). Each block is then ``E_plus diag(dr/dq) E G`` with ``G`` the identity,
-``omega D`` or ``(omega D)^2`` for a value, a rate, an acceleration.
+never share a row; the complex steps are also the closed form's test). Each block is then
+``E_plus diag(dr/dq) E G`` with ``G`` the identity, ``omega D`` or ``(omega D)^2`` for a
+value, a rate, an acceleration.
 """
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -52,6 +55,14 @@ class HBSystem:
     basis: FourierBasis
     l_ref: float
     row_scale: Array = field(init=False)
+    # the factorisation's two large temporaries (the Jacobian's blocks and the reduced
+    # band), kept for the next factorisation: fresh memory is first touched at ~1-2 GB/s
+    # on this VM (a page fault each 4 KB), which at 1e5 links cost a third of a Newton
+    # step; held while the system lives, used by one thread at a time (the lock)
+    _scratch: dict[str, Array] = field(default_factory=dict, init=False, repr=False,
+                                       compare=False)  # fmt: skip
+    _lock: threading.Lock = field(default_factory=threading.Lock, init=False, repr=False,
+                                  compare=False)  # fmt: skip
 
     def __post_init__(self) -> None:
         p = self.params
@@ -217,9 +228,10 @@ class HBSystem:
                     d[rows, :, vi, oi] = parts[rows]
         return d
 
-    def jacobian_blocks(self, z: Array, omega: float, amplitude: float, kappa: float = 0.0
-                        ) -> Array:  # fmt: skip
-        """Blocks ``(n, 2w + 1, 3N, 3N)``: block ``[i, o + w]`` is ``dR_i / dz_{i+o}``."""
+    def jacobian_blocks(self, z: Array, omega: float, amplitude: float, kappa: float = 0.0,
+                        out: Array | None = None) -> Array:  # fmt: skip
+        """Blocks ``(n, 2w + 1, 3N, 3N)``: block ``[i, o + w]`` is ``dR_i / dz_{i+o}`` (into
+        ``out``, of that size, if given)."""
         from ._band_jit import fill_blocks
 
         b = self.basis
@@ -236,7 +248,11 @@ class HBSystem:
         if np.any(p.drag) or kappa:
             names.append("V")
         kinds = np.array([{"phi": 0, "dphi": 1, "ddphi": 2, "tau": 3, "V": 4}[k] for k in names])
-        blocks = np.zeros((n, nc, 3, N, 3, N))
+        if out is None:
+            blocks = np.zeros((n, nc, 3, N, 3, N))
+        else:
+            blocks = out.reshape(n, nc, 3, N, 3, N)
+            blocks.fill(0.0)
         halo = 2 * w  # row i's residuals reach links i - w .. i + w
         for a in range(0, n, CHUNK):
             e = min(a + CHUNK, n)
@@ -265,13 +281,23 @@ class HBSystem:
         :mod:`pendula.nonlinear.backbone`): the horizontal harmonics eliminated link by link
         (:mod:`pendula.nonlinear._reduced`), else the full band; factorised in its own band
         storage (peak memory the band and the blocks, ~72 n B^2 bytes)."""
-        blocks = self.jacobian_blocks(z, omega, amplitude, kappa)
-        if pin is not None:
-            B = 3 * self.N
-            blocks[pin // B, self.width, pin % B, pin % B] += sigma
-        reduced = reduce_blocks(blocks, self.width, self.N) if REDUCE else None
-        if reduced is not None:
-            return reduced
-        ab, kl = assemble(blocks, self.width)
-        del blocks
+        n, nc, B, q = self.n, 2 * self.width + 1, 3 * self.N, 2 * self.N
+        with self._lock:
+            blocks = self.jacobian_blocks(z, omega, amplitude, kappa,
+                                          out=self._buffer("blocks", (n, nc, B, B)))  # fmt: skip
+            if pin is not None:
+                blocks[pin // B, self.width, pin % B, pin % B] += sigma
+            if REDUCE:
+                band = self._buffer("band", (n * q, 3 * ((self.width + 1) * q - 1) + 1))
+                reduced = reduce_blocks(blocks, self.width, self.N, band)
+                if reduced is not None:
+                    return reduced
+            ab, kl = assemble(blocks, self.width)
         return BandedLU.factor(ab, kl, overwrite=True)
+
+    def _buffer(self, name: str, shape: tuple[int, ...]) -> Array:
+        """The scratch array ``name`` of ``shape`` (contents undefined), kept for reuse."""
+        buf = self._scratch.get(name)
+        if buf is None or buf.shape != shape:
+            buf = self._scratch[name] = np.empty(shape)
+        return buf
