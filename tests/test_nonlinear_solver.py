@@ -219,3 +219,26 @@ def test_factorisations_reusing_scratch_stay_independent():  # type: ignore[no-u
     fresh = HBSystem.from_chain(chain, Damping(drag=0.05), 3)
     assert np.array_equal(second.solve(r), fresh.factor(z2, 2.0, 1e-3).solve(r))
     assert np.array_equal(before, fresh.factor(z1, 3.0, 1e-3).solve(r))
+
+
+@pytest.mark.parametrize("joints", [0.0, 1e-3])
+def test_memory_estimate_counts_the_factorisations_arrays(joints):  # type: ignore[no-untyped-def]
+    """The memory guard's peak (``peak_bytes``) against the arrays a factorisation really
+    holds: the scratch (blocks and reduced band) exactly, each factorisation's arrays at
+    most its bound (packed factors within the band), and two factorisations' worth."""
+    from pendula.nonlinear._setup import peak_bytes
+
+    chain = Chain.periodic(10, masses=[1.0, 0.25], lengths=0.05, payload=10.0)
+    s = HBSystem.from_chain(chain, Damping(drag=0.05, joints=joints), 3)
+    z = np.random.default_rng(0).normal(size=s.size) * 1e-2
+    lu = s.factor(z, 3.0, 1e-3)
+    scratch = sum(a.nbytes for a in s._scratch.values())
+    held = sum(getattr(lu, k).nbytes for k in ("G", "D", "BxT"))
+    held += sum(getattr(lu.lu, k).nbytes for k in ("L", "U", "diag"))
+    N, n, w = s.N, s.n, s.width
+    q, nc = 2 * N, 2 * w + 1
+    band = 8 * n * q * (3 * ((w + 1) * q - 1) + 1)
+    assert scratch == 8 * n * nc * (3 * N) ** 2 + band
+    bound = (peak_bytes(n, 3, w) - scratch) / 2  # one factorisation's share
+    assert held <= bound
+    assert held >= 0.5 * bound  # a bound, not a guess: the factors fill most of the band

@@ -17,7 +17,7 @@ from .system import HBSystem
 
 __all__ = ["check_chain", "check_output", "check_damping", "check_harmonics", "check_work",
            "min_tension", "start", "payload_levels", "point_levels", "OUTPUTS", "MAX_HARMONICS",
-           "MAX_SECONDS", "MAX_BYTES"]  # fmt: skip
+           "MAX_SECONDS", "MAX_BYTES", "peak_bytes"]  # fmt: skip
 
 Array = NDArray[np.float64]
 
@@ -64,14 +64,29 @@ def check_harmonics(harmonics: Any) -> int:
     return H
 
 
-def check_work(n: int, H: int, steps: float, parameter: str, remedy: str) -> None:
-    """Refuse a call whose banded Jacobian would need more than :data:`MAX_BYTES`, or whose
-    ``steps`` continuation steps (at least) would take more than :data:`MAX_SECONDS`, by the
-    estimate, naming ``parameter`` (the steps') or ``harmonics`` (the memory's)."""
+def peak_bytes(n: int, H: int, width: int = 1) -> float:
+    """The memory a continuation's factorisation peaks at, bytes: the Jacobian's blocks
+    (``n (2w + 1) B^2``) and the reduced band (``n q (3 kl + 1)``, ``q = 2N`` unknowns a
+    link, ``kl = (w + 1) q - 1``), both kept as the system's scratch, beside two
+    factorisations (the corrector's kept one and the new one: each its packed factors, at
+    most the band, and the elimination's ``D``, ``D^-1 C``, ``B``), float64. Measured at
+    n = 1e4, H = 5: 119 KB a link of resident memory against this 118 (w = 1), 172 against
+    184 (w = 2)."""
+    N = 2 * H + 1
+    B, q, m, nc = 3 * N, 2 * N, N - 1, 2 * width + 1
+    band = q * (3 * ((width + 1) * q - 1) + 1)
+    factors = band + m * m + 2 * nc * m * q
+    return 8.0 * n * (nc * B * B + band + 2 * factors)
+
+
+def check_work(n: int, H: int, steps: float, parameter: str, remedy: str, width: int = 1
+               ) -> None:  # fmt: skip
+    """Refuse a call whose factorisations would need more than :data:`MAX_BYTES`
+    (:func:`peak_bytes`; ``width`` 2 with joint dampers), or whose ``steps`` continuation
+    steps (at least) would take more than :data:`MAX_SECONDS`, by the estimate, naming
+    ``parameter`` (the steps') or ``harmonics`` (the memory's)."""
     B = 3 * (2 * H + 1)
-    # the peak: the band storage (3 kl + 1 <= 6 B rows of n B columns, factorised in place)
-    # beside the blocks it is assembled from (3 B^2 a link), float64
-    mem = 72.0 * n * B * B
+    mem = peak_bytes(n, H, width)
     if mem > MAX_BYTES:
         raise TooLargeError(
             f"harmonics: {H} harmonics of a {n}-link chain need about {mem / 1e9:.3g} GB for "

@@ -225,7 +225,7 @@ def nonlinear_amplitude_response(
     if samples is not None:
         samples = v.positive_int("samples", samples, minimum=2 * H + 2)
     check_work(chain.n, H, amps.size - 1, "amplitudes",
-               "use fewer amplitudes or harmonics")  # fmt: skip
+               "use fewer amplitudes or harmonics", 2 if d.has_joints else 1)  # fmt: skip
     w = float(to_rad_s(np.array([f]), unit, chain.omega0)[0])
     system = HBSystem.from_chain(chain, d, H, samples)
     ds_max = min(0.05, 1.0 / (amps.size - 1))

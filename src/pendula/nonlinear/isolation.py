@@ -218,7 +218,8 @@ def isolation_limit(
         raise ParameterError("folds", "'fail' or 'include'", folds)
     # doubling from start to stop, then bisection to rtol: branches of npts steps each
     traces = 1 + np.log2(a1 / a0) + np.log2(max(2.0, np.log(2.0) / rt))
-    check_work(chain.n, H, traces * npts, "points", "use fewer points or harmonics")
+    check_work(chain.n, H, traces * npts, "points", "use fewer points or harmonics",
+               2 if d.has_joints else 1)  # fmt: skip
     w_lo, w_hi = (float(x) for x in to_rad_s([lo, hi], unit, chain.omega0))
     system = HBSystem.from_chain(chain, d, H)
     tried: list[float] = []

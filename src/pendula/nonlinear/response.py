@@ -302,7 +302,8 @@ def nonlinear_frequency_response(
         samples = v.positive_int("samples", samples, minimum=2 * H + 2)
     # each amplitude's branch takes at least one continuation step per frequency interval
     check_work(chain.n, H, amps.size * (f.size - 1), "frequencies",
-               "use fewer frequencies, amplitudes or harmonics")  # fmt: skip
+               "use fewer frequencies, amplitudes or harmonics",
+               2 if d.has_joints else 1)  # fmt: skip
     w = to_rad_s(f, unit, chain.omega0)
     system = HBSystem.from_chain(chain, d, H, samples)
     ds_max = min(0.05, 1.0 / (f.size - 1))
