@@ -236,3 +236,46 @@ def test_crane_isolation_limit_is_where_the_upper_edge_fold_enters_the_band():
     # the drag leaves |mu| = exp(-0.01 T) ~ 0.9995 on the stable side; past the fold one
     # multiplier is real and beyond 1 (measured 1.21 two steps on)
     assert before < 1 < after
+
+
+@pytest.mark.slow
+def test_isolation_limit_with_stability_fails_on_the_unstable_middle_branch():
+    """With every solution counted (``folds="include"``) the pendulum's S-shaped branch
+    stays below +60 dB up to 3 cm; counting stability it fails where the branch first
+    turns unstable: the middle branch between a saddle-node pair of folds, whose
+    multiplier passes +1 at each fold. So it fails exactly where the branch starts folding
+    (the fold rule's bracket) and just past the first fold along the branch; the Floquet
+    verdict itself is checked against DOP853 in test_nonlinear_steady."""
+    band = (0.9 * W1, 0.99 * W1)
+    kw = {"harmonics": 7, "damping": DRAG, "start": 5e-3, "stop": 0.03, "points": 20}
+    folds = isolation_limit(PENDULUM, band, 60.0, rtol=0.05, **kw)
+    stab = isolation_limit(PENDULUM, band, 60.0, rtol=0.05, folds="include", stability=True,
+                           **kw)  # fmt: skip
+    assert stab.failed and stab.failed_unstable and not stab.failed_at_fold
+    assert stab.failure_cause == "unstable" and folds.failure_cause == "fold"
+    assert np.all(stab.worst_db[np.isfinite(stab.worst_db)] < 60.0)
+    # the same bisection from the same start: the same bracket
+    assert stab.amplitude == folds.amplitude and stab.failure_amplitude == folds.failure_amplitude
+    k = int(np.flatnonzero(stab.tried == stab.failure_amplitude)[0])
+    assert (
+        stab.folded[k]
+        and stab.unstable[k]
+        and not stab.unstable[stab.tried == stab.amplitude].any()
+    )
+    # the first unstable point is the one after the first fold along the branch
+    br = nonlinear_frequency_response(
+        PENDULUM,
+        np.linspace(*band, 21),
+        [stab.failure_amplitude],
+        harmonics=7,
+        damping=DRAG,
+        stability=True,
+    ).branches[0]
+    i = int(np.flatnonzero(~br.stable)[0])
+    assert br.folds[0] <= i <= br.folds[0] + 1
+    assert stab.failure_frequency == pytest.approx(br.frequencies[i], rel=1e-9)
+    ds = stab.to_xarray()  # by amplitude
+    assert ds["cause"].values.tolist() == stab.cause[np.argsort(stab.tried)].tolist()
+    assert "(unstable)" in repr(stab)
+    with pytest.raises(ParameterError, match="stability"):
+        isolation_limit(PENDULUM, band, 60.0, stability="yes")

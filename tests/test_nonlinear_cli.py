@@ -57,6 +57,10 @@ def test_cli_threshold_db_reports_the_isolation_limit(tmp_path):  # type: ignore
     assert lim["threshold_db"] == 20 and lim["failed"]
     assert 0.05 < lim["limit_m"] < lim["failure_m"] < 0.2
     assert 2.0 <= lim["failure_at"] <= 2.88
+    assert lim["failure_cause"] in ("level", "fold") and lim["stability"] is False
+    k = args.index("--threshold-db")
+    bad = CliRunner().invoke(app, [*args[:k], *args[k + 2 :], "--stability", "--force"])
+    assert bad.exit_code == 2 and "--stability" in bad.output and "threshold" in bad.output
 
 
 def test_cli_edges_writes_the_gap_edges_against_amplitude(tmp_path):  # type: ignore[no-untyped-def]

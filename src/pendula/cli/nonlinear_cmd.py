@@ -71,6 +71,14 @@ def nonlinear(
         float | None,
         typer.Option(help="Also find the isolation limit over --from..--to below this (dB)."),
     ] = None,
+    stability: Annotated[
+        bool,
+        typer.Option(
+            "--stability",
+            help="With --threshold-db, an unstable steady state in the range fails too "
+            "(checked at the branch's points: a narrower tongue is missed).",
+        ),
+    ] = False,
     at: Annotated[
         float | None,
         typer.Option(
@@ -103,7 +111,8 @@ def nonlinear(
     continuation from --from to --to at each amplitude, through folds; writes the levels
     (unstable branches dashed) and the data, and prints the folds and the worst level of
     each amplitude. With --threshold-db it also finds the largest cart amplitude for which
-    the payload stays below that level over the whole range. With --edges it writes the
+    the payload stays below that level over the whole range (with --stability, and stable
+    there). With --edges it writes the
     gap's edges against amplitude: the backbones (free oscillations) of the finite chain's
     modes on either side of its band gap, beside the infinite chain's Bloch lower edge.
     With --at F it traces the steady state at the one frequency F against the cart's
@@ -124,6 +133,10 @@ def nonlinear(
     )
     amps = parse_lengths(amplitudes)
     thr = None if threshold_db is None else finite("--threshold-db", threshold_db)
+    if stability and thr is None:
+        raise ParameterError(
+            "--stability", "used with --threshold-db (it counts in the isolation limit)"
+        )
     chain = load(chain_file)
     if at is not None:
         if thr is not None:
@@ -148,7 +161,7 @@ def nonlinear(
     limit = None
     if thr is not None:
         limit = isolation_limit(chain, (lo, hi), thr, unit=unit, harmonics=harmonics,
-                                damping=damping, points=points)  # fmt: skip
+                                damping=damping, points=points, stability=stability)  # fmt: skip
     from ..core.atomic import save_figure
 
     save_figure(resp.plot(), png)
@@ -178,6 +191,8 @@ def nonlinear(
             "failure_m": limit.failure_amplitude if limit.failed else None,
             "failure_at": limit.failure_frequency if limit.failed else None,
             "failure_is_fold": limit.failed_at_fold,
+            "failure_cause": limit.failure_cause or None,
+            "stability": limit.stability,
         }
     if as_json:
         print_json({"chain": chain.to_dict(), "unit": unit, "harmonics": harmonics,
@@ -196,7 +211,9 @@ def nonlinear(
         con.print(f"isolation limit below {limit.threshold_db:g} dB: {limit.amplitude:.4g} m"
                   + (f" (fails at {limit.failure_amplitude:.4g} m near "
                      f"{limit.failure_frequency:.4g} {unit}"
-                     + (", a fold: the response jumps there)" if limit.failed_at_fold else ")")
+                     + (", a fold: the response jumps there)" if limit.failed_at_fold else
+                        ", an unstable steady state: the chain leaves it)"
+                        if limit.failed_unstable else ")")
                      if limit.failed else
                      " (no failure found up to half the chain's length)"))  # fmt: skip
     if edge_rows is not None:

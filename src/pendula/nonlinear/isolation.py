@@ -19,11 +19,18 @@ the band within thousands of steps). The branch is then traced only up to its fi
 the worst level. An amplitude whose branch cannot be traced across the band (Newton or the
 continuation gives up) counts as a failure: isolation is not shown there (its worst level is
 NaN).
+
+With ``stability=True`` an unstable steady state on the branch inside the band (its largest
+Floquet multiplier above 1: the chain leaves it) is a failure too, where it first occurs. The
+check samples the branch at its continuation points: a tongue of instability narrower than
+the steps between them is missed (the rods' tension, swinging at twice the frequency, drives
+parametric resonances that can be a few mHz wide: see the guide), so raise ``points`` to
+resolve one; the multipliers cost an O(n^3) monodromy per point, for modest chains.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -85,6 +92,16 @@ class IsolationLimit(Result):
         Per amplitude tried, whether its branch folds inside the band.
     folds : str
         The rule for a fold inside the band (``"fail"`` or ``"include"``).
+    stability : bool
+        Whether an unstable steady state inside the band counted as a failure.
+    unstable : ndarray of bool
+        Per amplitude tried, whether a point of its branch inside the band (as far as it
+        was traced) is unstable (all False without ``stability``).
+    cause : ndarray of str
+        Per amplitude tried, why it failed: ``"level"`` (above the threshold), ``"fold"``
+        (its branch folds inside the band, ``folds="fail"``), ``"unstable"``
+        (``stability``), ``"untraced"`` (the branch could not be traced across the band),
+        whichever comes first along the branch; ``""`` where it passed.
     """
 
     amplitude: float
@@ -100,17 +117,33 @@ class IsolationLimit(Result):
     worst_frequency: Array
     folded: NDArray[np.bool_]
     folds: str = "fail"
+    stability: bool = False
+    unstable: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    cause: NDArray[np.str_] = field(default_factory=lambda: np.zeros(0, dtype="<U8"))
+
+    @property
+    def failure_cause(self) -> str:
+        """Why the failing amplitude failed (:attr:`cause`); ``""`` without a failure."""
+        hit = self.cause[self.tried == self.failure_amplitude]
+        return str(hit[0]) if self.failed and hit.size else ""
 
     @property
     def failed_at_fold(self) -> bool:
         """Whether the failing amplitude failed by a fold inside the band (not the level)."""
-        hit = self.folded[self.tried == self.failure_amplitude]
-        return bool(self.failed and hit.size and hit[0])
+        return self.failure_cause == "fold"
+
+    @property
+    def failed_unstable(self) -> bool:
+        """Whether the failing amplitude failed by an unstable steady state in the band
+        (before its level crossed the threshold or its branch folded)."""
+        return self.failure_cause == "unstable"
 
     def __repr__(self) -> str:
+        why = " (a fold)" if self.failed_at_fold else (" (unstable)" if self.failed_unstable
+                                                       else "")  # fmt: skip
         where = (
             f", fails at {self.failure_amplitude:.4g} m near {self.failure_frequency:.4g}"
-            f" {self.unit}" + (" (a fold)" if self.failed_at_fold else "")
+            f" {self.unit}" + why
             if self.failed
             else " (no failure found)"
         )
@@ -129,11 +162,14 @@ class IsolationLimit(Result):
                 "worst_frequency": ("amplitude", self.worst_frequency[order],
                                     {"units": self.unit}),
                 "folded": ("amplitude", self.folded[order]),
+                "unstable": ("amplitude", self.unstable[order]),
+                "cause": ("amplitude", self.cause[order]),
             },
             coords={"amplitude": ("amplitude", self.tried[order], {"units": "m"})},
             attrs={"limit_m": self.amplitude, "threshold_db": self.threshold_db,
                    "band": list(self.band), "frequency_unit": self.unit,
-                   "output": self.output, "failed": self.failed, "folds": self.folds},
+                   "output": self.output, "failed": self.failed, "folds": self.folds,
+                   "stability": self.stability},
         )  # fmt: skip
 
     def plot(self, ax: Any = None) -> Any:
@@ -156,6 +192,7 @@ def isolation_limit(
     rtol: float = 0.02,
     points: int = 40,
     folds: str = "fail",
+    stability: bool = False,
 ) -> IsolationLimit:
     """The largest cart amplitude with the payload below ``threshold_db`` over ``band``.
 
@@ -181,6 +218,9 @@ def isolation_limit(
     folds : {"fail", "include"}
         A fold of the branch inside the band is a failure (the default: a sweep jumps
         there), or its other solutions count in the worst level.
+    stability : bool
+        Also count an unstable steady state inside the band as a failure (sampled at the
+        branch's points: a narrower tongue of instability is missed; see above).
 
     Examples
     --------
@@ -216,29 +256,38 @@ def isolation_limit(
     npts = v.positive_int("points", points, minimum=2)
     if folds not in FOLD_RULES:
         raise ParameterError("folds", "'fail' or 'include'", folds)
+    if not isinstance(stability, (bool, np.bool_)):
+        raise ParameterError("stability", "True or False", stability)
+    stab = bool(stability)
     # doubling from start to stop, then bisection to rtol: branches of npts steps each
     traces = 1 + np.log2(a1 / a0) + np.log2(max(2.0, np.log(2.0) / rt))
     check_work(chain.n, H, traces * npts, "points", "use fewer points or harmonics",
                2 if d.has_joints else 1)  # fmt: skip
     w_lo, w_hi = (float(x) for x in to_rad_s([lo, hi], unit, chain.omega0))
     system = HBSystem.from_chain(chain, d, H)
+    top = float(chain.modes().omega[-1]) if stab else 0.0
     tried: list[float] = []
     worst: list[float] = []
     where: list[float] = []
     folded: list[bool] = []
+    unstable: list[bool] = []
+    cause: list[str] = []
 
     def level(a: float) -> tuple[float, float]:
         try:
             if folds == "fail":
-                b = _up_to_fold(system, w_lo, w_hi, a, 1.0 / npts, output, unit, chain.omega0)
+                b = _up_to_fold(system, w_lo, w_hi, a, 1.0 / npts, output, unit, chain.omega0,
+                                stab, top)  # fmt: skip
             else:
                 b = trace_branch(system, w_lo, w_hi, a, 1.0 / npts, output, unit,
-                                 chain.omega0, False, 0.0)  # fmt: skip
+                                 chain.omega0, stab, top)  # fmt: skip
         except NoConvergence:  # not traced across the band: isolation not shown, a failure
             tried.append(a)
             worst.append(np.nan)
             where.append(np.nan)
             folded.append(False)
+            unstable.append(False)
+            cause.append("untraced")
             return np.inf, np.nan
         inside = (b.omega >= w_lo * (1 - 1e-12)) & (b.omega <= w_hi * (1 + 1e-12))
         tot = np.where(inside, b.total_db, -np.inf)
@@ -247,13 +296,24 @@ def isolation_limit(
         over = np.flatnonzero(tot > thr)
         first = int(over[0]) if over.size else k
         fold = b.folds.size > 0
+        bad = np.flatnonzero(inside & ~b.stable) if stab else np.zeros(0, dtype=int)
         tried.append(a)
         worst.append(float(tot[k]))
         folded.append(fold)
+        unstable.append(bad.size > 0)
+        jump = fold and folds == "fail"
+        if (bad.size and (not over.size or bad[0] < first)
+                and not (jump and b.folds[0] <= bad[0])):  # fmt: skip
+            # the chain leaves an unstable state: fails there, before any level or jump
+            where.append(float(b.frequencies[bad[0]]))
+            cause.append("unstable")
+            return np.inf, where[-1]
         if fold and folds == "fail" and not over.size:  # jumps at the fold: fails there
             where.append(float(b.frequencies[b.folds[0]]))
+            cause.append("fold")
             return np.inf, where[-1]
         where.append(float(b.frequencies[first]))
+        cause.append("level" if tot[k] > thr else "")
         return float(tot[k]), float(b.frequencies[first])
 
     ok, fail = None, None
@@ -267,10 +327,10 @@ def isolation_limit(
         a = min(2 * a, a1) if a < a1 else 2 * a1
     if fail is None:
         return _result(a1, False, np.nan, np.nan, lo, hi, unit, thr, output, tried, worst, where,
-                       folded, folds)  # fmt: skip
+                       folded, folds, stab, unstable, cause)  # fmt: skip
     if ok is None:
         return _result(0.0, True, fail, where[-1], lo, hi, unit, thr, output, tried, worst, where,
-                       folded, folds)  # fmt: skip
+                       folded, folds, stab, unstable, cause)  # fmt: skip
     while fail / ok > 1 + rt:
         mid = float(np.sqrt(ok * fail))
         lev, _ = level(mid)
@@ -280,23 +340,26 @@ def isolation_limit(
             ok = mid
     k = tried.index(fail)
     return _result(ok, True, fail, where[k], lo, hi, unit, thr, output, tried, worst, where,
-                   folded, folds)  # fmt: skip
+                   folded, folds, stab, unstable, cause)  # fmt: skip
 
 
 def _result(amp: float, failed: bool, fa: float, ff: float, lo: float, hi: float, unit: str,
             thr: float, output: str, tried: list[float], worst: list[float],
-            where: list[float], folded: list[bool], folds: str) -> IsolationLimit:  # fmt: skip
+            where: list[float], folded: list[bool], folds: str, stability: bool,
+            unstable: list[bool], cause: list[str]) -> IsolationLimit:  # fmt: skip
     return IsolationLimit(
         amplitude=float(amp), failed=failed, failure_amplitude=float(fa),
         failure_frequency=float(ff), band=(lo, hi), unit=unit, threshold_db=thr,
         output=output, tried=np.asarray(tried), worst_db=np.asarray(worst),
         worst_frequency=np.asarray(where), folded=np.asarray(folded, dtype=bool), folds=folds,
+        stability=stability, unstable=np.asarray(unstable, dtype=bool),
+        cause=np.asarray(cause, dtype="<U8"),
     )  # fmt: skip
 
 
 def _up_to_fold(
     system: HBSystem, w_lo: float, w_hi: float, amplitude: float, ds_max: float, output: str,
-    unit: str, omega0: float,
+    unit: str, omega0: float, stability: bool = False, top: float = 0.0,
 ) -> NonlinearBranch:  # fmt: skip
     """The branch from ``w_lo`` towards ``w_hi`` up to the point after its first fold, else
     across the band. Traced with a step budget doubled from :data:`CHUNK` (each run retraces
@@ -315,9 +378,9 @@ def _up_to_fold(
             cut = Branch(z=br.z[:keep], omega=br.omega[:keep], amplitude=br.amplitude[:keep],
                          direction=br.direction[:keep],
                          iterations=br.iterations[:keep])  # fmt: skip
-            return branch_levels(system, cut, amplitude, output, unit, omega0, False, 0.0)
+            return branch_levels(system, cut, amplitude, output, unit, omega0, stability, top)
         if br.omega[-1] == w_hi:
-            return branch_levels(system, br, amplitude, output, unit, omega0, False, 0.0)
+            return branch_levels(system, br, amplitude, output, unit, omega0, stability, top)
         if steps >= MAX_STEPS:
             raise NoConvergence(f"the branch did not reach {w_hi:g} in {MAX_STEPS} steps")
         steps = min(2 * steps, MAX_STEPS)
