@@ -14,7 +14,7 @@ from ..core._numba import load_numba
 nb = load_numba()
 
 __all__ = [
-    "band_storage", "gbtrf", "max_abs", "pack", "packed_solve", "fill_blocks", "small_lu",
+    "band_storage", "gbtrf", "max_abs", "pack", "packed_solve", "fill_blocks",
     "small_solve", "reduce_rhs", "reduce_rhs_t", "back_substitute", "reducible",
     "reduce_to_band",
 ]  # fmt: skip
@@ -343,19 +343,6 @@ def _solve1(A, piv, y):
         d = A[j, j]
         for c in range(k):
             yj[c] /= d
-
-
-@nb.njit(cache=True, error_model="numpy")
-def small_lu(D):
-    # LU with partial pivoting of each of the small matrices D (n, m, m), in place; returns
-    # the pivots (n, m) and whether one was singular
-    n, m, _ = D.shape
-    piv = np.empty((n, m), dtype=np.int64)
-    singular = False
-    for i in range(n):
-        if _lu1(D[i], piv[i]):
-            singular = True
-    return piv, singular
 
 
 @nb.njit(cache=True, error_model="numpy")
