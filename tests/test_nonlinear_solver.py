@@ -233,7 +233,7 @@ def test_memory_estimate_counts_the_factorisations_arrays(joints):  # type: igno
     z = np.random.default_rng(0).normal(size=s.size) * 1e-2
     lu = s.factor(z, 3.0, 1e-3)
     scratch = sum(a.nbytes for a in s._scratch.values())
-    held = sum(getattr(lu, k).nbytes for k in ("G", "D", "BxT"))
+    held = sum(getattr(lu, k).nbytes for k in ("GT", "D", "BxT"))
     held += sum(getattr(lu.lu, k).nbytes for k in ("L", "U", "diag"))
     N, n, w = s.N, s.n, s.width
     q, nc = 2 * N, 2 * w + 1

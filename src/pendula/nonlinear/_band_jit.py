@@ -15,7 +15,7 @@ nb = load_numba()
 
 __all__ = [
     "band_storage", "gbtrf", "max_abs", "pack", "packed_solve", "fill_blocks",
-    "small_solve", "reduce_rhs", "reduce_rhs_t", "back_substitute", "reducible",
+    "small_solve", "reduce_rhs_t", "back_substitute", "reducible",
     "reduce_to_band",
 ]  # fmt: skip
 
@@ -353,20 +353,6 @@ def small_solve(LU, piv, x):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def reduce_rhs(A, x, out, width):
-    # out[i] -= sum_o A[o, i] @ x[i + o - width] (in place): a block-banded product
-    nc, n, p, q = A.shape
-    for oi in range(nc):
-        o = oi - width
-        for i in range(max(0, -o), min(n, n - o)):
-            for a in range(p):
-                acc = 0.0
-                for b in range(q):
-                    acc += A[oi, i, a, b] * x[i + o, b]
-                out[i, a] -= acc
-
-
-@nb.njit(cache=True, error_model="numpy")
 def reduce_rhs_t(AT, x, out, width):
     # out[i] -= sum_o AT[o, i].T @ x[i + o - width] (in place), AT (nc, n, q, p): each
     # product summed over q in order, along AT's rows, then subtracted
@@ -390,11 +376,12 @@ def reduce_rhs_t(AT, x, out, width):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def back_substitute(G, E0q, E0x, q, g, r0, width):
-    # the horizontal harmonics xh = g - sum_o G[o] q[i + o] and the means by a running sum
-    nc, n, p, m = G.shape
+def back_substitute(GT, E0q, E0x, q, g, r0, width):
+    # the horizontal harmonics xh = g - sum_o G[o] q[i + o] (GT: G transposed) and the
+    # means by a running sum
+    nc, n, m, p = GT.shape
     xh = g.copy()
-    reduce_rhs(G, q, xh, width)
+    reduce_rhs_t(GT, q, xh, width)
     x0 = np.empty(n)
     run = 0.0
     for i in range(n):
@@ -446,7 +433,7 @@ def reduce_to_band(blocks, width, N, abT):
     # they are in the caches, once. Each product B G is a sum over the same terms in the
     # same order as a product per offset pair. The band storage is written into abT (P,
     # 3 kl + 1), its transpose (row c of abT is column c of the band storage). Returns
-    # (ok, D's LU, its pivots, singular, G, B transposed); ok False where a product B G
+    # (ok, D's LU, its pivots, singular, G and B transposed); ok False where a product B G
     # falls outside the band
     n, nc, _, _ = blocks.shape
     w = width
@@ -457,7 +444,8 @@ def reduce_to_band(blocks, width, N, abT):
     D = np.empty((n, m, m))
     Dpiv = np.empty((n, m), dtype=np.int64)
     BxT = np.empty((nc, n, m, q))  # B transposed: rows along the q unknowns
-    G = np.empty((nc, n, m, q))
+    GT = np.empty((nc, n, q, m))  # G transposed: rows along the X_h unknowns
+    Gk = np.empty((m, q))  # one link's G, solved for
     live = np.zeros((nc, n), dtype=np.bool_)  # G[o, k] not zero (else its products are)
     abT[:, :] = 0.0
     prod = np.empty((q, q))
@@ -470,20 +458,20 @@ def reduce_to_band(blocks, width, N, abT):
                     Dk[r, c] = blocks[k, w, X0 + 1 + r, X0 + 1 + c]
             for oi in range(nc):
                 Bk = BxT[oi, k]
-                Gk = G[oi, k]
                 for r in range(q):
                     for c in range(m):
                         Bk[c, r] = blocks[k, oi, r, X0 + 1 + c]
+            if _lu1(Dk, Dpiv[k]):
+                return True, D, Dpiv, True, GT, BxT
+            for oi in range(nc):
                 for r in range(m):
                     for c in range(q):
                         Gk[r, c] = blocks[k, oi, X0 + 1 + r, c]
-            if _lu1(Dk, Dpiv[k]):
-                return True, D, Dpiv, True, G, BxT
-            for oi in range(nc):
-                Gk = G[oi, k]
                 _solve1(Dk, Dpiv[k], Gk)
+                G_ = GT[oi, k]
                 for r in range(m):
                     for c in range(q):
+                        G_[c, r] = Gk[r, c]
                         if Gk[r, c] != 0.0:
                             live[oi, k] = True
         i = step - 1  # block row i: links up to i + 1 are prepared
@@ -514,13 +502,14 @@ def reduce_to_band(blocks, width, N, abT):
                 j = kk + o2 - w
                 if j < 0 or j >= n or not live[o2, kk]:
                     continue
-                Gk = G[o2, kk]
+                G_ = GT[o2, kk]
                 for c in range(q):  # prod[c] = column c of B G: sums over b in order
                     pc = prod[c]
                     for a in range(q):
                         pc[a] = 0.0
+                    Gc = G_[c]
                     for b in range(m):
-                        f = Gk[b, c]
+                        f = Gc[b]
                         bb = Bik[b]
                         for a in range(q):
                             pc[a] += bb[a] * f
@@ -528,7 +517,7 @@ def reduce_to_band(blocks, width, N, abT):
                     for a in range(q):
                         for c in range(q):
                             if prod[a, c] != 0.0:
-                                return False, D, Dpiv, False, G, BxT
+                                return False, D, Dpiv, False, GT, BxT
                     continue
                 for c in range(q):
                     col = j * q + c
@@ -537,4 +526,4 @@ def reduce_to_band(blocks, width, N, abT):
                     pc = prod[c]
                     for a in range(q):
                         row[base + a] -= pc[a]
-    return True, D, Dpiv, False, G, BxT
+    return True, D, Dpiv, False, GT, BxT

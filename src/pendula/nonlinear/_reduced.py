@@ -32,7 +32,7 @@ class ReducedLU:
     lu: BandedLU
     N: int
     width: int
-    G: Array  # (nc, n, N - 1, 2N): D_i^-1 C[i, o]
+    GT: Array  # (nc, n, 2N, N - 1): D_i^-1 C[i, o], transposed
     D: Array  # (n, N - 1, N - 1): each link's block of its horizontal harmonics, LU
     Dpiv: NDArray[np.int64]
     BxT: Array  # (nc, n, N - 1, 2N): B[i, o] transposed
@@ -54,7 +54,7 @@ class ReducedLU:
         from ._band_jit import back_substitute, reduce_rhs_t, small_solve
 
         N, w = self.N, self.width
-        n = self.G.shape[1]
+        n = self.GT.shape[1]
         R = r.reshape(n, 3 * N)
         g = np.array(R[:, 2 * N + 1 :, None])
         small_solve(self.D, self.Dpiv, g)  # D_j^-1 r_X(j)
@@ -62,7 +62,7 @@ class ReducedLU:
         rq = np.array(R[:, : 2 * N])
         reduce_rhs_t(self.BxT, g, rq, w)
         q = self.lu.solve(rq.reshape(-1)).reshape(n, 2 * N)
-        xh, x0 = back_substitute(self.G, self.E0q, self.E0x, q, g, np.array(R[:, 2 * N]), w)
+        xh, x0 = back_substitute(self.GT, self.E0q, self.E0x, q, g, np.array(R[:, 2 * N]), w)
         out = np.concatenate((q, x0[:, None], xh), axis=1).reshape(-1)
         return np.asarray(out, dtype=np.float64)
 
@@ -82,11 +82,11 @@ def reduce_blocks(blocks: Array, width: int, N: int, band: Array | None = None
         band = np.empty((n * 2 * N, 3 * kl + 1))
     if not reducible(blocks, width, N):
         return None
-    ok, D, Dpiv, singular, G, BxT = reduce_to_band(blocks, width, N, band)
+    ok, D, Dpiv, singular, GT, BxT = reduce_to_band(blocks, width, N, band)
     if not ok or singular:
         return None
     X0 = 2 * N
     return ReducedLU(
-        BandedLU.factor(band.T, kl, overwrite=True), N, width, G, D, Dpiv, BxT,
+        BandedLU.factor(band.T, kl, overwrite=True), N, width, GT, D, Dpiv, BxT,
         blocks[:, :, X0, :X0].copy(), blocks[:, :, X0, X0 + 1 :].copy(),
     )  # fmt: skip

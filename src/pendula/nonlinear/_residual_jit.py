@@ -55,6 +55,17 @@ def derivative_coefficients(C, omega):
     return out
 
 
+@nb.njit(cache=True, inline="always")
+def _rod(phi, tau, gS):
+    # (sin, cos, f^x, f^y) of one rod: from the half angle, two transcendentals, and
+    # 1 - cos = 2 h^2 exactly (f^y = tau cos - g S (1 - cos))
+    h = np.sin(0.5 * phi)
+    q = np.cos(0.5 * phi)
+    sn = 2.0 * h * q
+    c = 1.0 - 2.0 * h * h
+    return sn, c, (gS + tau) * sn, tau * c - 2.0 * gS * h * h
+
+
 @nb.njit(cache=True)
 def time_residual(l, m, gS, joints, drag, phi, dphi, ddphi, tau, V, xdd):
     # (Rn, Rd, l sin phi, f^x) at every sample (M, n); ``drag`` includes kappa m_i
@@ -66,13 +77,7 @@ def time_residual(l, m, gS, joints, drag, phi, dphi, ddphi, tau, V, xdd):
     fy = np.empty((M, n), dtype=dt)
     for t in range(M):
         for i in range(n):
-            # from the half angle: two transcendentals, and 1 - cos = 2 h^2 exactly
-            h = np.sin(0.5 * phi[t, i])
-            q = np.cos(0.5 * phi[t, i])
-            s[t, i] = 2.0 * h * q
-            c[t, i] = 1.0 - 2.0 * h * h
-            fx[t, i] = (gS[i] + tau[t, i]) * s[t, i]
-            fy[t, i] = tau[t, i] * c[t, i] - 2.0 * gS[i] * h * h  # g S (1 - cos)
+            s[t, i], c[t, i], fx[t, i], fy[t, i] = _rod(phi[t, i], tau[t, i], gS[i])
     # the rod below pulls back: subtract link i + 1's terms
     gx = np.empty((M, n), dtype=dt)
     gy = np.empty((M, n), dtype=dt)
@@ -164,16 +169,6 @@ def samples(ZT, omega, E):
                 t0[i] += TA[i] * c + TB[i] * sn
                 v[i] += kw * (XB[i] * c - XA[i] * sn)
     return out
-
-
-@nb.njit(cache=True, inline="always")
-def _rod(phi, tau, gS):
-    # (sin, cos, f^x, f^y) of one rod from the half angle, as in :func:`time_residual`
-    h = np.sin(0.5 * phi)
-    q = np.cos(0.5 * phi)
-    sn = 2.0 * h * q
-    c = 1.0 - 2.0 * h * h
-    return sn, c, (gS + tau) * sn, tau * c - 2.0 * gS * h * h
 
 
 @nb.njit(cache=True)
