@@ -17,7 +17,8 @@ from .system import HBSystem
 
 __all__ = ["check_chain", "check_output", "check_damping", "check_harmonics", "check_work",
            "min_tension", "start", "payload_levels", "point_levels", "OUTPUTS", "MAX_HARMONICS",
-           "MAX_SECONDS", "MAX_BYTES", "peak_bytes"]  # fmt: skip
+           "MAX_SECONDS", "MAX_BYTES", "peak_bytes", "check_stability", "check_samples",
+           "to_db"]  # fmt: skip
 
 Array = NDArray[np.float64]
 
@@ -64,6 +65,28 @@ def check_harmonics(harmonics: Any) -> int:
     return H
 
 
+def check_stability(stability: Any, chain: Any, auto: bool = True) -> bool:
+    """Whether to compute the Floquet multipliers (``None`` with ``auto``: for chains of
+    at most :data:`pendula.nonlinear.floquet.MAX_LINKS` links), else one line."""
+    if stability is None and auto:
+        return bool(chain.n <= floquet.MAX_LINKS)
+    if isinstance(stability, bool | np.bool_):
+        return bool(stability)
+    raise ParameterError("stability", "True, False or None" if auto else "True or False",
+                         stability)  # fmt: skip
+
+
+def check_samples(samples: Any, H: int) -> int | None:
+    """AFT samples per period (None: the default), at least ``2H + 2``."""
+    return None if samples is None else v.positive_int("samples", samples, minimum=2 * H + 2)
+
+
+def to_db(x: Array) -> Array:
+    """``20 log10 x`` (``-inf`` at 0, without numpy's warning)."""
+    with np.errstate(divide="ignore"):
+        return 20 * np.log10(np.asarray(x, dtype=float))
+
+
 def peak_bytes(n: int, H: int, width: int = 1) -> float:
     """The memory a continuation's factorisation peaks at, bytes: the Jacobian's blocks
     (``n (2w + 1) B^2``) and the reduced band (``n q (3 kl + 1)``, ``q = 2N`` unknowns a
@@ -79,14 +102,14 @@ def peak_bytes(n: int, H: int, width: int = 1) -> float:
     return 8.0 * n * (nc * B * B + band + 2 * factors)
 
 
-def check_work(n: int, H: int, steps: float, parameter: str, remedy: str, width: int = 1
+def check_work(n: int, H: int, steps: float, parameter: str, remedy: str, damping: Damping
                ) -> None:  # fmt: skip
     """Refuse a call whose factorisations would need more than :data:`MAX_BYTES`
-    (:func:`peak_bytes`; ``width`` 2 with joint dampers), or whose ``steps`` continuation
-    steps (at least) would take more than :data:`MAX_SECONDS`, by the estimate, naming
-    ``parameter`` (the steps') or ``harmonics`` (the memory's)."""
+    (:func:`peak_bytes`; the Jacobian twice as wide with joint dampers in ``damping``), or
+    whose ``steps`` continuation steps (at least) would take more than :data:`MAX_SECONDS`,
+    by the estimate, naming ``parameter`` (the steps') or ``harmonics`` (the memory's)."""
     B = 3 * (2 * H + 1)
-    mem = peak_bytes(n, H, width)
+    mem = peak_bytes(n, H, 2 if damping.has_joints else 1)
     if mem > MAX_BYTES:
         raise TooLargeError(
             f"harmonics: {H} harmonics of a {n}-link chain need about {mem / 1e9:.3g} GB for "
@@ -148,11 +171,12 @@ def min_tension(system: HBSystem, z: Array) -> float:
 
 def point_levels(
     system: HBSystem, br: Branch, output: str, stability: bool, top: float
-) -> tuple[NDArray[np.complex128], Array, Array, Array, Array]:
+) -> tuple[NDArray[np.complex128], Array, Array, Array, NDArray[np.bool_], Array]:
     """For every point of a traced branch (each at its own frequency and cart amplitude):
-    the payload's harmonics, fundamental and total levels (:func:`payload_levels`), the
-    smallest rod tension (:func:`min_tension`) and, with ``stability``, the largest Floquet
-    multiplier's modulus (NaN without; ``top`` the chain's highest natural frequency)."""
+    the payload's harmonics, fundamental and total levels (:func:`payload_levels`), with
+    ``stability`` the largest Floquet multiplier's modulus (NaN without; ``top`` the chain's
+    highest natural frequency) and whether the point is stable (all False without), and
+    the smallest rod tension (:func:`min_tension`)."""
     k = len(br.z)
     harm = np.empty((k, system.basis.harmonics + 1), dtype=complex)
     fund, tot, taut = np.empty(k), np.empty(k), np.empty(k)
@@ -162,4 +186,5 @@ def point_levels(
         taut[i] = min_tension(system, z)
         if stability:
             mult[i] = float(np.max(np.abs(floquet.multipliers(system, z, w, a, top))))
-    return harm, fund, tot, mult, taut
+    stable = (mult < 1.0 + floquet.TOL) if stability else np.zeros(k, dtype=bool)
+    return harm, fund, tot, mult, stable, taut

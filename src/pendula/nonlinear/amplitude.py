@@ -23,15 +23,17 @@ from ..core.errors import ParameterError
 from ..core.results import Result
 from ..core.units import check_unit, to_rad_s
 from ..model.damping import Damping
-from . import floquet
 from ._setup import (
     check_chain,
     check_damping,
     check_harmonics,
     check_output,
+    check_samples,
+    check_stability,
     check_work,
     point_levels,
     start,
+    to_db,
 )  # fmt: skip
 from .continuation import trace
 from .newton import NoConvergence
@@ -40,11 +42,6 @@ from .system import HBSystem
 __all__ = ["AmplitudeResponse", "nonlinear_amplitude_response"]
 
 Array = NDArray[np.float64]
-
-
-def _db(x: Array) -> Array:
-    with np.errstate(divide="ignore"):
-        return 20 * np.log10(np.asarray(x, dtype=float))
 
 
 @dataclass(frozen=True, repr=False)
@@ -104,11 +101,11 @@ class AmplitudeResponse(Result):
 
     @property
     def fundamental_db(self) -> Array:
-        return _db(self.fundamental)
+        return to_db(self.fundamental)
 
     @property
     def total_db(self) -> Array:
-        return _db(self.total)
+        return to_db(self.total)
 
     @property
     def fold_amplitudes(self) -> Array:
@@ -216,16 +213,10 @@ def nonlinear_amplitude_response(
         raise ParameterError("amplitudes", f"at most the chain's length ({chain.total_length:g} m)",
                              float(amps[-1]))  # fmt: skip
     d = check_damping(damping, chain.n)
-    if stability is None:
-        stab = chain.n <= floquet.MAX_LINKS
-    elif isinstance(stability, bool | np.bool_):
-        stab = bool(stability)
-    else:
-        raise ParameterError("stability", "True, False or None", stability)
-    if samples is not None:
-        samples = v.positive_int("samples", samples, minimum=2 * H + 2)
+    stab = check_stability(stability, chain)
+    samples = check_samples(samples, H)
     check_work(chain.n, H, amps.size - 1, "amplitudes",
-               "use fewer amplitudes or harmonics", 2 if d.has_joints else 1)  # fmt: skip
+               "use fewer amplitudes or harmonics", d)  # fmt: skip
     w = float(to_rad_s(np.array([f]), unit, chain.omega0)[0])
     system = HBSystem.from_chain(chain, d, H, samples)
     ds_max = min(0.05, 1.0 / (amps.size - 1))
@@ -240,14 +231,12 @@ def nonlinear_amplitude_response(
             "amplitude range or another frequency)"
         ) from None
     top = float(chain.modes().omega[-1]) if stab else 0.0
-    k = len(br.z)
-    harm, fund, tot, mult, taut = point_levels(system, br, output, stab, top)
+    harm, fund, tot, mult, stable, taut = point_levels(system, br, output, stab, top)
     return AmplitudeResponse(
         frequency=f, omega=w,
         amplitudes=np.asarray(br.amplitude), fundamental=fund, total=tot,
-        harmonics_payload=harm, max_multiplier=mult,
-        stable=(mult < 1.0 + floquet.TOL) if stab else np.zeros(k, dtype=bool),
-        stability_known=stab, folds=br.folds, min_tension=taut, unit=unit, output=output,
-        harmonics=H, omega0=chain.omega0, label=chain.name or "chain",
+        harmonics_payload=harm, max_multiplier=mult, stable=stable, stability_known=stab,
+        folds=br.folds, min_tension=taut, unit=unit, output=output, harmonics=H,
+        omega0=chain.omega0, label=chain.name or "chain",
         states=np.asarray(br.z), iterations=np.asarray(br.iterations),
     )  # fmt: skip

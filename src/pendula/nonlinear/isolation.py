@@ -46,6 +46,7 @@ from ._setup import (
     check_damping,
     check_harmonics,
     check_output,
+    check_stability,
     check_work,
 )  # fmt: skip
 from ._setup import start as start_point
@@ -256,13 +257,10 @@ def isolation_limit(
     npts = v.positive_int("points", points, minimum=2)
     if folds not in FOLD_RULES:
         raise ParameterError("folds", "'fail' or 'include'", folds)
-    if not isinstance(stability, (bool, np.bool_)):
-        raise ParameterError("stability", "True or False", stability)
-    stab = bool(stability)
+    stab = check_stability(stability, chain, auto=False)
     # doubling from start to stop, then bisection to rtol: branches of npts steps each
     traces = 1 + np.log2(a1 / a0) + np.log2(max(2.0, np.log(2.0) / rt))
-    check_work(chain.n, H, traces * npts, "points", "use fewer points or harmonics",
-               2 if d.has_joints else 1)  # fmt: skip
+    check_work(chain.n, H, traces * npts, "points", "use fewer points or harmonics", d)
     w_lo, w_hi = (float(x) for x in to_rad_s([lo, hi], unit, chain.omega0))
     system = HBSystem.from_chain(chain, d, H)
     top = float(chain.modes().omega[-1]) if stab else 0.0

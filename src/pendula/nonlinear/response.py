@@ -23,15 +23,17 @@ from ..core.errors import ParameterError
 from ..core.results import Result
 from ..core.units import check_unit, from_rad_s, to_rad_s
 from ..model.damping import Damping
-from . import floquet
 from ._setup import (
     check_chain,
     check_damping,
     check_harmonics,
     check_output,
+    check_samples,
+    check_stability,
     check_work,
     point_levels,
     start,
+    to_db,
 )  # fmt: skip
 from .continuation import Branch, trace
 from .newton import NoConvergence
@@ -40,11 +42,6 @@ from .system import HBSystem
 __all__ = ["NonlinearBranch", "NonlinearResponse", "nonlinear_frequency_response"]
 
 Array = NDArray[np.float64]
-
-
-def _db(x: Array) -> Array:
-    with np.errstate(divide="ignore"):
-        return 20 * np.log10(np.asarray(x, dtype=float))
 
 
 @dataclass(frozen=True, repr=False)
@@ -90,11 +87,11 @@ class NonlinearBranch:
 
     @property
     def fundamental_db(self) -> Array:
-        return _db(self.fundamental)
+        return to_db(self.fundamental)
 
     @property
     def total_db(self) -> Array:
-        return _db(self.total)
+        return to_db(self.total)
 
     @property
     def fold_frequencies(self) -> Array:
@@ -218,14 +215,12 @@ def branch_levels(
 ) -> NonlinearBranch:  # fmt: skip
     """The payload's levels, the tensions and (``stability``) the multipliers of the points
     of a traced branch at a fixed amplitude."""
-    k = len(br.z)
-    harm, fund, tot, mult, taut = point_levels(system, br, output, stability, top)
+    harm, fund, tot, mult, stable, taut = point_levels(system, br, output, stability, top)
     w = np.asarray(br.omega)
     return NonlinearBranch(
         amplitude=float(amplitude), frequencies=from_rad_s(w, unit, omega0), omega=w,
         fundamental=fund, total=tot, harmonics=harm, max_multiplier=mult,
-        stable=(mult < 1.0 + floquet.TOL) if stability else np.zeros(k, dtype=bool),
-        stability_known=stability, folds=br.folds, min_tension=taut,
+        stable=stable, stability_known=stability, folds=br.folds, min_tension=taut,
         iterations=np.asarray(br.iterations),
     )  # fmt: skip
 
@@ -292,18 +287,11 @@ def nonlinear_frequency_response(
         raise ParameterError("amplitudes", f"at most the chain's length ({chain.total_length:g} m)",
                              float(amps.max()))  # fmt: skip
     d = check_damping(damping, chain.n)
-    if stability is None:
-        stab = chain.n <= floquet.MAX_LINKS
-    elif isinstance(stability, bool | np.bool_):
-        stab = bool(stability)
-    else:
-        raise ParameterError("stability", "True, False or None", stability)
-    if samples is not None:
-        samples = v.positive_int("samples", samples, minimum=2 * H + 2)
+    stab = check_stability(stability, chain)
+    samples = check_samples(samples, H)
     # each amplitude's branch takes at least one continuation step per frequency interval
     check_work(chain.n, H, amps.size * (f.size - 1), "frequencies",
-               "use fewer frequencies, amplitudes or harmonics",
-               2 if d.has_joints else 1)  # fmt: skip
+               "use fewer frequencies, amplitudes or harmonics", d)  # fmt: skip
     w = to_rad_s(f, unit, chain.omega0)
     system = HBSystem.from_chain(chain, d, H, samples)
     ds_max = min(0.05, 1.0 / (f.size - 1))
